@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Set up layerjam on Debian 12 (as root, or with sudo): the Debian FE stack, a venv that sees it,
+# and the project installed editable with numpy held at the system version.
+# Idempotent: a second run only checks, in a few seconds.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+DEB_PKGS="python3-dolfinx python3-gmsh python3-venv python3-pip python3-dev openmpi-bin"
+VENV=${LAYERJAM_VENV:-.venv}
+SYS_PY=/usr/bin/python3
+
+missing=""
+for p in $DEB_PKGS; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+  echo "[setup] installing Debian packages:$missing"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends $missing
+fi
+
+if [ ! -x "$VENV/bin/python" ]; then
+  echo "[setup] creating venv $VENV from $SYS_PY (with system site-packages)"
+  "$SYS_PY" -m venv --system-site-packages "$VENV"
+fi
+
+# numpy (and scipy) must stay the versions DOLFINx was built against.
+mkdir -p "$VENV/share"
+CONSTRAINTS="$VENV/share/layerjam-constraints.txt"
+"$SYS_PY" - > "$CONSTRAINTS" <<'PY'
+import numpy, scipy
+print(f"numpy=={numpy.__version__}")
+print(f"scipy=={scipy.__version__}")
+PY
+
+STAMP="$VENV/share/layerjam-installed.stamp"
+if [ ! -f "$STAMP" ] || [ pyproject.toml -nt "$STAMP" ] || [ scripts/setup.sh -nt "$STAMP" ]; then
+  echo "[setup] installing layerjam and its Python dependencies into $VENV"
+  "$VENV/bin/python" -m pip install -q --upgrade pip
+  "$VENV/bin/python" -m pip install -q -c "$CONSTRAINTS" -e ".[dev]"
+  touch "$STAMP"
+fi
+
+"$VENV/bin/python" - <<'PY'
+import numpy, dolfinx, gmsh
+print(f"[setup] ok: numpy {numpy.__version__}, dolfinx {dolfinx.__version__}, gmsh {gmsh.__version__}")
+PY
