@@ -1,0 +1,137 @@
+"""The paper's closed forms, Eqs. 8-15, exactly as published, and the predecessor model.
+
+Caruso et al. 2023 give, for an even number of layers n, the additional shear force F_i that
+makes the i-th symmetric slip happen and the deflection increment w_i it adds (clamped after the
+first slip). Section 5 states that the model uses the plane-strain modulus E_bar = E/(1-nu^2);
+so every formula here takes E_bar (``plane_strain=False`` gives the plain E instead).
+
+Findings (checked in ``tests/test_closed_form.py`` against ``analytic.slip``, which derives the
+sequence from the beam mechanics without these formulas):
+
+* Eqs. 8-13 and 15 agree with the derivation to round-off, for every even n tested.
+* **Eq. 14 is half the derivation's w_2.** Eq. 15 at i = 2 gives
+  mu p L^3 / (3 E h^2 n (n^2 - 6n + 8)), and so does the derivation
+  (w_2 = 2 F_2 L^3 / (192 E I_2), I_2 = b h^3 n (n^2 - 6n + 12) / 48); the published Eq. 14 has a
+  6 where 3 belongs. ``deflection_increments_published`` keeps the published form,
+  ``deflection_increments`` uses the corrected one (Eq. 15 at i = 2).
+* Eq. 11 at i = 2 reduces to Eq. 10 (consistent); at i = 1 it does not reduce to Eq. 9, which
+  is why the paper restricts it to i >= 3.
+* The paper's quoted w0 = 11.3 mm (Section 5.1, n = 8, 68 kPa) is 1.1% above Eq. 12 with the
+  stated parameters and E_bar (11.18 mm); with E instead of E_bar Eq. 12 gives 11.46 mm.
+
+The predecessor model (ref. [71], simply supported after the first slip) has the same loads
+and 48 in place of 192 in the deflections: its w_i (i >= 1) are 4 times the paper's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .slip import Hypothesis, check_hypothesis
+from .specimen import Specimen
+
+
+class ClosedFormError(ValueError):
+    """The closed forms do not apply to this specimen (they need an even n >= 2)."""
+
+
+def _check_even(spec: Specimen) -> int:
+    n = spec.n_layers
+    if n < 2 or n % 2:
+        raise ClosedFormError(
+            f"n_layers must be even and >= 2 for Eqs. 8-15, got {n} "
+            "(use analytic.slip.slip_sequence for any n)"
+        )
+    return n
+
+
+def _modulus(spec: Specimen, plane_strain: bool) -> float:
+    return spec.plane_strain_modulus if plane_strain else spec.youngs_modulus
+
+
+def _eq11_numerator(n: int, i: int) -> float:
+    return n**3 - 6 * (i - 1) * n**2 + 12 * (i - 1) ** 2 * n - 8 * (i**3 - 3 * i**2 + 2 * i)
+
+
+def _eq11_denominator(n: int, i: int) -> float:
+    return n**3 - 6 * (i - 1) * n**2 + (12 * (i - 1) ** 2 - 4) * n - 8 * (i**3 - 3 * i**2 + 2 * i)
+
+
+def critical_loads(spec: Specimen) -> np.ndarray:
+    """F_0 .. F_{n/2-1} [N] by Eqs. 8-11 (shear forces: the total load grows by 2 F_i)."""
+    n = _check_even(spec)
+    mpbh = spec.slip_stress * spec.width * spec.thickness
+    loads = [2.0 * mpbh * n / 3.0]  # Eq. 8
+    if n >= 4:
+        loads.append(mpbh * n / (3.0 * (n - 2)))  # Eq. 9
+    if n >= 6:
+        loads.append(2.0 * mpbh * (n**2 - 6 * n + 12) / (3.0 * (n**2 - 6 * n + 8)))  # Eq. 10
+    for i in range(3, n // 2):  # Eq. 11
+        loads.append(2.0 * mpbh * _eq11_numerator(n, i) / (3.0 * _eq11_denominator(n, i)))
+    return np.array(loads)
+
+
+def deflection_increments_published(
+    spec: Specimen, hypothesis: Hypothesis = "clamped", plane_strain: bool = True
+) -> np.ndarray:
+    """w_0 .. w_{n/2-1} [mm] by Eqs. 12-15 exactly as printed (Eq. 14 included).
+
+    ``hypothesis="simply_supported"`` is the predecessor model: w_i x 4 for i >= 1.
+    """
+    return _deflections(spec, hypothesis, plane_strain, eq14_factor=6.0)
+
+
+def deflection_increments(
+    spec: Specimen, hypothesis: Hypothesis = "clamped", plane_strain: bool = True
+) -> np.ndarray:
+    """w_0 .. w_{n/2-1} [mm] by Eqs. 12-15 with Eq. 14 corrected (3 for 6, i.e. Eq. 15 at i=2)."""
+    return _deflections(spec, hypothesis, plane_strain, eq14_factor=3.0)
+
+
+def _deflections(
+    spec: Specimen, hypothesis: Hypothesis, plane_strain: bool, eq14_factor: float
+) -> np.ndarray:
+    check_hypothesis(hypothesis)
+    n = _check_even(spec)
+    e, h = _modulus(spec, plane_strain), spec.thickness
+    c = spec.slip_stress * spec.span**3 / (e * h**2)
+    w = [c / (3.0 * n**2)]  # Eq. 12
+    if n >= 4:
+        w.append(c / (6.0 * n**2 * (n - 2)))  # Eq. 13
+    if n >= 6:
+        w.append(c / (eq14_factor * n * (n**2 - 6 * n + 8)))  # Eq. 14
+    for i in range(3, n // 2):
+        w.append(c / (3.0 * _eq11_denominator(n, i)))  # Eq. 15
+    out = np.array(w)
+    if hypothesis == "simply_supported":
+        out[1:] *= 4.0  # 48 instead of 192 in Eq. 5
+    return out
+
+
+def first_slip_load(spec: Specimen) -> float:
+    """Total load at the first slip, 2 F_0 = 4 mu p b h n / 3 [N] (Eqs. 1, 8); any n."""
+    return 4.0 * spec.slip_stress * spec.width * spec.thickness * spec.n_layers / 3.0
+
+
+def first_slip_deflection(spec: Specimen, plane_strain: bool = True) -> float:
+    """w_0 = mu p L^3 / (3 E h^2 n^2) [mm] (Eq. 12); any n."""
+    e = _modulus(spec, plane_strain)
+    return spec.slip_stress * spec.span**3 / (3.0 * e * spec.thickness**2 * spec.n_layers**2)
+
+
+def critical_points(
+    spec: Specimen,
+    hypothesis: Hypothesis = "clamped",
+    published: bool = False,
+    plane_strain: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(loads, deflections) of the slips: (2 sum_{j<=i} F_j, sum_{j<=i} w_j), i = 0..n/2-1.
+
+    ``published=True`` uses Eq. 14 as printed.
+    """
+    f = critical_loads(spec)
+    if published:
+        w = deflection_increments_published(spec, hypothesis, plane_strain)
+    else:
+        w = deflection_increments(spec, hypothesis, plane_strain)
+    return 2.0 * np.cumsum(f), np.cumsum(w)

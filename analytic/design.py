@@ -1,0 +1,119 @@
+"""Design quantities (Section 5.5) and parameter studies (Figs. 4 and 6) of the model."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .closed_form import first_slip_deflection, first_slip_load
+from .curve import dissipated_energy, load_at, loading_curve
+from .slip import HYPOTHESES, Hypothesis, slip_sequence
+from .specimen import Specimen, SpecimenError
+
+
+def jammed_stiffness(spec: Specimen) -> float:
+    """Pre-slip stiffness 48 E_bar I / L^3 of the cohesive stack, I = b (n h)^3 / 12 [N/mm]."""
+    i_stack = spec.width * spec.stack_thickness**3 / 12.0
+    return 48.0 * spec.plane_strain_modulus * i_stack / spec.span**3
+
+
+def unjammed_stiffness(spec: Specimen) -> float:
+    """Stiffness of n free layers on simple supports (no vacuum), 48 E_bar n b h^3/12 / L^3."""
+    i_free = spec.n_layers * spec.width * spec.thickness**3 / 12.0
+    return 48.0 * spec.plane_strain_modulus * i_free / spec.span**3
+
+
+def stiffness_ratio(spec: Specimen) -> float:
+    """Jammed / unjammed stiffness: n^2 (Section 5.5)."""
+    return jammed_stiffness(spec) / unjammed_stiffness(spec)
+
+
+@dataclass(frozen=True)
+class DesignPoint:
+    """What a stack that fills a thickness budget gives."""
+
+    n_layers: int
+    stack_thickness: float  # mm
+    stiffness_ratio: float
+    jammed_stiffness: float  # N/mm
+    first_slip_load: float  # N (total load 2 F_0)
+    first_slip_deflection: float  # mm
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+
+def design_for_thickness(
+    budget: float, base: Specimen, thickness: float | None = None
+) -> DesignPoint:
+    """How many layers of thickness h fit ``budget`` [mm], and what they give.
+
+    ``thickness`` defaults to ``base.thickness``; the other parameters come from ``base``.
+    Example of Section 5.5: 100 layers of 0.1 mm in 1 cm give a stiffness ratio of 10^4.
+    """
+    h = base.thickness if thickness is None else thickness
+    if not math.isfinite(budget) or budget <= 0:
+        raise SpecimenError(f"budget must be > 0 mm, got {budget}")
+    if not math.isfinite(h) or h <= 0:
+        raise SpecimenError(f"thickness must be > 0 mm, got {h}")
+    n = int(math.floor(budget / h * (1 + 1e-12)))
+    if n < 1:
+        raise SpecimenError(f"budget ({budget} mm) is thinner than one layer ({h} mm)")
+    spec = base.with_(n_layers=n, thickness=h)
+    return DesignPoint(
+        n_layers=n,
+        stack_thickness=spec.stack_thickness,
+        stiffness_ratio=stiffness_ratio(spec),
+        jammed_stiffness=jammed_stiffness(spec),
+        first_slip_load=first_slip_load(spec),
+        first_slip_deflection=first_slip_deflection(spec),
+    )
+
+
+STUDY_PARAMETERS = ("n_layers", "pressure", "friction", "overhang", "thickness", "span")
+
+
+def parameter_study(
+    base: Specimen,
+    parameter: str,
+    values: list[Any] | np.ndarray,
+    w_max: float = 8.0,
+    deflections: tuple[float, ...] = (2.0, 4.0, 6.0, 8.0),
+) -> list[dict[str, Any]]:
+    """One row per value of ``parameter``: first slip, stiffnesses, loads at ``deflections``,
+    hysteresis energy of a cycle to ``w_max``, for both hypotheses (Figs. 4 and 6).
+
+    Rows are plain dicts (a ``pandas.DataFrame(rows)`` reads them).
+    """
+    if parameter not in STUDY_PARAMETERS:
+        raise ValueError(f"parameter must be one of {STUDY_PARAMETERS}, got {parameter!r}")
+    rows = []
+    for value in values:
+        spec = base.with_(**{parameter: value})
+        row: dict[str, Any] = {parameter: value}
+        row["first_slip_load"] = first_slip_load(spec)
+        row["first_slip_deflection"] = first_slip_deflection(spec)
+        row["jammed_stiffness"] = jammed_stiffness(spec)
+        for hyp in HYPOTHESES:
+            tag = _short(hyp)
+            curve = loading_curve(spec, hyp)
+            for w in deflections:
+                row[f"load_at_{w:g}mm_{tag}"] = float(load_at(curve, w))
+            row[f"full_slip_stiffness_{tag}"] = curve.final_stiffness
+            row[f"energy_{tag}"] = dissipated_energy(spec, w_max, hyp)
+            row[f"slipped_interfaces_at_{w_max:g}mm_{tag}"] = slipped_count(spec, w_max, hyp)
+        rows.append(row)
+    return rows
+
+
+def slipped_count(spec: Specimen, w: float, hypothesis: Hypothesis = "clamped") -> int:
+    """Number of interfaces that have slipped at deflection ``w`` on the loading path."""
+    seq = slip_sequence(spec, hypothesis)
+    return sum(len(e.interfaces) for e in seq.events if e.deflection <= w)
+
+
+def _short(hyp: Hypothesis) -> str:
+    return "clamped" if hyp == "clamped" else "ss"
