@@ -54,5 +54,23 @@ def _check(k: int, top: int) -> None:
         raise ValueError(f"layer/interface index must be in [0, {top}), got {k}")
 
 
-NAMES = {TOP: "top", BOTTOM: "bottom", FREE_END: "free_end", SYMMETRY: "symmetry",
-         SUPPORT: "support", LOAD: "load"}
+NAMES = {
+    TOP: "top",
+    BOTTOM: "bottom",
+    FREE_END: "free_end",
+    SYMMETRY: "symmetry",
+    SUPPORT: "support",
+    LOAD: "load",
+}
+
+
+def name(tag: int) -> str:
+    """The physical name of a tag: "top", ..., "layer_3", "interface_lower_2", ..."""
+    if tag in NAMES:
+        return NAMES[tag]
+    for base, prefix in ((_UPPER0, "interface_upper"), (_LOWER0, "interface_lower")):
+        if base <= tag < base + MAX_LAYERS - 1:
+            return f"{prefix}_{tag - base}"
+    if _LAYER0 <= tag < _LAYER0 + MAX_LAYERS:
+        return f"layer_{tag - _LAYER0}"
+    raise ValueError(f"{tag} is not a stack mesh tag")

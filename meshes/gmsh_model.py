@@ -1,0 +1,140 @@
+"""The gmsh side: a session context manager and the stack's geometry, tags and mesh.
+
+Layers are separate bodies: every layer has its own points, lines and surface (nothing is
+fragmented or shared across an interface), so each interface has two coincident sets of nodes.
+Every layer is cut at the same x breakpoints (``grading.x_segments``) into transfinite
+rectangles with the same curve divisions, so the two sides' nodes coincide one to one.
+Built with the built-in (geo) kernel and the camelCase API of gmsh 4.8, which newer gmsh keeps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+
+import gmsh
+
+from analytic.specimen import Specimen
+from meshes import tags
+from meshes.grading import Segment, x_segments
+from meshes.resolution import Resolution
+
+
+@contextmanager
+def gmsh_session(model_name: str = "layerjam") -> Iterator[None]:
+    """Initialise gmsh (quiet, one thread) with a fresh model; finalise it on exit.
+
+    If gmsh is already initialised (detectable in gmsh >= 4.9 only), the caller's session is
+    kept: a new model is added and removed again on exit.
+    """
+    owned = not (hasattr(gmsh, "isInitialized") and gmsh.isInitialized())
+    if owned:
+        gmsh.initialize([], False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.option.setNumber("General.NumThreads", 1)
+        gmsh.option.setNumber("Geometry.AutoCoherence", 0)
+        gmsh.model.add(model_name)
+        yield
+    finally:
+        if owned:
+            gmsh.finalize()
+        else:
+            gmsh.model.remove()
+
+
+@dataclass
+class _Layer:
+    """gmsh tags of one layer: points and lines along its bottom and top, verticals, surfaces."""
+
+    bottom_points: list[int] = field(default_factory=list)
+    top_points: list[int] = field(default_factory=list)
+    bottom_lines: list[int] = field(default_factory=list)
+    top_lines: list[int] = field(default_factory=list)
+    verticals: list[int] = field(default_factory=list)
+    surfaces: list[int] = field(default_factory=list)
+
+
+def build_model(specimen: Specimen, resolution: Resolution) -> None:
+    """Create geometry, physical groups and the mesh of the stack in the current gmsh model."""
+    segments = x_segments(specimen, resolution)
+    h = specimen.thickness
+    layers = [
+        _add_layer(segments, k * h, (k + 1) * h, resolution.elements_per_layer)
+        for k in range(specimen.n_layers)
+    ]
+    gmsh.model.geo.synchronize()
+    _add_physical_groups(layers, segments, specimen, resolution)
+    _generate(resolution.order)
+
+
+def _add_layer(segments: tuple[Segment, ...], y0: float, y1: float, n_thick: int) -> _Layer:
+    geo = gmsh.model.geo
+    xs = [s.x0 for s in segments] + [segments[-1].x1]
+    layer = _Layer()
+    layer.bottom_points = [geo.addPoint(x, y0, 0.0) for x in xs]
+    layer.top_points = [geo.addPoint(x, y1, 0.0) for x in xs]
+    for j, s in enumerate(segments):
+        for points, lines in (
+            (layer.bottom_points, layer.bottom_lines),
+            (layer.top_points, layer.top_lines),
+        ):
+            line = geo.addLine(points[j], points[j + 1])
+            geo.mesh.setTransfiniteCurve(line, s.n_elements + 1, "Progression", s.coef)
+            lines.append(line)
+    for bottom, top in zip(layer.bottom_points, layer.top_points, strict=True):
+        line = geo.addLine(bottom, top)
+        geo.mesh.setTransfiniteCurve(line, n_thick + 1)
+        layer.verticals.append(line)
+    for j in range(len(segments)):
+        loop = geo.addCurveLoop(
+            [
+                layer.bottom_lines[j],
+                layer.verticals[j + 1],
+                -layer.top_lines[j],
+                -layer.verticals[j],
+            ]
+        )
+        surface = geo.addPlaneSurface([loop])
+        geo.mesh.setTransfiniteSurface(surface)
+        geo.mesh.setRecombine(2, surface)
+        layer.surfaces.append(surface)
+    return layer
+
+
+def _add_physical_groups(
+    layers: list[_Layer], segments: tuple[Segment, ...], specimen: Specimen, res: Resolution
+) -> None:
+    xs = [s.x0 for s in segments] + [segments[-1].x1]
+    n = len(layers)
+    for k, layer in enumerate(layers):
+        _group(2, layer.surfaces, tags.layer(k))
+    for k in range(n - 1):
+        _group(1, layers[k].top_lines, tags.interface_lower(k))
+        _group(1, layers[k + 1].bottom_lines, tags.interface_upper(k))
+    _group(1, layers[-1].top_lines, tags.TOP)
+    _group(1, layers[0].bottom_lines, tags.BOTTOM)
+    free_ends = [layer.verticals[-1] for layer in layers]
+    if res.full_model:
+        free_ends += [layer.verticals[0] for layer in layers]
+    else:
+        _group(1, [layer.verticals[0] for layer in layers], tags.SYMMETRY)
+    _group(1, free_ends, tags.FREE_END)
+    support = 0.5 * specimen.span
+    supports = [p for x, p in zip(xs, layers[0].bottom_points, strict=True) if abs(x) == support]
+    _group(0, supports, tags.SUPPORT)
+    _group(0, [p for x, p in zip(xs, layers[-1].top_points, strict=True) if x == 0.0], tags.LOAD)
+
+
+def _group(dim: int, entities: list[int], tag: int) -> None:
+    gmsh.model.addPhysicalGroup(dim, entities, tag)
+    gmsh.model.setPhysicalName(dim, tag, tags.name(tag))
+
+
+def _generate(order: int) -> None:
+    gmsh.option.setNumber("Mesh.SecondOrderIncomplete", 0)
+    gmsh.option.setNumber("Mesh.RecombineAll", 1)
+    gmsh.model.mesh.generate(2)
+    if order > 1:
+        gmsh.model.mesh.setOrder(order)

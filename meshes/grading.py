@@ -1,0 +1,122 @@
+"""Divisions along x: the same in every layer, graded towards the load point and the support.
+
+The x axis is cut at the load point (x = 0), the support (x = L/2) and the edges of the refined
+zones around them. Each piece (a ``Segment``) is meshed as a transfinite curve: uniform, or a
+geometric progression whose smallest element, ``fine_length``, touches the load point or the
+support. Zones that would overlap are cut at the midpoint between centres; zones beyond the
+free end are cut at the free end.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from analytic.specimen import Specimen
+from meshes.resolution import Resolution
+
+_MAX_ELEMENTS = 1_000_000
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A piece [x0, x1] of the x axis with ``n_elements`` elements.
+
+    ``coef`` is the ratio of successive element lengths from x0 to x1 (gmsh "Progression"):
+    > 1 when the fine end is x0, < 1 when it is x1, 1 for uniform.
+    """
+
+    x0: float
+    x1: float
+    n_elements: int
+    coef: float = 1.0
+
+    @property
+    def length(self) -> float:
+        return self.x1 - self.x0
+
+    def nodes(self) -> np.ndarray:
+        """x of the n_elements + 1 nodes, as gmsh places them on a straight line."""
+        i = np.arange(self.n_elements + 1, dtype=float)
+        if self.coef == 1.0:
+            t = i / self.n_elements
+        else:
+            t = (self.coef**i - 1.0) / (self.coef**self.n_elements - 1.0)
+        return self.x0 + t * self.length
+
+
+def x_segments(specimen: Specimen, resolution: Resolution) -> tuple[Segment, ...]:
+    """The segments from x = 0 (half model) or x = -(L/2 + L_h) (full model) to L/2 + L_h."""
+    half = _half_segments(specimen, resolution)
+    if not resolution.full_model:
+        return half
+    mirrored = tuple(Segment(-s.x1, -s.x0, s.n_elements, 1.0 / s.coef) for s in reversed(half))
+    return mirrored + half
+
+
+def x_nodes(specimen: Specimen, resolution: Resolution) -> np.ndarray:
+    """All node x coordinates along a layer edge, vertices only (sorted, no duplicates)."""
+    segments = x_segments(specimen, resolution)
+    parts = [s.nodes()[:-1] for s in segments] + [np.array([segments[-1].x1])]
+    return np.concatenate(parts)
+
+
+def _half_segments(specimen: Specimen, resolution: Resolution) -> tuple[Segment, ...]:
+    support = 0.5 * specimen.span
+    end = support + specimen.overhang
+    r_in = min(resolution.refinement_radius, 0.5 * support)
+    r_out = min(resolution.refinement_radius, specimen.overhang)
+    fine, coarse = resolution.fine_length, resolution.element_length
+    pieces = [
+        (0.0, r_in, "start"),
+        (r_in, support - r_in, None),
+        (support - r_in, support, "end"),
+        (support, support + r_out, "start"),
+        (support + r_out, end, None),
+    ]
+    segments = []
+    for x0, x1, fine_end in pieces:
+        if x1 - x0 <= 1e-12 * end:
+            continue
+        if fine_end is None:
+            segments.append(Segment(x0, x1, _uniform_count(x1 - x0, coarse)))
+            continue
+        n, ratio = graded_division(x1 - x0, fine, coarse)
+        segments.append(Segment(x0, x1, n, ratio if fine_end == "start" else 1.0 / ratio))
+    return tuple(segments)
+
+
+def _uniform_count(length: float, size: float) -> int:
+    return max(1, math.ceil(length / size - 1e-9))
+
+
+def graded_division(length: float, fine: float, coarse: float) -> tuple[int, float]:
+    """(n, q): n elements growing by q, the first ``fine`` long, the last <= ``coarse``.
+
+    The fewest elements that do it; uniform (q = 1, elements <= fine) if the piece is short.
+    """
+    if fine >= coarse:
+        return _uniform_count(length, coarse), 1.0
+    for n in range(1, _MAX_ELEMENTS):
+        if length <= n * fine * (1.0 + 1e-9):
+            return n, 1.0
+        if n == 1:
+            continue
+        q = _ratio(length / fine, n)
+        if fine * q ** (n - 1) <= coarse * (1.0 + 1e-9):
+            return n, q
+    raise AssertionError("graded_division did not terminate")  # pragma: no cover
+
+
+def _ratio(total: float, n: int) -> float:
+    """q > 1 with 1 + q + ... + q^(n-1) = total (> n), by bisection."""
+    lo, hi = 1.0, max(2.0, total)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if sum(mid**i for i in range(n)) < total:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)

@@ -1,0 +1,60 @@
+"""Nodes of tagged facets, and the coincident node pairs across an interface.
+
+Node indices here are *geometry* node indices of this process (rows of ``mesh.geometry.x``),
+vertices and, for order 2, the edge midpoints. A function space of the same degree as the
+geometry has the same nodes; map them to its dofs by coordinates or through
+``dolfinx.fem.locate_dofs_topological`` on the same facets.
+"""
+
+from __future__ import annotations
+
+import dolfinx.mesh
+import numpy as np
+
+from meshes import tags
+from meshes.resolution import MeshError
+from meshes.stack import StackMesh
+
+
+def facet_nodes(mesh: dolfinx.mesh.Mesh, facets: np.ndarray) -> np.ndarray:
+    """Geometry nodes of each facet, shape (len(facets), nodes per facet): ends, then middle."""
+    tdim = mesh.topology.dim
+    mesh.topology.create_connectivity(tdim - 1, tdim)
+    mesh.topology.create_connectivity(tdim, tdim - 1)
+    facet_to_cell = mesh.topology.connectivity(tdim - 1, tdim)
+    cell_to_facet = mesh.topology.connectivity(tdim, tdim - 1)
+    layout = mesh.geometry.cmap.create_dof_layout()
+    closure = [layout.entity_closure_dofs(tdim - 1, i) for i in range(4)]
+    dofmap = mesh.geometry.dofmap
+    rows = []
+    for facet in np.asarray(facets, dtype=np.int32):
+        cell = facet_to_cell.links(facet)[0]
+        local = int(np.flatnonzero(cell_to_facet.links(cell) == facet)[0])
+        rows.append(dofmap.links(cell)[closure[local]])
+    width = len(closure[0])
+    return np.array(rows, dtype=np.int32).reshape(-1, width)
+
+
+def tagged_nodes(stack: StackMesh, tag: int) -> np.ndarray:
+    """Sorted geometry node indices of all facets with this facet tag (on this process)."""
+    return np.unique(facet_nodes(stack.mesh, stack.facet_tags.find(tag)))
+
+
+def interface_pairs(stack: StackMesh, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper): geometry nodes of interface k, lower[i] coincident with upper[i].
+
+    Sorted by x. Serial use: in parallel only pairs whose both nodes are on this process are
+    complete; a MeshError is raised if the two sides do not match one to one.
+    """
+    lower = _sorted_by_x(stack, tagged_nodes(stack, tags.interface_lower(k)))
+    upper = _sorted_by_x(stack, tagged_nodes(stack, tags.interface_upper(k)))
+    x = stack.mesh.geometry.x
+    scale = stack.specimen.thickness
+    if len(lower) != len(upper) or not np.allclose(x[lower], x[upper], rtol=0, atol=1e-9 * scale):
+        raise MeshError(f"interface {k}: the two sides' nodes do not coincide one to one")
+    return lower, upper
+
+
+def _sorted_by_x(stack: StackMesh, nodes: np.ndarray) -> np.ndarray:
+    x = stack.mesh.geometry.x[nodes]
+    return nodes[np.lexsort((x[:, 1], x[:, 0]))]

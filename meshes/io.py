@@ -1,0 +1,151 @@
+"""Writing stack meshes (.msh + XDMF) and a cache keyed by the mesh's parameters.
+
+A folder holds ``stack.msh`` (gmsh, binary MSH 4), ``stack.xdmf`` + ``stack.h5`` (DOLFINx mesh
+"stack", meshtags "cell_tags" and "facet_tags") and ``meta.json`` (parameters), each written
+under a temporary name and renamed into place; ``meta.json`` goes last and marks the folder
+complete. Meshes are read back from the .msh, which gives the same DOLFINx mesh as a build.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import uuid
+from dataclasses import asdict, fields
+from pathlib import Path
+
+import gmsh
+from dolfinx.io import XDMFFile, gmshio
+from mpi4py import MPI
+
+from analytic.specimen import Specimen
+from meshes.gmsh_model import build_model, gmsh_session
+from meshes.resolution import MeshError, Resolution, check_against
+from meshes.stack import GDIM, StackMesh, stack_mesh
+
+FORMAT_VERSION = 1
+MSH, XDMF, H5, META = "stack.msh", "stack.xdmf", "stack.h5", "meta.json"
+# The specimen fields the mesh depends on (material and load parameters do not change it).
+GEOMETRY_FIELDS = ("n_layers", "thickness", "span", "overhang")
+
+
+def cache_key(specimen: Specimen, resolution: Resolution) -> str:
+    """A short hash of the mesh's parameters (geometry, resolution, format version)."""
+    text = json.dumps(_parameters(specimen, resolution), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def cached_stack(
+    specimen: Specimen,
+    resolution: Resolution = Resolution(),
+    cache_dir: str | os.PathLike = "cache/meshes",
+    comm: MPI.Comm = MPI.COMM_WORLD,
+) -> StackMesh:
+    """The stack mesh from ``cache_dir/<cache_key>/``, built and written there if absent."""
+    check_against(specimen, resolution)
+    folder = Path(cache_dir) / cache_key(specimen, resolution)
+    complete = comm.bcast((folder / META).exists() if comm.rank == 0 else None, root=0)
+    if complete:
+        return read_stack(folder, specimen, resolution, comm)
+    return write_mesh(specimen, folder, resolution, comm)
+
+
+def write_mesh(
+    source: StackMesh | Specimen,
+    folder: str | os.PathLike,
+    resolution: Resolution | None = None,
+    comm: MPI.Comm | None = None,
+) -> StackMesh:
+    """Write .msh, XDMF and meta.json of a stack into ``folder``; return the StackMesh.
+
+    ``source`` is a StackMesh (its gmsh model is rebuilt on rank 0 for the .msh) or a Specimen
+    (meshed with ``resolution``, default ``Resolution()``, once).
+    """
+    if isinstance(source, StackMesh):
+        specimen, resolution = source.specimen, source.resolution
+        comm = source.mesh.comm if comm is None else comm
+    else:
+        specimen, resolution = source, resolution or Resolution()
+        comm = MPI.COMM_WORLD if comm is None else comm
+    check_against(specimen, resolution)
+    folder = Path(folder)
+    tmp = _make_tmp(folder, comm)
+    if comm.rank == 0:
+        with gmsh_session():
+            build_model(specimen, resolution)
+            gmsh.option.setNumber("Mesh.Binary", 1)
+            gmsh.write(str(tmp / MSH))
+            if not isinstance(source, StackMesh):
+                mesh, ct, ft = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
+    elif not isinstance(source, StackMesh):
+        mesh, ct, ft = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
+    stack = (
+        source if isinstance(source, StackMesh) else stack_mesh(mesh, ct, ft, specimen, resolution)
+    )
+    _write_xdmf(stack, tmp / XDMF)
+    if comm.rank == 0:
+        (tmp / META).write_text(json.dumps(_parameters(specimen, resolution), indent=2) + "\n")
+        for name in (H5, XDMF, MSH, META):
+            os.replace(tmp / name, folder / name)
+        shutil.rmtree(tmp)
+    comm.barrier()
+    return stack
+
+
+def read_stack(
+    folder: str | os.PathLike,
+    specimen: Specimen | None = None,
+    resolution: Resolution | None = None,
+    comm: MPI.Comm = MPI.COMM_WORLD,
+) -> StackMesh:
+    """Read ``folder/stack.msh``; parameters from meta.json unless given."""
+    folder = Path(folder)
+    meta = comm.bcast(json.loads((folder / META).read_text()) if comm.rank == 0 else None, root=0)
+    if meta.get("format") != FORMAT_VERSION:
+        raise MeshError(f"{folder}: mesh format {meta.get('format')}, expected {FORMAT_VERSION}")
+    if specimen is None:
+        known = {f.name for f in fields(Specimen)}
+        specimen = Specimen(**{k: v for k, v in meta["specimen"].items() if k in known})
+    if resolution is None:
+        resolution = Resolution(**meta["resolution"])
+    mesh, ct, ft = read_msh(folder / MSH, comm)
+    return stack_mesh(mesh, ct, ft, specimen, resolution)
+
+
+def read_msh(path: str | os.PathLike, comm: MPI.Comm = MPI.COMM_WORLD):
+    """(mesh, cell_tags, facet_tags) from a .msh read on rank 0.
+
+    DOLFINx 0.5.2's ``gmshio.read_from_msh`` is broken (it finalises gmsh, then returns an
+    undefined name); this is what it should do.
+    """
+    if comm.rank == 0:
+        with gmsh_session("read"):
+            gmsh.merge(str(path))
+            return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
+    return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
+
+
+def _parameters(specimen: Specimen, resolution: Resolution) -> dict:
+    geometry = {name: getattr(specimen, name) for name in GEOMETRY_FIELDS}
+    return {"format": FORMAT_VERSION, "specimen": geometry, "resolution": asdict(resolution)}
+
+
+def _make_tmp(folder: Path, comm: MPI.Comm) -> Path:
+    name = comm.bcast(f".tmp-{uuid.uuid4().hex}" if comm.rank == 0 else None, root=0)
+    tmp = folder / name
+    if comm.rank == 0:
+        tmp.mkdir(parents=True)
+    comm.barrier()
+    return tmp
+
+
+def _write_xdmf(stack: StackMesh, path: Path) -> None:
+    mesh = stack.mesh
+    mesh.topology.create_connectivity(mesh.topology.dim - 1, mesh.topology.dim)
+    with XDMFFile(mesh.comm, str(path), "w") as xdmf:
+        xdmf.write_mesh(mesh)
+        geometry = f"/Xdmf/Domain/Grid[@Name='{mesh.name}']/Geometry"
+        xdmf.write_meshtags(stack.cell_tags, geometry)
+        xdmf.write_meshtags(stack.facet_tags, geometry)

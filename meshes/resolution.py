@@ -1,0 +1,89 @@
+"""How finely a stack is meshed: one frozen description, checked against the specimen."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from analytic.specimen import Specimen
+from meshes import tags
+
+
+class MeshError(ValueError):
+    """A mesh or resolution parameter is impossible; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """Element sizes of a stack mesh (lengths in mm).
+
+    ``refined_length`` applies at the load point (x = 0) and at the support (x = L/2); the size
+    grows geometrically to ``element_length`` over ``refinement_radius``. ``None`` means
+    ``element_length / 4``.
+    """
+
+    elements_per_layer: int = 1  # quads through each layer's thickness (>= 1)
+    element_length: float = 1.0  # mm, along x far from the refined zones
+    refined_length: float | None = None  # mm, at x = 0 and x = L/2; None -> element_length / 4
+    refinement_radius: float = 5.0  # mm, size of the graded zones around x = 0 and x = L/2
+    order: int = 2  # 1 (4-node) or 2 (9-node quadrilaterals)
+    full_model: bool = False  # True: x in [-(L/2 + L_h), L/2 + L_h], no symmetry edge
+
+    def __post_init__(self) -> None:
+        _check_int("elements_per_layer", self.elements_per_layer, minimum=1)
+        _check_int("order", self.order, minimum=1)
+        if self.order not in (1, 2):
+            raise MeshError(f"order must be 1 or 2, got {self.order}")
+        _check_positive("element_length", self.element_length)
+        if self.refined_length is not None:
+            _check_positive("refined_length", self.refined_length)
+            if self.refined_length > self.element_length:
+                raise MeshError(
+                    f"refined_length ({self.refined_length} mm) must be <= element_length "
+                    f"({self.element_length} mm)"
+                )
+        _check_number("refinement_radius", self.refinement_radius)
+        if self.refinement_radius < 0:
+            raise MeshError(f"refinement_radius must be >= 0, got {self.refinement_radius}")
+        if not isinstance(self.full_model, bool):
+            raise MeshError(f"full_model must be True or False, got {self.full_model!r}")
+
+    @property
+    def fine_length(self) -> float:
+        """The element length at the load point and the support [mm]."""
+        if self.refined_length is None:
+            return 0.25 * self.element_length
+        return float(self.refined_length)
+
+
+def check_against(specimen: Specimen, resolution: Resolution) -> None:
+    """Raise MeshError if the resolution cannot mesh this specimen."""
+    if specimen.n_layers > tags.MAX_LAYERS:
+        raise MeshError(f"n_layers must be <= {tags.MAX_LAYERS}, got {specimen.n_layers}")
+    half = 0.5 * specimen.span + specimen.overhang
+    domain = 2.0 * half if resolution.full_model else half
+    if resolution.element_length > domain:
+        raise MeshError(
+            f"element_length ({resolution.element_length} mm) is longer than the meshed "
+            f"domain ({domain} mm)"
+        )
+
+
+def _check_number(name: str, value: object) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise MeshError(f"{name} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise MeshError(f"{name} must be finite, got {value}")
+
+
+def _check_positive(name: str, value: object) -> None:
+    _check_number(name, value)
+    if value <= 0:  # type: ignore[operator]
+        raise MeshError(f"{name} must be > 0, got {value}")
+
+
+def _check_int(name: str, value: object, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise MeshError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise MeshError(f"{name} must be >= {minimum}, got {value}")
