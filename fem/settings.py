@@ -1,0 +1,48 @@
+"""Solver settings: one frozen description of every numerical choice of the FE model.
+
+Units: mm, N, MPa. Penalties are tractions per unit gap (N/mm^3 = MPa/mm).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+from typing import Any
+
+
+class ConvergenceError(RuntimeError):
+    """Newton did not converge after the allowed number of increment cuts.
+
+    The message names the step and the deflection it failed at; no unconverged curve is ever
+    returned.
+    """
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Numerical settings of the layer-stack FE model (mm, N, MPa)."""
+
+    # interface law
+    k_normal: float = 1.0e6  # normal penalty kN [N/mm^3]
+    k_tangent: float = 1.0e4  # tangential penalty kT [N/mm^3], softer than kN (see notes)
+    augmented_lagrangian: bool = False  # Uzawa updates of the multipliers within each step
+    al_tolerance: float = 1.0e-3  # relative change of the multipliers ending the AL loop
+    al_max_updates: int = 20
+    # Newton
+    rtol: float = 1.0e-8  # residual tolerance relative to the force scale of the problem
+    max_iterations: int = 25
+    line_search: bool = True
+    line_search_max_halvings: int = 8
+    # path (displacement control)
+    initial_increment: float = 0.05  # first deflection increment [mm]
+    min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
+    max_increment: float = 0.5  # [mm]
+    grow_factor: float = 1.5  # increment growth after an easy step
+    easy_iterations: int = 5  # a step that converges in at most this many iterations is easy
+    max_cuts: int = 12  # bisections allowed within one step
+    quadrature_degree: int = 4
+
+    def with_(self, **changes: Any) -> SolverSettings:
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)

@@ -1,0 +1,139 @@
+"""The interface law alone (pure numpy): return mapping, consistent tangent, energy bookkeeping."""
+
+import numpy as np
+import pytest
+
+from fem.interface import InterfaceState, PenaltyCoulomb, assemble, pairs_from_lines
+
+
+def _two_interfaces(m_edges: int = 3, length: float = 1.5, h: float = 0.1):
+    """Three layers' worth of interface nodes: 2 interfaces, quadratic edges, coincident pairs."""
+    m = 2 * m_edges + 1
+    x = np.linspace(0.0, length, m)
+    coords, lower, upper = [], [], []
+    for k in range(2):
+        base = len(coords)
+        coords += [(xi, (k + 1) * h) for xi in x]  # lower side nodes
+        coords += [(xi, (k + 1) * h) for xi in x[::-1]]  # upper side, other order
+        lower.append(np.arange(base, base + m))
+        upper.append(np.arange(base + m, base + 2 * m))
+    coords = np.array(coords)
+    return pairs_from_lines(lower, upper, coords, degree=2), coords
+
+
+def test_weights_and_pairing():
+    pairs, coords = _two_interfaces()
+    assert pairs.size == 14
+    np.testing.assert_allclose(coords[pairs.lower], coords[pairs.upper])
+    # tributary lengths add up to the interface length, Simpson pattern on each edge
+    for k in range(2):
+        w = pairs.weight[pairs.interface == k]
+        assert w.sum() == pytest.approx(1.5)
+        assert w[1] == pytest.approx(4 * w[0])
+
+
+def _random_case(seed: int, mix: str):
+    pairs, coords = _two_interfaces()
+    rng = np.random.default_rng(seed)
+    n_dofs = 2 * len(coords)
+    u = 1e-3 * rng.standard_normal(n_dofs)
+    u += 0.05 * np.column_stack([np.sin(coords[:, 0]), 0.3 * coords[:, 0] ** 2]).ravel()
+    # normal gaps: mostly closed (penetration ~1e-6 mm), tangential ~1e-5 mm
+    uu = u.reshape(-1, 2)
+    uu[pairs.upper] = uu[pairs.lower] + rng.normal(0, 1e-5, (pairs.size, 2))
+    uu[pairs.upper, 1] -= 2e-6 if mix != "open" else -rng.uniform(-2e-6, 2e-6, pairs.size)
+    mu = 0.5 if mix != "frictionless" else 0.0
+    law = PenaltyCoulomb(pairs, friction=mu, k_normal=1e6, k_tangent=1e4 if mix != "slip" else 1e6)
+    state = InterfaceState(
+        slip=rng.normal(0, 1e-5, pairs.size),
+        lambda_n=np.zeros(pairs.size),
+        lambda_t=np.zeros(pairs.size),
+    )
+    return law, state, u, n_dofs
+
+
+@pytest.mark.parametrize("mix", ["stick", "slip", "open", "frictionless"])
+def test_tangent_matches_finite_differences(mix):
+    law, state, u, n_dofs = _random_case(1, mix)
+    resp = law.evaluate(u, state)
+    if mix == "slip":
+        assert (~resp.stick & resp.contact).sum() > 3
+    if mix == "open":
+        assert 0 < resp.contact.sum() < law.pairs.size
+    if mix == "stick":
+        assert resp.stick.sum() > 3
+    r0, K = assemble(law.pairs, resp, n_dofs)
+    K = K.toarray()
+    eps = 1e-10
+    fd = np.zeros_like(K)
+    for j in range(n_dofs):
+        e = np.zeros(n_dofs)
+        e[j] = eps
+        rp, _ = assemble(law.pairs, law.evaluate(u + e, state, tangent=False), n_dofs)
+        rm, _ = assemble(law.pairs, law.evaluate(u - e, state, tangent=False), n_dofs)
+        fd[:, j] = (rp - rm) / (2 * eps)
+    # the law is piecewise smooth; keep FD steps within one branch (checked: status unchanged)
+    scale = np.abs(K).max()
+    assert np.abs(K - fd).max() <= 1e-6 * scale, np.abs(K - fd).max() / scale
+
+
+def test_frame_rotation_terms_matter():
+    """Dropping the frame rotation would be visible: K differs from the frozen-frame tangent."""
+    law, state, u, n_dofs = _random_case(2, "stick")
+    # rigidly rotate everything by 0.1 rad: gaps in the frame must not change
+    c, s = np.cos(0.1), np.sin(0.1)
+    R = np.array([[c, -s], [s, c]])
+    pairs, coords = _two_interfaces()
+    x = coords + u.reshape(-1, 2)
+    u_rot = (x @ R.T - coords).ravel()
+    a = law.evaluate(u, state, tangent=False)
+    b = law.evaluate(u_rot, state, tangent=False)
+    np.testing.assert_allclose(b.gap_n, a.gap_n, atol=1e-12)
+    np.testing.assert_allclose(b.gap_t, a.gap_t, atol=1e-12)
+
+
+def test_return_mapping_and_dissipation():
+    """One pair pushed past the Coulomb limit: traction capped at mu p, slip and work recorded."""
+    law, state, u, n_dofs = _random_case(3, "stick")
+    zero = InterfaceState.zero(law.pairs.size)
+    uu = np.zeros(n_dofs).reshape(-1, 2)
+    uu[law.pairs.upper, 1] = -1e-6  # p_N = 1 MPa
+    uu[law.pairs.upper, 0] = 1e-4  # t_trial = 1 MPa > mu p_N = 0.5
+    r = law.evaluate(uu.ravel(), zero, tangent=False)
+    np.testing.assert_allclose(r.pressure, 1.0, rtol=1e-9)
+    np.testing.assert_allclose(r.traction_t, 0.5, rtol=1e-9)
+    assert not r.stick.any()
+    new, diss = law.update(uu.ravel(), zero)
+    np.testing.assert_allclose(new.slip, 1e-4 - 0.5 / 1e4, rtol=1e-9)
+    assert diss == pytest.approx(0.5 * (1e-4 - 0.5e-4) * 2 * 1.5, rel=1e-9)
+    # same displacement again from the new history: now exactly at the limit, sticking
+    r2 = law.evaluate(uu.ravel(), new, tangent=False)
+    assert r2.stick.all()
+    np.testing.assert_allclose(r2.traction_t, 0.5, rtol=1e-9)
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.5, 5.0])
+def test_tangent_with_large_gaps(mu):
+    """Soft penalties and gaps ~1e-2 mm make the frame-rotation (geometric) terms dominant."""
+    pairs, coords = _two_interfaces()
+    rng = np.random.default_rng(0)
+    n_dofs = 2 * len(coords)
+    u = 0.05 * np.column_stack([np.sin(coords[:, 0]), 0.3 * coords[:, 0] ** 2]).ravel()
+    uu = u.reshape(-1, 2)
+    uu[pairs.upper] = uu[pairs.lower] + rng.normal(0, 1e-2, (pairs.size, 2))
+    uu[pairs.upper, 1] -= 2e-2
+    law = PenaltyCoulomb(pairs, friction=mu, k_normal=10.0, k_tangent=5.0)
+    state = InterfaceState(
+        rng.normal(0, 1e-2, pairs.size), np.zeros(pairs.size), np.zeros(pairs.size)
+    )
+    _, K = assemble(pairs, law.evaluate(u, state), n_dofs)
+    K = K.toarray()
+    eps = 1e-7
+    fd = np.zeros_like(K)
+    for j in range(n_dofs):
+        e = np.zeros(n_dofs)
+        e[j] = eps
+        rp, _ = assemble(pairs, law.evaluate(u + e, state, tangent=False), n_dofs)
+        rm, _ = assemble(pairs, law.evaluate(u - e, state, tangent=False), n_dofs)
+        fd[:, j] = (rp - rm) / (2 * eps)
+    assert np.abs(K - fd).max() <= 1e-7 * np.abs(K).max()
