@@ -22,7 +22,7 @@ from mpi4py import MPI
 
 from analytic.specimen import Specimen
 from meshes.gmsh_model import build_model, gmsh_session
-from meshes.resolution import MeshError, Resolution, check_against
+from meshes.resolution import DEFAULT_RESOLUTION, MeshError, Resolution, check_against
 from meshes.stack import GDIM, StackMesh, stack_mesh
 
 FORMAT_VERSION = 1
@@ -39,7 +39,7 @@ def cache_key(specimen: Specimen, resolution: Resolution) -> str:
 
 def cached_stack(
     specimen: Specimen,
-    resolution: Resolution = Resolution(),
+    resolution: Resolution = DEFAULT_RESOLUTION,
     cache_dir: str | os.PathLike = "cache/meshes",
     comm: MPI.Comm = MPI.COMM_WORLD,
 ) -> StackMesh:

@@ -87,3 +87,6 @@ def _check_int(name: str, value: object, minimum: int) -> None:
         raise MeshError(f"{name} must be an integer, got {value!r}")
     if value < minimum:
         raise MeshError(f"{name} must be >= {minimum}, got {value}")
+
+
+DEFAULT_RESOLUTION = Resolution()

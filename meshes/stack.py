@@ -11,7 +11,7 @@ from mpi4py import MPI
 
 from analytic.specimen import Specimen
 from meshes.gmsh_model import build_model, gmsh_session
-from meshes.resolution import Resolution, check_against
+from meshes.resolution import DEFAULT_RESOLUTION, Resolution, check_against
 
 GDIM = 2
 
@@ -30,7 +30,7 @@ class StackMesh:
 
 
 def build_stack(
-    specimen: Specimen, resolution: Resolution = Resolution(), comm: MPI.Comm = MPI.COMM_WORLD
+    specimen: Specimen, resolution: Resolution = DEFAULT_RESOLUTION, comm: MPI.Comm = MPI.COMM_WORLD
 ) -> StackMesh:
     """Mesh the stack with gmsh on rank 0 of ``comm`` and distribute it with DOLFINx."""
     check_against(specimen, resolution)
