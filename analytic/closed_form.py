@@ -19,6 +19,11 @@ sequence from the beam mechanics without these formulas):
 * The paper's quoted w0 = 11.3 mm (Section 5.1, n = 8, 68 kPa) is 1.1% above Eq. 12 with the
   stated parameters and E_bar (11.18 mm); with E instead of E_bar Eq. 12 gives 11.46 mm.
 
+* Under the paper's clamped hypothesis the first slip leaves the stiffness unchanged: two blocks
+  of n/2 layers have a quarter of the stack's I, and 192 instead of 48 gives it back exactly
+  (192 I/4 = 48 I). The curve's first knee is at the second slip, 2 (F_0 + F_1), not at 2 F_0;
+  in the simply supported model the stiffness drops fourfold at 2 F_0.
+
 The predecessor model (ref. [71], simply supported after the first slip) has the same loads
 and 48 in place of 192 in the deflections: its w_i (i >= 1) are 4 times the paper's.
 """

@@ -146,3 +146,12 @@ def test_bad_hypothesis_and_shear_force():
         slip_sequence(Specimen(), "pinned")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="shear_force"):
         interface_shear(Specimen(), -1.0)
+
+
+@pytest.mark.parametrize("n", [4, 8, 20, 64])
+def test_clamped_first_slip_leaves_the_stiffness_unchanged(n):
+    """Finding: 192 * I/4 = 48 * I, so the clamped model's first knee is at the second slip."""
+    k_cl = slip_sequence(Specimen(n_layers=n), "clamped").stiffnesses
+    k_ss = slip_sequence(Specimen(n_layers=n), "simply_supported").stiffnesses
+    assert k_cl[1] == pytest.approx(k_cl[0], rel=1e-12)
+    assert k_ss[1] == pytest.approx(k_ss[0] / 4, rel=1e-12)

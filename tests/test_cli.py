@@ -1,0 +1,65 @@
+"""The `layerjam` command line: analytic subcommand outputs, help, and bad input."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+
+from analytic import Specimen, loading_curve
+from verify.cli import build_parser, main
+
+
+def _read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k != "interfaces"}
+
+
+def test_analytic_writes_table_curves_and_plot(tmp_path, capsys):
+    rc = main(["analytic", "--preset", "paper-n12", "--w-max", "8", "--out", str(tmp_path)])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "clamped after first slip" in out and "simply supported" in out
+    assert "FINDING: Eq. 14" in out
+    curve = _read_csv(tmp_path / "curve.csv")
+    expected = loading_curve(Specimen(n_layers=12), "clamped")(curve["w_mm"])
+    assert curve["F_clamped_N"] == pytest.approx(expected)
+    events = _read_csv(tmp_path / "events_simply_supported.csv")
+    assert events["index"].tolist() == list(range(6))
+    cycle = _read_csv(tmp_path / "cycle_clamped.csv")
+    assert cycle["F_N"][0] == 0 and cycle["F_N"][-1] == 0 and cycle["unloading"].max() == 1
+    assert (tmp_path / "curve.png").stat().st_size > 10_000
+
+
+def test_overrides_and_odd_n(tmp_path, capsys):
+    rc = main(
+        ["analytic", "--n-layers", "7", "--pressure", "0.024", "--out", str(tmp_path), "--no-plot"]
+    )
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "n_layers=7" in out and "pressure=0.024" in out
+    assert "not applicable" in out
+    assert not (tmp_path / "curve.png").exists()
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "name"),
+    [
+        ("--thickness", "-0.1", "thickness"),
+        ("--n-layers", "0", "n_layers"),
+        ("--friction", "-1", "friction"),
+    ],
+)
+def test_bad_input_names_the_parameter(tmp_path, capsys, option, value, name):
+    rc = main(["analytic", option, value, "--out", str(tmp_path)])
+    assert rc == 2
+    assert name in capsys.readouterr().err
+    assert not (tmp_path / "curve.csv").exists()
+
+
+def test_help_documents_units():
+    text = build_parser()._subparsers._group_actions[0].choices["analytic"].format_help()
+    for unit in ("[mm]", "[MPa]", "w-max"):
+        assert unit in text

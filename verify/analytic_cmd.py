@@ -1,0 +1,141 @@
+"""`layerjam analytic`: the slip table of both hypotheses, the curves as CSV and a plot."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from analytic import (
+    HYPOTHESES,
+    ClosedFormError,
+    Specimen,
+    critical_loads,
+    deflection_increments,
+    deflection_increments_published,
+    dissipated_energy,
+    load_unload_cycle,
+    loading_curve,
+    slip_sequence,
+    stiffness_ratio,
+)
+
+from .io import write_csv
+from .plots import Series, plot_curves
+from .specimen_args import add_specimen_arguments, specimen_from_args
+
+LABELS = {
+    "clamped": "clamped after first slip (this paper)",
+    "simply_supported": "simply supported [71]",
+}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_specimen_arguments(parser)
+    parser.add_argument(
+        "--w-max", type=float, default=8.0, help="deflection of the cycle [mm] (default 8)"
+    )
+    parser.add_argument("--out", type=Path, default=Path("analytic-out"), help="output folder")
+    parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
+
+
+def events_table(spec: Specimen, hypothesis: str) -> str:
+    seq = slip_sequence(spec, hypothesis)  # type: ignore[arg-type]
+    lines = [
+        f"  {'i':>3}  {'interfaces (from top)':<22} {'F_i [N]':>11} {'w_i [mm]':>11} "
+        f"{'load [N]':>11} {'defl. [mm]':>11} {'K phase [N/mm]':>15}"
+    ]
+    for e in seq.events:
+        lines.append(
+            f"  {e.index:>3}  {' '.join(map(str, e.interfaces)):<22} {e.load_increment:>11.5g} "
+            f"{e.deflection_increment:>11.5g} {e.load:>11.5g} {e.deflection:>11.5g} "
+            f"{e.stiffness:>15.5g}"
+        )
+    lines.append(f"  full slip: K = {seq.full_slip_stiffness:.5g} N/mm")
+    return "\n".join(lines)
+
+
+def closed_form_check(spec: Specimen) -> str:
+    """How Eqs. 8-15 compare with the derivation for this specimen (even n only)."""
+    try:
+        f = critical_loads(spec)
+    except ClosedFormError as err:
+        return f"closed forms: not applicable ({err})"
+    seq = slip_sequence(spec)
+    lines = [
+        "closed forms (Eqs. 8-15) vs derivation: max rel. difference "
+        f"F: {np.max(np.abs(f / seq.load_increments - 1)):.1e}, "
+        f"w (Eq. 14 corrected): "
+        f"{np.max(np.abs(deflection_increments(spec) / seq.deflection_increments - 1)):.1e}"
+    ]
+    if spec.n_layers >= 6:
+        w_pub = deflection_increments_published(spec)
+        lines.append(
+            f"FINDING: Eq. 14 as published gives w_2 = {w_pub[2]:.5g} mm, the mechanics "
+            f"(and Eq. 15 at i = 2) {seq.deflection_increments[2]:.5g} mm: a factor "
+            f"{w_pub[2] / seq.deflection_increments[2]:.3g}"
+        )
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    spec = specimen_from_args(args)
+    out: Path = args.out
+    print(f"specimen: {spec}")
+    print(f"stiffness ratio jammed/unjammed = {stiffness_ratio(spec):.4g} (n^2)")
+    series = []
+    grid = np.linspace(0.0, max(args.w_max, 1e-9), 401)
+    columns: dict[str, np.ndarray] = {"w_mm": grid}
+    for hyp in HYPOTHESES:
+        print(f"\n{LABELS[hyp]}:")
+        print(events_table(spec, hyp))
+        energy = dissipated_energy(spec, args.w_max, hyp)
+        cyc = load_unload_cycle(spec, args.w_max, hyp)
+        print(
+            f"  cycle to {args.w_max:g} mm: peak {cyc.peak_load:.4g} N, residual deflection "
+            f"{cyc.residual_deflection:.4g} mm, hysteresis energy {energy:.4g} N mm"
+        )
+        curve = loading_curve(spec, hyp)
+        columns[f"F_{hyp}_N"] = curve(grid)
+        seq = slip_sequence(spec, hyp)
+        events = [
+            {
+                "index": e.index,
+                "interfaces": e.interfaces,
+                "F_i_N": e.load_increment,
+                "w_i_mm": e.deflection_increment,
+                "load_N": e.load,
+                "deflection_mm": e.deflection,
+                "phase_stiffness_N_per_mm": e.stiffness,
+            }
+            for e in seq.events
+        ]
+        write_csv(out / f"events_{hyp}.csv", rows=events)
+        w, f, branch = cyc.as_table()
+        write_csv(
+            out / f"cycle_{hyp}.csv", columns={"w_mm": w, "F_N": f, "unloading": branch.astype(int)}
+        )
+        inside = seq.deflections <= args.w_max
+        series.append(
+            Series(
+                LABELS[hyp],
+                w,
+                f,
+                seq.deflections[inside],
+                seq.loads[inside],
+                "-" if hyp == "clamped" else "--",
+            )
+        )
+    print("\n" + closed_form_check(spec))
+    write_csv(out / "curve.csv", columns=columns)
+    if not args.no_plot:
+        png = plot_curves(
+            out / "curve.png",
+            series,
+            f"n = {spec.n_layers}, p = {spec.pressure * 1e3:g} kPa, "
+            f"mu = {spec.friction:g}: load-unload to {args.w_max:g} mm",
+        )
+        print(f"plot: {png}")
+    print(f"curves: {out / 'curve.csv'}, events_*.csv, cycle_*.csv")
+    return 0

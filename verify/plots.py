@@ -1,0 +1,49 @@
+"""Matplotlib figures of load-deflection curves (off-screen, PNG)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+@dataclass(frozen=True)
+class Series:
+    """One curve of a plot, optionally with marked points (slips)."""
+
+    label: str
+    w: np.ndarray
+    f: np.ndarray
+    marks_w: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    marks_f: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    style: str = "-"
+
+
+def plot_curves(path: str | Path, series: Sequence[Series], title: str) -> Path:
+    """F-w plot of several curves with their slip points; written atomically as PNG."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=110)
+    for s in series:
+        (line,) = ax.plot(s.w, s.f, s.style, label=s.label, lw=1.6)
+        if s.marks_w.size:
+            ax.plot(s.marks_w, s.marks_f, "o", ms=3.5, color=line.get_color())
+    ax.set_xlabel("deflection w [mm]")
+    ax.set_ylabel("load F [N]")
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(path)
+    return path
