@@ -46,3 +46,6 @@ class SolverSettings:
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+DEFAULT_SETTINGS = SolverSettings()

@@ -1,0 +1,300 @@
+"""Displacement-controlled load-unload path with adaptive increments.
+
+1. Vacuum: the pressure is applied with the load point free (only symmetry and the support
+   hold the stack), so the load is zero at w = 0.
+2. Loading: the load point is moved down to ``w_max`` in increments that grow after easy steps
+   and are halved after a failed Newton solve (the failed attempt is discarded; the interface
+   history only advances on converged steps). Too many halvings raise ``ConvergenceError``.
+3. Unloading: the load point moves back up until the load returns to zero; the crossing is
+   bracketed and found by regula falsi.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from fem.interface import InterfaceState
+from fem.problem import DEFAULT_LOADING, Loading, StackProblem
+from fem.result import FEResult
+from fem.settings import DEFAULT_SETTINGS, ConvergenceError, SolverSettings
+from fem.solver import NewtonSolver
+
+
+@dataclass(frozen=True)
+class Step:
+    """One accepted step, as handed to a progress callback."""
+
+    index: int
+    phase: str
+    w: float
+    F: float
+    iterations: int
+    cuts: int
+    increment: float
+
+
+class LoadPath:
+    """State of a stack along a displacement-controlled path (one object per run)."""
+
+    def __init__(
+        self,
+        stack,
+        settings: SolverSettings = DEFAULT_SETTINGS,
+        loading: Loading = DEFAULT_LOADING,
+        friction: float | None = None,
+        pressure: float | None = None,
+        progress: Callable[[Step], None] | None = None,
+    ) -> None:
+        self.t0 = time.perf_counter()
+        self.settings = settings
+        self.problem = StackProblem(stack, settings, loading, friction, pressure)
+        self.solver = NewtonSolver(self.problem, settings)
+        self.progress = progress
+        self.scale = 2.0 * stack.specimen.width  # half model per unit width -> whole specimen
+        P = self.problem
+        self.u = np.zeros(P.n_dofs)
+        self.state = P.law.initial_state()
+        self.R = np.zeros(P.n_dofs)
+        self.u_load0 = 0.0
+        self.w = 0.0
+        self.records: list[dict] = []
+        self.fields: dict[int, dict[str, np.ndarray]] = {}
+        self.displacements: dict[int, np.ndarray] = {}
+        self._energy = dict(work=0.0, pressure_work=0.0, dissipation=0.0)
+        self._fp = np.zeros(P.n_dofs)
+        x = P.pairs.X[:, 0]
+        self._span_mask = x <= 0.5 * stack.specimen.span
+        self._n_interfaces = stack.specimen.n_layers - 1
+        self.increment = settings.initial_increment
+
+    # --- the path ------------------------------------------------------------------------
+    def pressurise(self) -> None:
+        """Apply the vacuum with the load point free; the reference state of the test."""
+        P = self.problem
+        bcs = np.concatenate([P.sym_dofs, [P.support_dof]]).astype(np.int32)
+        rep = self.solver.solve(self.u, self.state, bcs, np.zeros(bcs.size))
+        if not rep.converged:
+            raise ConvergenceError(
+                f"vacuum step: no convergence in {rep.iterations} iterations "
+                f"(residuals {rep.residuals[-3:]})"
+            )
+        self.u, self.R = rep.u, rep.R
+        self.state, _ = P.law.update(self.u, self.state)
+        self.u_load0 = float(self.u[P.load_dof])
+        self._fp = P.pressure_forces(self.u)
+        self._energy0 = (P.strain_energy(self.u), P.law.stored_energy(self.u, self.state))
+        self._record("vacuum", 0, 0)
+
+    def advance(self, w_target: float, phase: str) -> None:
+        """Move the load point to deflection ``w_target`` in adaptive increments."""
+        s = self.settings
+        while abs(w_target - self.w) > 1e-12 * max(1.0, abs(w_target)):
+            direction = np.sign(w_target - self.w)
+            cuts = 0
+            while True:
+                dw = min(self.increment, abs(w_target - self.w))
+                w_try = self.w + direction * dw
+                rep = self._attempt(w_try)
+                if rep.converged:
+                    break
+                cuts += 1
+                self.increment = dw / 2.0
+                if cuts > s.max_cuts or self.increment < s.min_increment:
+                    raise ConvergenceError(
+                        f"{phase} step {len(self.records)}: no convergence from w = "
+                        f"{self.w:.6g} mm towards w = {w_try:.6g} mm after {cuts} cuts "
+                        f"(last increment {dw:.3g} mm, residuals {_fmt(rep.residuals[-3:])})"
+                    )
+            self._accept(rep, w_try, phase, rep.iterations, cuts)
+            if rep.iterations <= s.easy_iterations and cuts == 0:
+                self.increment = min(dw * s.grow_factor, s.max_increment)
+            else:
+                self.increment = dw
+
+    def unload_to_zero_force(self, tol: float | None = None) -> None:
+        """Move the load point back until the load returns to zero (regula falsi at the end)."""
+        s = self.settings
+        F_max = float(np.max(np.abs([r["F"] for r in self.records])))
+        tol = 1e-4 * F_max if tol is None else tol
+        self.increment = max(self.increment, s.initial_increment)
+        w_floor = -abs(self.records[-1]["w"]) - 1.0
+        while self.F > tol:
+            if self.w < w_floor:
+                raise ConvergenceError(
+                    f"unloading: the load did not return to zero by w = {self.w}"
+                )
+            w_prev, F_prev = self.w, self.F
+            saved = (
+                self.u,
+                self.R,
+                self.state,
+                self.w,
+                dict(self._energy),
+                self._fp,
+                len(self.records),
+            )
+            self.advance(self.w - self.increment, "unload")
+            if self.F >= -tol:
+                continue
+            # overshot: go back and bracket the zero crossing
+            lo, F_lo, hi, F_hi = self.w, self.F, w_prev, F_prev
+            for _ in range(30):
+                self._restore(saved)
+                w_star = lo + (hi - lo) * (0.0 - F_lo) / (F_hi - F_lo)
+                self.increment = abs(self.w - w_star)
+                self.advance(w_star, "unload")
+                if abs(self.F) <= tol or abs(hi - lo) < s.min_increment:
+                    return
+                if self.F > 0:
+                    hi, F_hi = self.w, self.F
+                    saved = (
+                        self.u,
+                        self.R,
+                        self.state,
+                        self.w,
+                        dict(self._energy),
+                        self._fp,
+                        len(self.records),
+                    )
+                else:
+                    lo, F_lo = self.w, self.F
+            return
+
+    # --- internals -----------------------------------------------------------------------
+    def _attempt(self, w_try: float):
+        P = self.problem
+        bc_values = np.zeros(P.bc_dofs.size)
+        bc_values[-1] = self.u_load0 - w_try
+        return self.solver.solve(self.u, self.state, P.bc_dofs, bc_values)
+
+    def _accept(self, rep, w: float, phase: str, iterations: int, cuts: int) -> None:
+        P = self.problem
+        du = rep.u - self.u
+        fp = P.pressure_forces(rep.u)
+        e = self._energy
+        e["work"] += 0.5 * (self.R[P.load_dof] + rep.R[P.load_dof]) * du[P.load_dof]
+        e["pressure_work"] -= 0.5 * float(np.dot(self._fp + fp, du))
+        new_state, diss = P.law.update(rep.u, self.state)
+        e["dissipation"] += diss
+        self.u, self.R, self._fp, self.w = rep.u, rep.R, fp, w
+        old_state, self.state = self.state, new_state
+        self._record(phase, iterations, cuts, old_state)
+        if self.progress is not None:
+            r = self.records[-1]
+            self.progress(
+                Step(len(self.records) - 1, phase, w, r["F"], iterations, cuts, self.increment)
+            )
+
+    def _restore(self, saved) -> None:
+        self.u, self.R, self.state, self.w, energy, self._fp, n = saved
+        self._energy = dict(energy)
+        del self.records[n:]
+        for d in (self.fields, self.displacements):
+            for k in [k for k in d if k >= n]:
+                del d[k]
+
+    @property
+    def F(self) -> float:
+        """Total load [N] at the current state (2 b x reaction of the half model)."""
+        return -self.scale * float(self.R[self.problem.load_dof])
+
+    def _record(self, phase: str, iterations: int, cuts: int, state: InterfaceState | None = None):
+        P = self.problem
+        # the stick/slip status of the step: evaluated with the history *before* it
+        resp = P.law.evaluate(self.u, state if state is not None else self.state, tangent=False)
+        slipping = resp.contact & ~resp.stick
+        frac = np.zeros(self._n_interfaces)
+        for k in range(self._n_interfaces):
+            m = (P.pairs.interface == k) & self._span_mask
+            frac[k] = float(np.mean(slipping[m])) if m.any() else 0.0
+        U_bulk = P.strain_energy(self.u) - self._energy0[0]
+        U_int = P.law.stored_energy(self.u, self.state) - self._energy0[1]
+        self.records.append(
+            dict(
+                w=self.w,
+                F=self.F,
+                phase=phase,
+                iterations=iterations,
+                cuts=cuts,
+                strain_energy=U_bulk,
+                interface_energy=U_int,
+                slip_fraction=frac,
+                **self._energy,
+            )
+        )
+
+    def store_fields(self) -> None:
+        """Keep the interface fields and the displacement of the current step."""
+        i = len(self.records) - 1
+        self.fields[i] = self.problem.law.fields(self.u, self.state)
+        self.displacements[i] = self.u.copy()
+
+    def result(self, metadata: dict | None = None) -> FEResult:
+        recs = self.records[1:]  # without the vacuum step (w = 0, F = 0 is its own first row)
+        recs = self.records
+        c = self.scale
+
+        def col(key, dtype=float):
+            return np.array([r[key] for r in recs], dtype=dtype)
+
+        meta = dict(metadata or {})
+        meta.setdefault("wall_time", time.perf_counter() - self.t0)
+        meta.setdefault("timings", self.solver.timings.as_dict())
+        meta.setdefault("dofs", self.problem.n_dofs)
+        meta.setdefault("pairs", self.problem.pairs.size)
+        return FEResult(
+            w=col("w"),
+            F=col("F"),
+            phase=col("phase", object).astype(str),
+            iterations=col("iterations", int),
+            cuts=col("cuts", int),
+            work=c * col("work"),
+            pressure_work=c * col("pressure_work"),
+            strain_energy=c * col("strain_energy"),
+            interface_energy=c * col("interface_energy"),
+            dissipation=c * col("dissipation"),
+            slip_fraction=np.array([r["slip_fraction"] for r in recs]).reshape(len(recs), -1),
+            fields=dict(self.fields),
+            displacements=dict(self.displacements),
+            metadata=meta,
+            stack=self.problem.stack,
+        )
+
+
+def solve_cycle(
+    stack,
+    settings: SolverSettings = DEFAULT_SETTINGS,
+    w_max: float = 8.0,
+    progress: Callable[[Step], None] | None = None,
+    field_deflections: Sequence[float] = (),
+    unload: bool = True,
+    friction: float | None = None,
+    pressure: float | None = None,
+) -> FEResult:
+    """Vacuum, load to ``w_max`` [mm], unload to zero load: the paper's test on one stack.
+
+    Interface fields and displacements are kept at each of ``field_deflections`` (loading),
+    at ``w_max`` and at the end of unloading. ``friction``/``pressure`` override the
+    specimen's values. Raises ``ConvergenceError`` if a step cannot be converged.
+    """
+    path = LoadPath(stack, settings, friction=friction, pressure=pressure, progress=progress)
+    path.pressurise()
+    for w in sorted(float(x) for x in field_deflections if 0 < x < w_max):
+        path.advance(w, "load")
+        path.store_fields()
+    path.advance(w_max, "load")
+    path.store_fields()
+    if unload:
+        path.unload_to_zero_force()
+        path.store_fields()
+    return path.result(
+        {"specimen": stack.specimen.as_dict(), "settings": settings.as_dict(), "w_max": w_max}
+    )
+
+
+def _fmt(values) -> str:
+    return ", ".join(f"{v:.2e}" for v in values)

@@ -1,0 +1,186 @@
+"""The discrete system of one stack: bulk forms, interface law and boundary conditions.
+
+``StackProblem`` turns a ``meshes.StackMesh`` into numpy/PETSc objects: the residual R(u) and
+the Jacobian dR/du at a displacement (unrolled dof vector, serial), with the interfaces'
+contributions added in numpy. Boundary conditions are not applied here: they are dofs with
+prescribed values that the Newton solver imposes (``bc_dofs``). Forces are per unit width
+(plane strain), for the half model.
+
+Boundary conditions (paper, Section 4): u_x = 0 on the symmetry edge x = 0 of every layer;
+u_y = 0 at the bottom layer's node at the support (L/2, 0); u_y prescribed at the top layer's
+node at the load point (0, n h).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dolfinx
+import dolfinx.cpp
+import numpy as np
+import ufl
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+from petsc4py import PETSc
+
+from fem import bulk
+from fem.interface import InterfaceState, PenaltyCoulomb, assemble, pairs_from_lines
+from fem.settings import DEFAULT_SETTINGS, SolverSettings
+from meshes import tags
+
+
+@dataclass(frozen=True)
+class Loading:
+    """How the vacuum is applied (the physical model uses the defaults)."""
+
+    pressure_faces: tuple[int, ...] = (tags.TOP, tags.BOTTOM, tags.FREE_END)
+    follower: bool = True  # False: fixed-direction pressure on the reference faces (tests only)
+
+
+DEFAULT_LOADING = Loading()
+
+
+class StackProblem:
+    """Residual and Jacobian of a layer stack in three-point bending (half model, serial)."""
+
+    def __init__(
+        self,
+        stack,
+        settings: SolverSettings = DEFAULT_SETTINGS,
+        loading: Loading = DEFAULT_LOADING,
+        friction: float | None = None,
+        pressure: float | None = None,
+    ) -> None:
+        self.stack = stack
+        self.settings = settings
+        spec = stack.specimen
+        self.specimen = spec
+        self.friction = spec.friction if friction is None else friction
+        self.pressure_value = spec.pressure if pressure is None else pressure
+        mesh = stack.mesh
+        if mesh.comm.size > 1:
+            raise NotImplementedError("the interface assembly is serial: run on one process")
+        degree = stack.resolution.order
+        self.V = fem.VectorFunctionSpace(mesh, ("CG", degree))
+        self.u = fem.Function(self.V, name="displacement")
+        v = ufl.TestFunction(self.V)
+        du = ufl.TrialFunction(self.V)
+        md = {"quadrature_degree": settings.quadrature_degree}
+        dx = ufl.Measure("dx", domain=mesh, metadata=md)
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=stack.facet_tags, metadata=md)
+        ds_vac = sum((ds(tag) for tag in loading.pressure_faces[1:]), ds(loading.pressure_faces[0]))
+        self.p = fem.Constant(mesh, PETSc.ScalarType(self.pressure_value))
+        E, nu = spec.youngs_modulus, spec.poisson_ratio
+        if loading.follower:
+            pressure_form = bulk.follower_pressure_work(self.u, v, self.p, ds_vac)
+        else:
+            pressure_form = bulk.fixed_pressure_work(v, self.p, ds_vac)
+        residual = bulk.internal_work(self.u, v, E, nu, dx) + pressure_form
+        self._R = fem.form(residual)
+        self._J = fem.form(ufl.derivative(residual, self.u, du))
+        self._Rp = fem.form(pressure_form)
+        self._W = fem.form(bulk.strain_energy_density(self.u, E, nu) * dx)
+        self._b = fem_petsc.create_vector(self._R)
+        self._bp = fem_petsc.create_vector(self._Rp)
+        self.n_dofs = self.V.dofmap.index_map.size_local * self.V.dofmap.index_map_bs
+
+        coords = self.V.tabulate_dof_coordinates()
+        self.coords = coords[:, :2]
+        self.pairs = self._node_pairs(coords, degree)
+        self.law = PenaltyCoulomb(self.pairs, self.friction, settings.k_normal, settings.k_tangent)
+        self._A = self._create_matrix()
+        self.sym_dofs, self.support_dof, self.load_dof = self._bc_dofs()
+        self.bc_dofs = np.concatenate([self.sym_dofs, [self.support_dof, self.load_dof]]).astype(
+            np.int32
+        )
+
+    # --- setup ---------------------------------------------------------------------------
+    def _node_pairs(self, coords: np.ndarray, degree: int):
+        ft = self.stack.facet_tags
+        lower, upper = [], []
+        for k in range(self.specimen.n_layers - 1):
+            for side, tag in ((lower, tags.interface_lower(k)), (upper, tags.interface_upper(k))):
+                side.append(fem.locate_dofs_topological(self.V, 1, ft.find(tag)))
+        return pairs_from_lines(lower, upper, coords, degree, tol=1e-9)
+
+    def _create_matrix(self) -> PETSc.Mat:
+        pattern = fem.create_sparsity_pattern(self._J)
+        nodes = self.pairs.local_nodes().astype(np.int32)
+        for row in nodes:
+            pattern.insert(row, row)
+        pattern.assemble()
+        A = dolfinx.cpp.la.petsc.create_matrix(self.stack.mesh.comm, pattern)
+        A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
+        return A
+
+    def _bc_dofs(self) -> tuple[np.ndarray, int, int]:
+        x = self.coords
+        h = self.specimen.thickness
+        ft = self.stack.facet_tags
+        sym = fem.locate_dofs_topological(self.V, 1, ft.find(tags.SYMMETRY))
+        support = _nearest_node(x, self.stack.support_point, tol=1e-6 * h)
+        load = _nearest_node(x, self.stack.load_point, tol=1e-6 * h)
+        return 2 * np.asarray(sym, dtype=np.int64), 2 * support + 1, 2 * load + 1
+
+    # --- evaluation ----------------------------------------------------------------------
+    def set_displacement(self, u: np.ndarray) -> None:
+        self.u.x.array[:] = u
+        self.u.x.scatter_forward()
+
+    def residual(self, u: np.ndarray, state: InterfaceState) -> np.ndarray:
+        """R(u) = internal - external forces, all dofs, no boundary conditions [N/mm]."""
+        self.set_displacement(u)
+        with self._b.localForm() as b:
+            b.set(0.0)
+        fem_petsc.assemble_vector(self._b, self._R)
+        self._b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        r_int, _ = assemble(self.pairs, self.law.evaluate(u, state, tangent=False), self.n_dofs)
+        return self._b.array[: self.n_dofs].copy() + r_int
+
+    def jacobian(self, u: np.ndarray, state: InterfaceState) -> PETSc.Mat:
+        """dR/du, no boundary conditions (the solver imposes them)."""
+        self.set_displacement(u)
+        A = self._A
+        A.zeroEntries()
+        fem_petsc.assemble_matrix(A, self._J)
+        A.assemble(PETSc.Mat.AssemblyType.FLUSH)
+        _, K = assemble(self.pairs, self.law.evaluate(u, state), self.n_dofs)
+        if K is not None and K.nnz:
+            K = K.tocsr()
+            K.sum_duplicates()
+            A.setValuesCSR(
+                K.indptr.astype(np.int32),
+                K.indices.astype(np.int32),
+                K.data,
+                addv=PETSc.InsertMode.ADD_VALUES,
+            )
+        A.assemble()
+        return A
+
+    def pressure_forces(self, u: np.ndarray) -> np.ndarray:
+        """The vacuum's share of R(u): int p (cof F N) . v dA [N/mm]."""
+        self.set_displacement(u)
+        with self._bp.localForm() as b:
+            b.set(0.0)
+        fem_petsc.assemble_vector(self._bp, self._Rp)
+        return self._bp.array[: self.n_dofs].copy()
+
+    def strain_energy(self, u: np.ndarray) -> float:
+        """Elastic energy of the bulk [N mm/mm]."""
+        self.set_displacement(u)
+        return float(fem.assemble_scalar(self._W))
+
+    def force_scale(self) -> float:
+        """A force norm to measure residuals against: |vacuum forces| at u = 0, floored."""
+        fp = np.linalg.norm(self.pressure_forces(np.zeros(self.n_dofs)))
+        spec = self.specimen
+        floor = 1e-9 * spec.youngs_modulus * spec.thickness**2 / spec.span
+        return max(float(fp), floor)
+
+
+def _nearest_node(x: np.ndarray, point: tuple[float, float], tol: float) -> int:
+    dist = np.linalg.norm(x - np.asarray(point)[None, :], axis=1)
+    i = int(np.argmin(dist))
+    if dist[i] > tol:
+        raise ValueError(f"no node at {point} (nearest at distance {dist[i]:.3g} mm)")
+    return i

@@ -1,0 +1,141 @@
+"""Newton's method with a backtracking line search for a ``StackProblem``.
+
+Prescribed dofs (Dirichlet conditions) are imposed in the linear systems: each iteration asks for
+the correction that brings them the rest of the way to their targets, so the first iteration of
+a step is the linear predictor of the prescribed increment (the loaded node moves together with
+its neighbourhood instead of alone through a thin layer). Convergence: the residual on the free
+dofs below ``rtol`` times the force scale of the problem (vacuum forces and reactions), with all
+prescribed values reached. LU factorisation by MUMPS.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from petsc4py import PETSc
+
+from fem.interface import InterfaceState
+from fem.problem import StackProblem
+from fem.settings import SolverSettings
+
+
+@dataclass
+class Timings:
+    """Seconds spent, cumulated over a solver's life."""
+
+    residual: float = 0.0
+    jacobian: float = 0.0
+    linear_solve: float = 0.0
+    iterations: int = 0
+
+    def as_dict(self) -> dict[str, float]:
+        return {
+            "residual": self.residual,
+            "jacobian": self.jacobian,
+            "linear_solve": self.linear_solve,
+            "iterations": self.iterations,
+        }
+
+
+@dataclass(frozen=True)
+class NewtonReport:
+    converged: bool
+    iterations: int
+    residuals: tuple[float, ...]
+    u: np.ndarray = field(repr=False)
+    R: np.ndarray = field(repr=False)  # residual at u (reactions at the prescribed dofs)
+
+
+class NewtonSolver:
+    """Newton-Raphson with line search on R(u) = 0 for fixed interface history."""
+
+    def __init__(self, problem: StackProblem, settings: SolverSettings) -> None:
+        self.problem = problem
+        self.settings = settings
+        comm = problem.stack.mesh.comm
+        self.ksp = PETSc.KSP().create(comm)
+        self.ksp.setType("preonly")
+        pc = self.ksp.getPC()
+        pc.setType("lu")
+        pc.setFactorSolverType("mumps")
+        self._rhs = PETSc.Vec().createSeq(problem.n_dofs)
+        self._dx = PETSc.Vec().createSeq(problem.n_dofs)
+        self._xbc = PETSc.Vec().createSeq(problem.n_dofs)
+        self.timings = Timings()
+        self.scale = problem.force_scale()
+
+    def _residual(self, u: np.ndarray, state: InterfaceState) -> np.ndarray:
+        t = time.perf_counter()
+        R = self.problem.residual(u, state)
+        self.timings.residual += time.perf_counter() - t
+        return R
+
+    def solve(
+        self,
+        u0: np.ndarray,
+        state: InterfaceState,
+        bc_dofs: np.ndarray,
+        bc_values: np.ndarray,
+    ) -> NewtonReport:
+        """Solve R(u) = 0 with u[bc_dofs] = bc_values, starting from u0 (not modified)."""
+        s = self.settings
+        u = u0.copy()
+        free = np.ones(u.size, dtype=bool)
+        free[bc_dofs] = False
+        bc_dofs = np.asarray(bc_dofs, dtype=np.int32)
+        R = self._residual(u, state)
+        history: list[float] = []
+        for it in range(s.max_iterations + 1):
+            remaining = bc_values - u[bc_dofs]
+            res = float(np.linalg.norm(R[free]))
+            scale = max(self.scale, float(np.linalg.norm(R[bc_dofs])))
+            history.append(res / scale)
+            if res <= s.rtol * scale and not np.any(remaining):
+                return NewtonReport(True, it, tuple(history), u, R)
+            if it == s.max_iterations or not np.isfinite(res):
+                break
+            dx = self._direction(u, state, R, bc_dofs, remaining)
+            u, R = self._line_search(u, state, R, dx, free)
+            u[bc_dofs] = np.where(
+                np.abs(bc_values - u[bc_dofs]) <= 1e-14 * (1 + np.abs(bc_values)),
+                bc_values,
+                u[bc_dofs],
+            )
+        return NewtonReport(False, s.max_iterations, tuple(history), u, R)
+
+    def _direction(self, u, state, R, bc_dofs, remaining) -> np.ndarray:
+        t = time.perf_counter()
+        A = self.problem.jacobian(u, state)
+        self.timings.jacobian += time.perf_counter() - t
+        t = time.perf_counter()
+        self._rhs.array[:] = -R
+        self._xbc.set(0.0)
+        self._xbc.array[bc_dofs] = remaining
+        A.zeroRowsColumns(bc_dofs, 1.0, self._xbc, self._rhs)
+        self.ksp.setOperators(A)
+        self.ksp.solve(self._rhs, self._dx)
+        self.timings.linear_solve += time.perf_counter() - t
+        self.timings.iterations += 1
+        return self._dx.array.copy()
+
+    def _line_search(self, u, state, R, dx, free):
+        """Backtracking on |R_free|: the first step length giving a sufficient decrease."""
+        s = self.settings
+        r0 = float(np.linalg.norm(R[free]))
+        best = None
+        alpha = 1.0
+        for _ in range(s.line_search_max_halvings + 1 if s.line_search else 1):
+            ut = u + alpha * dx
+            Rt = self._residual(ut, state)
+            rt = float(np.linalg.norm(Rt[free]))
+            if not s.line_search or rt <= (1.0 - 1e-4 * alpha) * r0:
+                return ut, Rt
+            if best is None or rt < best[0]:
+                best = (rt, ut, Rt)
+            alpha *= 0.5
+        if best is not None and best[0] < r0:
+            return best[1], best[2]
+        ut = u + dx  # no decrease along dx: take the full step rather than stall
+        return ut, self._residual(ut, state)
