@@ -1,0 +1,221 @@
+"""The verification machinery: case files, metrics, caching/resume, failures, report, ranks.
+
+FE is replaced here by the analytical model itself (a solver that returns the clamped model's
+cycle, optionally perturbed), so each metric's verdict is known in advance.
+"""
+
+from __future__ import annotations
+
+import json
+import textwrap
+
+import numpy as np
+import pytest
+
+import analytic
+from verify.cases import CaseError, load_case, load_suite
+from verify.compare import FECurve, compare_case
+from verify.fe_store import has_fe, load_fe, save_fe
+from verify.report import read_records, write_report
+from verify.suite import assigned, run_cases
+
+CASE = """
+[case]
+name = "{name}"
+study = "Fig. 4b"
+claim = "a claim"
+suites = ["quick"]
+
+[specimen]
+preset = "paper-n20"
+n_layers = {n}
+
+[solver]
+w_max = 8.0
+
+[[check]]
+metric = "pre_slip_stiffness"
+rtol = 0.01
+
+[[check]]
+metric = "load_at"
+w = 6.0
+against = "clamped"
+rtol = 0.02
+
+[[check]]
+metric = "load_at"
+w = 6.0
+against = "simply_supported"
+rtol = 0.02
+expect = "finding"
+
+[[check]]
+metric = "energy"
+rtol = 0.02
+
+[[check]]
+metric = "first_slip_load"
+rtol = 0.01
+
+[[check]]
+metric = "slip_order"
+minimum = 1.0
+
+[[check]]
+metric = "between_bounds"
+minimum = 0.9
+"""
+
+
+def model_fe(case, scale=1.0):
+    """The clamped model's cycle as if it were an FE result."""
+    spec = case.specimen
+    cyc = analytic.load_unload_cycle(spec, case.w_max, "clamped")
+    w, f, branch = cyc.as_table()
+    # densify so that metrics see many points
+    wl = np.linspace(0, case.w_max, 161)
+    fl = cyc.loading(wl)
+    wu = np.linspace(case.w_max, cyc.residual_deflection, 81)[1:]
+    fu = cyc.unloading_load(wu)
+    onset = {
+        j: e.deflection
+        for e in analytic.slip_sequence(spec).events
+        for j in e.interfaces
+        if e.deflection <= case.w_max
+    }
+    return FECurve(
+        np.r_[wl, wu],
+        scale * np.r_[fl, fu],
+        np.r_[np.zeros(wl.size, bool), np.ones(wu.size, bool)],
+        onset,
+        {"fake": True},
+    )
+
+
+@pytest.fixture
+def cases_dir(tmp_path):
+    d = tmp_path / "cases"
+    d.mkdir()
+    (d / "a.toml").write_text(CASE.format(name="a-n20", n=20))
+    (d / "b.toml").write_text(CASE.format(name="b-n16", n=16))
+    return d
+
+
+def test_case_file_is_read(cases_dir):
+    case = load_case(cases_dir / "a.toml")
+    assert case.specimen.n_layers == 20 and case.w_max == 8.0
+    assert [c.metric for c in case.checks][:2] == ["pre_slip_stiffness", "load_at"]
+    assert case.key() == load_case(cases_dir / "a.toml").key()
+    assert case.key() != load_case(cases_dir / "b.toml").key()
+    assert [c.name for c in load_suite("quick", cases_dir)] == ["a-n20", "b-n16"]
+    assert load_suite("paper", cases_dir) == []
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "match"),
+    [
+        ('claim = "a claim"', "", "claim"),
+        ('suites = ["quick"]', 'suites = ["nightly"]', "suites"),
+        ("n_layers = 20", "n_layers = -2", "n_layers"),
+        ("n_layers = 20", "layers = 2", "layers"),
+        ('metric = "energy"', 'metric = "colour"', "unknown metric"),
+        ("w = 6.0\nagainst", "against", "needs w"),
+        ("w_max = 8.0", "w_max = -1.0", "w_max"),
+        ('expect = "finding"', 'expect = "maybe"', "expect"),
+        ("rtol = 0.01", "", "tolerance"),
+    ],
+)
+def test_bad_case_files_name_the_key(tmp_path, old, new, match):
+    text = CASE.format(name="x", n=20)
+    assert old in text
+    p = tmp_path / "x.toml"
+    p.write_text(text.replace(old, new, 1))
+    with pytest.raises(CaseError, match=match):
+        load_case(p)
+
+
+def test_metrics_on_the_model_itself(cases_dir):
+    case = load_case(cases_dir / "a.toml")
+    results = {r.check.label: r for r in compare_case(case, model_fe(case))}
+    assert all(r.status in ("pass", "finding") for r in results.values()), results
+    assert results["load_at @ 6 mm vs simply_supported"].status == "finding"  # ss is softer
+    assert results["pre_slip_stiffness vs clamped"].error < 1e-9
+    assert results["energy vs clamped"].error < 1e-3
+
+
+def test_metrics_catch_a_wrong_curve(cases_dir):
+    case = load_case(cases_dir / "a.toml")
+    results = {r.check.label: r for r in compare_case(case, model_fe(case, scale=1.05))}
+    assert results["pre_slip_stiffness vs clamped"].status == "FAIL"
+    assert results["load_at @ 6 mm vs clamped"].status == "FAIL"
+    fe = model_fe(case)
+    reordered = dict(fe.slip_onset)
+    outer = min(reordered)
+    reordered[outer], reordered[10] = reordered[10], reordered[outer]  # outer slips first
+    wrong = FECurve(fe.w, fe.force, fe.unloading, reordered)
+    r = {x.check.label: x for x in compare_case(case, wrong)}["slip_order vs clamped"]
+    assert r.status == "FAIL" and r.fe < 1.0
+
+
+def test_store_round_trip(tmp_path, cases_dir):
+    fe = model_fe(load_case(cases_dir / "a.toml"))
+    assert not has_fe(tmp_path / "x")
+    save_fe(fe, tmp_path / "x", provenance={"who": "test"})
+    back = load_fe(tmp_path / "x")
+    assert back.w == pytest.approx(fe.w) and back.force == pytest.approx(fe.force)
+    assert (back.unloading == fe.unloading).all() and back.slip_onset == pytest.approx(
+        fe.slip_onset
+    )
+
+
+def test_run_resumes_from_cache_and_survives_a_failure(tmp_path, cases_dir):
+    cases = load_suite("quick", cases_dir)
+    calls = []
+
+    def solve(case, work, progress):
+        calls.append(case.name)
+        if case.name == "b-n16":
+            raise RuntimeError("Newton did not converge at w = 3.2 mm")
+        return model_fe(case)
+
+    out, cache = tmp_path / "out", tmp_path / "cache"
+    outcomes = run_cases(cases, out, cache, solve, progress=lambda m: None)
+    assert [o.status for o in outcomes] == ["pass", "error"]
+    assert "w = 3.2 mm" in outcomes[1].message
+    calls.clear()
+    outcomes = run_cases(cases, out, cache, solve, progress=lambda m: None)
+    assert calls == ["b-n16"]  # a-n20 came from the cache, the failed one is tried again
+    assert outcomes[0].cached
+    records = read_records(out, [c.name for c in cases] + ["never-run"])
+    assert [r["status"] for r in records] == ["pass", "error", "missing"]
+    ok = write_report(out, records, "test", ["a note"])
+    assert not ok
+    md = (out / "summary.md").read_text()
+    assert "Verdict: FAIL" in md and "a note" in md and "ERROR" in md and "MISSING" in md
+    html = (out / "index.html").read_text()
+    assert "data:image/png;base64," in html  # the plot of a-n20 is embedded
+    rec = json.loads((out / "cases" / "a-n20" / "case.json").read_text())
+    assert rec["status"] == "pass" and rec["fe_meta"] == {"fake": True}
+
+
+def test_verdict_passes_when_all_pass(tmp_path, cases_dir):
+    cases = load_suite("quick", cases_dir)
+    out = tmp_path / "out"
+    run_cases(cases, out, tmp_path / "c", lambda c, w, p: model_fe(c), progress=lambda m: None)
+    assert write_report(out, read_records(out, [c.name for c in cases]), "t", [])
+    assert "Verdict: PASS" in (out / "summary.md").read_text()
+
+
+def test_ranks_share_the_cases():
+    items = list(range(7))
+    shares = [assigned(items, r, 3) for r in range(3)]  # type: ignore[arg-type]
+    assert sorted(sum(shares, [])) == items and shares[0] == [0, 3, 6]
+
+
+def test_case_files_in_the_repo_are_valid():
+    from verify.cases import CASES_DIR
+
+    for suite in ("quick", "paper"):
+        for case in load_suite(suite, CASES_DIR):
+            assert case.claim and case.checks

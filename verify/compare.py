@@ -1,0 +1,187 @@
+"""FE against the analytical model: the metrics of a case and their verdicts.
+
+This is the only layer that uses both: an FE curve (``FECurve``, plain arrays that any solver
+or a stored reference file can provide) and the analytical model of ``analytic``.
+
+Interfaces are numbered as in the analytical model: 1 .. n-1 from the top.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+import analytic
+from analytic import Specimen
+
+from .cases import Case, Check
+
+
+@dataclass(frozen=True)
+class FECurve:
+    """A load-unload curve from FE: total load F [N] at the central deflection w [mm]."""
+
+    w: np.ndarray
+    force: np.ndarray
+    unloading: np.ndarray  # bool, True on the unloading branch
+    slip_onset: dict[int, float] = field(default_factory=dict)  # interface -> w at first slip
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not (self.w.shape == self.force.shape == self.unloading.shape):
+            raise ValueError("w, force and unloading must have the same shape")
+
+    @property
+    def loading(self) -> tuple[np.ndarray, np.ndarray]:
+        keep = ~self.unloading
+        return self.w[keep], self.force[keep]
+
+    def load_at(self, w: float) -> float:
+        wl, fl = self.loading
+        if w > wl.max() * (1 + 1e-9):
+            raise ValueError(f"the FE curve stops at {wl.max():g} mm, before w = {w:g} mm")
+        return float(np.interp(w, wl, fl))
+
+    def loop_area(self) -> float:
+        """Area between the loading and unloading branches [N mm] (work in - work back)."""
+        return float(np.sum(0.5 * (self.force[1:] + self.force[:-1]) * np.diff(self.w)))
+
+
+@dataclass(frozen=True)
+class Metric:
+    """How to compute one compared quantity: FE value and model value."""
+
+    compute: Callable[[FECurve, Specimen, str, Check], tuple[float, float]]
+    unit: str
+    needs_w: bool = False
+    doc: str = ""
+
+
+def _pre_slip_stiffness(fe: FECurve, spec: Specimen, hyp: str, check: Check) -> tuple[float, float]:
+    w0 = analytic.first_slip_deflection(spec)
+    wl, fl = fe.loading
+    sel = (wl > 0) & (wl <= 0.5 * w0)
+    if sel.sum() < 1:
+        raise ValueError(f"no FE point in the pre-slip range (0, {0.5 * w0:.3g}] mm")
+    k_fe = float(np.sum(wl[sel] * fl[sel]) / np.sum(wl[sel] ** 2))  # least squares through 0
+    return k_fe, analytic.jammed_stiffness(spec)
+
+
+def _first_slip(fe: FECurve) -> float:
+    if not fe.slip_onset:
+        raise ValueError("the FE result records no slip onset (did any interface slip?)")
+    return min(fe.slip_onset.values())
+
+
+def _first_slip_deflection(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
+    return _first_slip(fe), analytic.first_slip_deflection(spec)
+
+
+def _first_slip_load(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
+    return fe.load_at(_first_slip(fe)), analytic.first_slip_load(spec)
+
+
+def _load_at(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
+    assert c.w is not None
+    curve = analytic.loading_curve(spec, hyp)  # type: ignore[arg-type]
+    return fe.load_at(c.w), float(curve(c.w))
+
+
+def _curve_error(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
+    """RMS of (F_FE - F_model) over the loading branch, relative to the model's peak load."""
+    wl, fl = fe.loading
+    model = analytic.loading_curve(spec, hyp)(wl)  # type: ignore[arg-type]
+    scale = float(np.max(np.abs(model)))
+    return float(np.sqrt(np.mean((fl - model) ** 2)) / scale), 0.0
+
+
+def _energy(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
+    if not fe.unloading.any():
+        raise ValueError("the FE result has no unloading branch")
+    w_max = float(fe.loading[0].max())
+    return fe.loop_area(), analytic.dissipated_energy(spec, w_max, hyp)  # type: ignore[arg-type]
+
+
+def _slip_order(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
+    """Fraction of FE slips in the model's order (centre first, then outward, pairs together).
+
+    The k-th interface to slip in FE must belong to the same model event as the k-th interface
+    of the model's sequence; symmetric pairs may come in either order.
+    """
+    if not fe.slip_onset:
+        raise ValueError("the FE result records no slip onset")
+    events = analytic.slip_sequence(spec).events
+    event_of = {j: e.index for e in events for j in e.interfaces}
+    model_order = [e.index for e in events for _ in e.interfaces]
+    fe_order = [event_of[j] for j, _ in sorted(fe.slip_onset.items(), key=lambda kv: kv[1])]
+    matches = sum(a == b for a, b in zip(fe_order, model_order, strict=False))
+    return matches / len(fe_order), 1.0
+
+
+def _between_bounds(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
+    """Fraction of loading points after the first slip with F_ss <= F_FE <= F_clamped (+-1%)."""
+    wl, fl = fe.loading
+    w0 = analytic.first_slip_deflection(spec)
+    sel = wl > 1.05 * w0
+    if not sel.any():
+        raise ValueError("no FE point after the first slip")
+    lo = analytic.loading_curve(spec, "simply_supported")(wl[sel])
+    hi = analytic.loading_curve(spec, "clamped")(wl[sel])
+    inside = (fl[sel] >= 0.99 * lo) & (fl[sel] <= 1.01 * hi)
+    return float(inside.mean()), 1.0
+
+
+METRICS: dict[str, Metric] = {
+    "pre_slip_stiffness": Metric(_pre_slip_stiffness, "N/mm", doc="slope up to w0/2 vs 48EI/L^3"),
+    "first_slip_deflection": Metric(_first_slip_deflection, "mm", doc="vs w0, Eq. 12"),
+    "first_slip_load": Metric(_first_slip_load, "N", doc="vs 2 F0, Eq. 8"),
+    "load_at": Metric(_load_at, "N", needs_w=True, doc="F at a given deflection"),
+    "curve_error": Metric(_curve_error, "-", doc="RMS(F_FE - F_model)/max F_model, loading"),
+    "energy": Metric(_energy, "N mm", doc="hysteresis loop area vs the Masing model"),
+    "slip_order": Metric(_slip_order, "-", doc="fraction of FE slips in the model's order"),
+    "between_bounds": Metric(_between_bounds, "-", doc="fraction of F_ss <= F_FE <= F_cl"),
+}
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    check: Check
+    fe: float
+    model: float
+    error: float  # relative if rtol, absolute if atol, the value itself if minimum
+    tolerance: float
+    status: str  # "pass", "FAIL", "finding", "finding-ok", "error"
+    message: str = ""
+
+    @property
+    def failed(self) -> bool:
+        return self.status in ("FAIL", "error")
+
+
+def evaluate(check: Check, fe: FECurve, spec: Specimen) -> CheckResult:
+    metric = METRICS[check.metric]
+    try:
+        fe_value, model_value = metric.compute(fe, spec, check.against, check)
+    except ValueError as err:
+        return CheckResult(check, np.nan, np.nan, np.nan, np.nan, "error", str(err))
+    if check.minimum is not None:
+        error, tol, ok = fe_value, check.minimum, fe_value >= check.minimum
+    elif check.rtol is not None:
+        error = abs(fe_value - model_value) / abs(model_value) if model_value else np.inf
+        tol, ok = check.rtol, error <= check.rtol
+    else:
+        assert check.atol is not None
+        error, tol = abs(fe_value - model_value), check.atol
+        ok = error <= tol
+    if check.expect == "finding":
+        status = "finding-ok" if ok else "finding"
+    else:
+        status = "pass" if ok else "FAIL"
+    return CheckResult(check, fe_value, model_value, error, tol, status)
+
+
+def compare_case(case: Case, fe: FECurve) -> list[CheckResult]:
+    return [evaluate(c, fe, case.specimen) for c in case.checks]

@@ -1,0 +1,171 @@
+"""The verification report: a Markdown summary (what CI shows) and a self-contained HTML page.
+
+Both are built from the per-case records (``cases/<name>/case.json``) alone, so a report can be
+assembled after cluster jobs wrote their records separately.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+from typing import Any
+
+from .io import atomic_write_text
+
+
+def read_records(out: Path, names: list[str] | None = None) -> list[dict[str, Any]]:
+    """Records of the named cases (all found, if None); a missing one is reported as such."""
+    folder = out / "cases"
+    if names is None:
+        paths = sorted(folder.glob("*/case.json"))
+        return [json.loads(p.read_text()) for p in paths]
+    records = []
+    for name in names:
+        p = folder / name / "case.json"
+        if p.is_file():
+            records.append(json.loads(p.read_text()))
+        else:
+            records.append(
+                {
+                    "name": name,
+                    "status": "missing",
+                    "message": "no record: not run",
+                    "checks": [],
+                    "claim": "",
+                    "study": "",
+                }
+            )
+    return records
+
+
+def verdict(records: list[dict[str, Any]]) -> bool:
+    """True when every case ran and no check that must pass failed."""
+    return bool(records) and all(r["status"] == "pass" for r in records)
+
+
+def _fmt(x: Any) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        return f"{x:.4g}"
+    return str(x)
+
+
+def _findings(records: list[dict[str, Any]]) -> list[str]:
+    lines = []
+    for r in records:
+        for c in r.get("checks", []):
+            if c["status"] == "finding":
+                lines.append(
+                    f"{r['name']}: {c['label']}: FE {_fmt(c['fe'])} vs model {_fmt(c['model'])} "
+                    f"({c['kind']} error {_fmt(c['error'])}, beyond {_fmt(c['tolerance'])}) "
+                    "- a disagreement the paper reports; not a failure"
+                )
+            elif c["status"] == "FAIL":
+                lines.append(
+                    f"**FAIL** {r['name']}: {c['label']}: FE {_fmt(c['fe'])} vs model "
+                    f"{_fmt(c['model'])} ({c['kind']} error {_fmt(c['error'])} > "
+                    f"{_fmt(c['tolerance'])})"
+                )
+        if r["status"] in ("error", "missing"):
+            lines.append(f"**{r['status'].upper()}** {r['name']}: {r.get('message', '')}")
+    return lines
+
+
+def markdown(records: list[dict[str, Any]], out_dir: Path, title: str, notes: list[str]) -> str:
+    ok = verdict(records)
+    n_pass = sum(r["status"] == "pass" for r in records)
+    out = [
+        f"# {title}",
+        "",
+        f"**Verdict: {'PASS' if ok else 'FAIL'}** - {n_pass}/{len(records)} cases pass.",
+        "",
+    ]
+    findings = _findings(records)
+    if findings or notes:
+        out += ["## Findings", ""] + [f"- {f}" for f in notes + findings] + [""]
+    out += ["## Cases", "", "| case | study | status | time [s] |", "|---|---|---|---|"]
+    for r in records:
+        out.append(
+            f"| {r['name']} | {r.get('study', '')} | {r['status']} | {_fmt(r.get('seconds'))} |"
+        )
+    out.append("")
+    for r in records:
+        out += [f"### {r['name']} ({r['status']})", "", f"Claim: {r.get('claim', '')}", ""]
+        if r.get("message"):
+            out += [f"Message: `{r['message']}`", ""]
+        if r.get("checks"):
+            out += [
+                "| check | FE | model | error | tolerance | status |",
+                "|---|---|---|---|---|---|",
+            ]
+            for c in r["checks"]:
+                out.append(
+                    f"| {c['label']} | {_fmt(c['fe'])} | {_fmt(c['model'])} | {_fmt(c['error'])} "
+                    f"({c['kind']}) | {_fmt(c['tolerance'])} | {c['status']} |"
+                )
+            out.append("")
+        for png in sorted((out_dir / "cases" / r["name"]).glob("*.png")):
+            out += [f"![{png.stem}](cases/{r['name']}/{png.name})", ""]
+    return "\n".join(out) + "\n"
+
+
+def _img(path: Path) -> str:
+    if not path.is_file():
+        return ""
+    data = base64.b64encode(path.read_bytes()).decode()
+    return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{data}">'
+
+
+def html_page(records: list[dict[str, Any]], out: Path, title: str, notes: list[str]) -> str:
+    ok = verdict(records)
+    e = html.escape
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'>",
+        f"<title>{e(title)}</title><style>",
+        "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}",
+        "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 8px}",
+        ".pass,.finding-ok{color:#176317}.FAIL,.error,.missing{color:#b00020;font-weight:bold}",
+        ".finding{color:#a55a00}img{max-width:100%;margin:.3em 0}",
+        "</style></head><body>",
+        f"<h1>{e(title)}</h1>",
+        f"<p class='{'pass' if ok else 'FAIL'}'>Verdict: {'PASS' if ok else 'FAIL'}</p>",
+    ]
+    findings = notes + _findings(records)
+    if findings:
+        parts.append("<h2>Findings</h2><ul>")
+        parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
+        parts.append("</ul>")
+    for r in records:
+        parts.append(
+            f"<h2>{e(r['name'])} <span class='{e(r['status'])}'>{e(r['status'])}</span></h2>"
+        )
+        parts.append(f"<p><b>{e(r.get('study', ''))}</b> {e(r.get('claim', ''))}</p>")
+        if r.get("message"):
+            parts.append(f"<pre>{e(r['message'])}</pre>")
+        if r.get("checks"):
+            parts.append(
+                "<table><tr><th>check</th><th>FE</th><th>model</th><th>error</th>"
+                "<th>tolerance</th><th>status</th></tr>"
+            )
+            for c in r["checks"]:
+                parts.append(
+                    f"<tr><td>{e(c['label'])}</td><td>{_fmt(c['fe'])}</td><td>{_fmt(c['model'])}</td>"
+                    f"<td>{_fmt(c['error'])} ({c['kind']})</td><td>{_fmt(c['tolerance'])}</td>"
+                    f"<td class='{e(c['status'])}'>{e(c['status'])}</td></tr>"
+                )
+            parts.append("</table>")
+        folder = out / "cases" / r["name"]
+        for png in sorted(folder.glob("*.png")):
+            parts.append(_img(png))
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def write_report(out: Path, records: list[dict[str, Any]], title: str, notes: list[str]) -> bool:
+    """Write summary.md and index.html into ``out``; return the verdict."""
+    atomic_write_text(out / "summary.md", markdown(records, out, title, notes))
+    atomic_write_text(out / "index.html", html_page(records, out, title, notes))
+    return verdict(records)

@@ -1,0 +1,161 @@
+"""Run the cases of a suite: FE (cached by its inputs), comparison, per-case record and plot.
+
+A run survives being killed: every finished FE result sits in the cache under the hash of its
+inputs (``Case.key``) and is reused; a case that fails (no convergence, bad input) is recorded as
+an error and the others go on. Under MPI every rank takes every size-th case and solves it on
+its own communicator; rank 0 writes the report once all are done. A cluster job can run a single
+case (``case_index``) and a last job assemble the report from the records.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import analytic
+
+from .cases import Case
+from .compare import CheckResult, FECurve, compare_case
+from .fe_store import has_fe, load_fe, save_fe
+from .io import write_json
+from .plots import Series, plot_curves
+
+Solve = Callable[[Case, Path, Callable[[str], None]], FECurve]
+RECORD = "case.json"
+
+
+@dataclass(frozen=True)
+class CaseOutcome:
+    case: Case
+    status: str  # "pass", "FAIL", "error"
+    checks: tuple[CheckResult, ...]
+    message: str
+    seconds: float
+    cached: bool
+
+
+def case_dir(out: Path, case: Case) -> Path:
+    return out / "cases" / case.name
+
+
+def run_case(
+    case: Case,
+    out: Path,
+    cache: Path,
+    solve: Solve,
+    progress: Callable[[str], None] = print,
+    reference: Path | None = None,
+) -> CaseOutcome:
+    """FE result (from ``reference``, the cache, or a new solve), checks, record and plot."""
+    t0 = time.perf_counter()
+    work = cache / f"{case.name}-{case.key()}"
+    cached = True
+    try:
+        if reference is not None:
+            if not has_fe(reference / case.name):
+                raise FileNotFoundError(f"no reference data for {case.name} in {reference}")
+            fe = load_fe(reference / case.name)
+        elif has_fe(work):
+            fe = load_fe(work)
+            progress(f"[{case.name}] cached FE result {work}")
+        else:
+            cached = False
+            fe = solve(case, work, progress)
+            save_fe(fe, work, provenance={"case": case.name, **case.inputs()})
+    except Exception as err:  # a failed case is reported; the others go on
+        msg = f"{type(err).__name__}: {err}"
+        progress(f"[{case.name}] ERROR {msg}")
+        outcome = CaseOutcome(case, "error", (), msg, time.perf_counter() - t0, False)
+        _write_record(outcome, out, None, traceback.format_exc())
+        return outcome
+    results = tuple(compare_case(case, fe))
+    status = "FAIL" if any(r.failed for r in results) else "pass"
+    outcome = CaseOutcome(case, status, results, "", time.perf_counter() - t0, cached)
+    _write_record(outcome, out, fe, "")
+    plot_case(case, fe, case_dir(out, case) / "curve.png")
+    progress(f"[{case.name}] {status} ({outcome.seconds:.1f} s)")
+    return outcome
+
+
+def _write_record(outcome: CaseOutcome, out: Path, fe: FECurve | None, trace: str) -> None:
+    c = outcome.case
+    record: dict[str, Any] = {
+        "name": c.name,
+        "study": c.study,
+        "claim": c.claim,
+        "status": outcome.status,
+        "message": outcome.message,
+        "traceback": trace,
+        "seconds": outcome.seconds,
+        "cached": outcome.cached,
+        "inputs": c.inputs(),
+        "checks": [
+            {
+                "label": r.check.label,
+                "metric": r.check.metric,
+                "against": r.check.against,
+                "expect": r.check.expect,
+                "fe": _num(r.fe),
+                "model": _num(r.model),
+                "error": _num(r.error),
+                "tolerance": _num(r.tolerance),
+                "kind": "minimum"
+                if r.check.minimum is not None
+                else ("rtol" if r.check.rtol is not None else "atol"),
+                "status": r.status,
+                "message": r.message,
+            }
+            for r in outcome.checks
+        ],
+        "fe_meta": fe.meta if fe is not None else {},
+    }
+    write_json(case_dir(out, c) / RECORD, record)
+
+
+def _num(x: float) -> float | None:
+    return None if x is None or not np.isfinite(x) else float(x)
+
+
+def plot_case(case: Case, fe: FECurve, png: Path) -> Path:
+    spec = case.specimen
+    series = [Series("FE", fe.w, fe.force, style="k-")]
+    for hyp, style in (("clamped", "-"), ("simply_supported", "--")):
+        cyc = analytic.load_unload_cycle(spec, float(fe.loading[0].max()), hyp)  # type: ignore[arg-type]
+        w, f, _ = cyc.as_table()
+        seq = analytic.slip_sequence(spec, hyp)  # type: ignore[arg-type]
+        keep = seq.deflections <= cyc.w_max
+        label = "model, clamped" if hyp == "clamped" else "model, simply supported"
+        series.append(Series(label, w, f, seq.deflections[keep], seq.loads[keep], style))
+    title = (
+        f"{case.name}: n = {spec.n_layers}, p = {spec.pressure * 1e3:g} kPa, mu = {spec.friction:g}"
+    )
+    return plot_curves(png, series, title)
+
+
+def assigned(cases: list[Case], rank: int, size: int) -> list[Case]:
+    """Round-robin share of the cases for one MPI rank (same order on every rank)."""
+    return [c for i, c in enumerate(cases) if i % size == rank]
+
+
+def run_cases(
+    cases: list[Case],
+    out: Path,
+    cache: Path,
+    solve: Solve,
+    rank: int = 0,
+    size: int = 1,
+    progress: Callable[[str], None] = print,
+    reference: Path | None = None,
+) -> list[CaseOutcome]:
+    mine = assigned(cases, rank, size)
+    outcomes = []
+    for i, case in enumerate(mine, 1):
+        progress(f"[rank {rank}] case {i}/{len(mine)}: {case.name} ({case.study})")
+        outcomes.append(run_case(case, out, cache, solve, progress, reference))
+    return outcomes
