@@ -6,7 +6,7 @@ import csv
 import json
 import os
 import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +34,7 @@ def write_json(path: str | Path, data: Any) -> Path:
 
 def write_csv(
     path: str | Path,
-    columns: Mapping[str, Sequence[Any]] | None = None,
+    columns: Mapping[str, Any] | None = None,
     rows: Iterable[Mapping[str, Any]] | None = None,
 ) -> Path:
     """CSV that pandas reads: either column arrays of equal length or a list of row dicts."""

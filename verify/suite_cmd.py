@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from .cases import CASES_DIR, SUITES, load_suite
 from .findings import analytic_findings
@@ -56,7 +57,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--list", action="store_true", help="list the suite's cases and exit")
 
 
-def _solver():
+def _solver() -> Any:
     from .fe_runner import solve_case
 
     return solve_case
