@@ -63,3 +63,26 @@ def test_help_documents_units():
     text = build_parser()._subparsers._group_actions[0].choices["analytic"].format_help()
     for unit in ("[mm]", "[MPa]", "w-max"):
         assert unit in text
+
+
+def test_study_and_design(tmp_path, capsys):
+    rc = main(
+        [
+            "analytic",
+            "--study",
+            "pressure=0.024,0.048,0.068",
+            "--thickness-budget",
+            "10",
+            "--out",
+            str(tmp_path),
+            "--no-plot",
+        ]
+    )
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "n = 100, stiffness ratio 1e+04" in out
+    study = _read_csv(tmp_path / "study.csv")
+    assert study["pressure"].tolist() == [0.024, 0.048, 0.068]
+    assert (study["energy_clamped"] > 0).all()
+    assert main(["analytic", "--study", "colour=1,2", "--out", str(tmp_path)]) == 2
+    assert "--study" in capsys.readouterr().err

@@ -14,12 +14,15 @@ from analytic import (
     critical_loads,
     deflection_increments,
     deflection_increments_published,
+    design_for_thickness,
     dissipated_energy,
     load_unload_cycle,
     loading_curve,
+    parameter_study,
     slip_sequence,
     stiffness_ratio,
 )
+from analytic.design import STUDY_PARAMETERS
 
 from .io import write_csv
 from .plots import Series, plot_curves
@@ -38,6 +41,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out", type=Path, default=Path("analytic-out"), help="output folder")
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
+    parser.add_argument(
+        "--study",
+        metavar="PARAM=V1,V2,...",
+        help="parameter study around the specimen (Figs. 4, 6), e.g. n_layers=8,12,16,20 or "
+        f"pressure=0.024,0.048,0.068 [MPa]; PARAM one of {', '.join(STUDY_PARAMETERS)}; "
+        "writes study.csv",
+    )
+    parser.add_argument(
+        "--thickness-budget",
+        type=float,
+        metavar="T",
+        help="design (Section 5.5): how many layers of the specimen's h fit T [mm], and what "
+        "stiffness ratio and first-slip load they give",
+    )
 
 
 def events_table(spec: Specimen, hypothesis: str) -> str:
@@ -138,4 +155,38 @@ def run(args: argparse.Namespace) -> int:
         )
         print(f"plot: {png}")
     print(f"curves: {out / 'curve.csv'}, events_*.csv, cycle_*.csv")
+    if args.study:
+        rows = run_study(spec, args.study, args.w_max)
+        write_csv(out / "study.csv", rows=rows)
+        print(f"study ({len(rows)} rows): {out / 'study.csv'}")
+        for r in rows:
+            print("  " + ", ".join(f"{k}={_short(v)}" for k, v in list(r.items())[:8]))
+    if args.thickness_budget is not None:
+        d = design_for_thickness(args.thickness_budget, spec)
+        print(
+            f"design for {args.thickness_budget:g} mm of {spec.thickness:g} mm layers: "
+            f"n = {d.n_layers}, stiffness ratio {d.stiffness_ratio:.4g}, jammed stiffness "
+            f"{d.jammed_stiffness:.4g} N/mm, first slip at {d.first_slip_load:.4g} N / "
+            f"{d.first_slip_deflection:.4g} mm"
+        )
     return 0
+
+
+def run_study(spec: Specimen, text: str, w_max: float) -> list[dict[str, object]]:
+    """Parse PARAM=V1,V2,... and run ``analytic.parameter_study``."""
+    name, sep, values = text.partition("=")
+    name = name.strip()
+    if not sep or name not in STUDY_PARAMETERS:
+        raise ValueError(f"--study must be PARAM=V1,V2,... with PARAM in {STUDY_PARAMETERS}")
+    kind = int if name == "n_layers" else float
+    try:
+        parsed = [kind(v) for v in values.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"--study: values of {name} must be {kind.__name__}s: {values}") from None
+    if not parsed:
+        raise ValueError("--study: no values given")
+    return parameter_study(spec, name, parsed, w_max=w_max)
+
+
+def _short(v: object) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
