@@ -219,3 +219,29 @@ def test_case_files_in_the_repo_are_valid():
     for suite in ("quick", "paper"):
         for case in load_suite(suite, CASES_DIR):
             assert case.claim and case.checks
+
+
+def test_verify_command_end_to_end(tmp_path, cases_dir, monkeypatch, capsys):
+    import verify.suite_cmd as cmd
+    from verify.cli import main
+
+    monkeypatch.setattr(cmd, "_solver", lambda: lambda c, w, p: model_fe(c))
+    monkeypatch.setattr(cmd, "REFERENCE_DIR", tmp_path / "reference")
+    out, cache = tmp_path / "out", tmp_path / "cache"
+    common = ["--cases-dir", str(cases_dir), "--out", str(out), "--cache", str(cache)]
+    assert main(["verify", *common, "--list"]) == 0
+    assert "a-n20" in capsys.readouterr().out
+    # one case per cluster job, then the report
+    assert main(["verify", *common, "--case-index", "1"]) == 0
+    assert not (out / "summary.md").exists()
+    assert main(["verify", *common, "--report-only"]) == 1  # a-n20 not run yet: missing
+    assert main(["verify", *common, "--store-reference"]) == 0
+    assert "Verdict: PASS" in (out / "summary.md").read_text()
+    ref = json.loads((tmp_path / "reference" / "a-n20" / "fe_record.json").read_text())
+    assert ref["provenance"]["specimen"]["n_layers"] == 20
+    assert "numpy" in ref["provenance"]["software"] and ref["provenance"]["revision"]
+    # compare against the stored reference without solving
+    monkeypatch.setattr(cmd, "_solver", lambda: pytest.fail("must not solve"))
+    assert main(["verify", *common, "--use-reference", "--out", str(tmp_path / "o2")]) == 0
+    assert main(["verify", *common, "--case-index", "7"]) == 2
+    assert "--case-index" in capsys.readouterr().err

@@ -6,7 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from .cases import CASES_DIR, SUITES, load_suite
+from .cases import CASES_DIR, SUITES, Case, load_suite
+from .fe_store import has_fe, load_fe, save_fe
 from .findings import analytic_findings
 from .report import read_records, write_report
 from .suite import run_cases
@@ -55,6 +56,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"compare against the stored FE reference curves ({REFERENCE_DIR}) instead of solving",
     )
     parser.add_argument("--list", action="store_true", help="list the suite's cases and exit")
+    parser.add_argument(
+        "--store-reference",
+        action="store_true",
+        help=f"after the run, copy the FE results into {REFERENCE_DIR} (regenerates the stored "
+        "reference curves, with provenance)",
+    )
 
 
 def _solver() -> Any:
@@ -95,6 +102,14 @@ def run(args: argparse.Namespace) -> int:
         )
         run_cases(cases, args.out, args.cache, solve, rank, size, progress, reference)  # type: ignore[arg-type]
     comm.Barrier()
+    if args.store_reference and rank == 0 and not args.use_reference:
+        for case in cases:
+            stored = store_reference(case, args.cache, REFERENCE_DIR)
+            print(
+                f"reference: {case.name} -> {stored}"
+                if stored
+                else f"reference: {case.name} has no FE result (failed?); not stored"
+            )
     if single or rank != 0:
         return 0
     records = read_records(args.out, names)
@@ -106,3 +121,53 @@ def run(args: argparse.Namespace) -> int:
         f"/{len(records)} cases pass)"
     )
     return 0 if ok else 1
+
+
+def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
+    """Copy a case's cached FE result into the reference folder, with provenance."""
+    work = cache / f"{case.name}-{case.key()}"
+    if not has_fe(work):
+        return None
+    fe = load_fe(work)
+    return save_fe(fe, reference / case.name, provenance=provenance(case))
+
+
+def provenance(case: Case) -> dict[str, Any]:
+    """Parameters, resolution, solver settings, software versions and code revision."""
+    import platform
+    import subprocess
+
+    versions: dict[str, str] = {"python": platform.python_version()}
+    for mod in ("numpy", "scipy", "dolfinx", "gmsh", "petsc4py", "ufl", "basix"):
+        try:
+            versions[mod] = str(__import__(mod).__version__)
+        except Exception:  # noqa: BLE001 - absent or without a version: say so
+            versions[mod] = "unavailable"
+    try:
+        rev = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=Path(__file__).resolve().parent,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "analytic", "meshes", "fem", "verify"],
+            capture_output=True,
+            text=True,
+            cwd=Path(__file__).resolve().parent,
+        ).stdout.strip()
+        revision = rev + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        revision = "unknown"
+    import datetime
+
+    return {
+        "case": case.name,
+        "study": case.study,
+        "claim": case.claim,
+        **case.inputs(),
+        "software": versions,
+        "revision": revision,
+        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    }
