@@ -17,13 +17,13 @@ from dataclasses import asdict, fields
 from pathlib import Path
 
 import gmsh
-from dolfinx.io import XDMFFile, gmshio
+from dolfinx.io import XDMFFile
 from mpi4py import MPI
 
 from analytic.specimen import Specimen
-from meshes.gmsh_model import build_model, gmsh_session
+from meshes.gmsh_model import build_model
 from meshes.resolution import DEFAULT_RESOLUTION, MeshError, Resolution, check_against
-from meshes.stack import GDIM, StackMesh, stack_mesh
+from meshes.stack import StackMesh, mesh_from_rank0, stack_mesh
 
 FORMAT_VERSION = 1
 MSH, XDMF, H5, META = "stack.msh", "stack.xdmf", "stack.h5", "meta.json"
@@ -72,24 +72,27 @@ def write_mesh(
     check_against(specimen, resolution)
     folder = Path(folder)
     tmp = _make_tmp(folder, comm)
-    if comm.rank == 0:
-        with gmsh_session():
-            build_model(specimen, resolution)
-            gmsh.option.setNumber("Mesh.Binary", 1)
-            gmsh.write(str(tmp / MSH))
-            if not isinstance(source, StackMesh):
-                mesh, ct, ft = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
-    elif not isinstance(source, StackMesh):
-        mesh, ct, ft = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
-    stack = (
-        source if isinstance(source, StackMesh) else stack_mesh(mesh, ct, ft, specimen, resolution)
-    )
-    _write_xdmf(stack, tmp / XDMF)
-    if comm.rank == 0:
-        (tmp / META).write_text(json.dumps(_parameters(specimen, resolution), indent=2) + "\n")
-        for name in (H5, XDMF, MSH, META):
-            os.replace(tmp / name, folder / name)
-        shutil.rmtree(tmp)
+
+    def make_model() -> None:
+        build_model(specimen, resolution)
+        gmsh.option.setNumber("Mesh.Binary", 1)
+        gmsh.write(str(tmp / MSH))
+
+    try:
+        if isinstance(source, StackMesh):
+            stack = source
+            mesh_from_rank0(comm, make_model, distribute=False)
+        else:
+            mesh, ct, ft = mesh_from_rank0(comm, make_model)
+            stack = stack_mesh(mesh, ct, ft, specimen, resolution)
+        _write_xdmf(stack, tmp / XDMF)
+        if comm.rank == 0:
+            (tmp / META).write_text(json.dumps(_parameters(specimen, resolution), indent=2) + "\n")
+            for name in (H5, XDMF, MSH, META):  # meta.json last: it marks the folder complete
+                os.replace(tmp / name, folder / name)
+    finally:
+        if comm.rank == 0:
+            shutil.rmtree(tmp, ignore_errors=True)
     comm.barrier()
     return stack
 
@@ -120,11 +123,7 @@ def read_msh(path: str | os.PathLike, comm: MPI.Comm = MPI.COMM_WORLD):
     DOLFINx 0.5.2's ``gmshio.read_from_msh`` is broken (it finalises gmsh, then returns an
     undefined name); this is what it should do.
     """
-    if comm.rank == 0:
-        with gmsh_session("read"):
-            gmsh.merge(str(path))
-            return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
-    return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
+    return mesh_from_rank0(comm, lambda: gmsh.merge(str(path)))
 
 
 def _parameters(specimen: Specimen, resolution: Resolution) -> dict:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import dolfinx.mesh
 import gmsh
@@ -11,7 +13,7 @@ from mpi4py import MPI
 
 from analytic.specimen import Specimen
 from meshes.gmsh_model import build_model, gmsh_session
-from meshes.resolution import DEFAULT_RESOLUTION, Resolution, check_against
+from meshes.resolution import DEFAULT_RESOLUTION, MeshError, Resolution, check_against
 
 GDIM = 2
 
@@ -34,13 +36,35 @@ def build_stack(
 ) -> StackMesh:
     """Mesh the stack with gmsh on rank 0 of ``comm`` and distribute it with DOLFINx."""
     check_against(specimen, resolution)
+    mesh, cell_tags, facet_tags = mesh_from_rank0(comm, lambda: build_model(specimen, resolution))
+    return stack_mesh(mesh, cell_tags, facet_tags, specimen, resolution)
+
+
+def mesh_from_rank0(
+    comm: MPI.Comm, make_model: Callable[[], None], distribute: bool = True
+) -> tuple[Any, Any, Any] | None:
+    """Run ``make_model`` in a gmsh session on rank 0, then distribute its mesh with DOLFINx.
+
+    Returns (mesh, cell_tags, facet_tags), or None if not ``distribute``. An error on rank 0
+    is raised on every rank (as MeshError on the others) instead of leaving them waiting.
+    """
     if comm.rank == 0:
         with gmsh_session():
-            build_model(specimen, resolution)
-            mesh, cell_tags, facet_tags = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
-    else:
-        mesh, cell_tags, facet_tags = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
-    return stack_mesh(mesh, cell_tags, facet_tags, specimen, resolution)
+            try:
+                make_model()
+            except Exception as error:
+                comm.bcast(f"{type(error).__name__}: {error}", root=0)
+                raise
+            comm.bcast(None, root=0)
+            if not distribute:
+                return None
+            return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
+    failure = comm.bcast(None, root=0)
+    if failure is not None:
+        raise MeshError(f"meshing failed on rank 0: {failure}")
+    if not distribute:
+        return None
+    return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
 
 
 def stack_mesh(

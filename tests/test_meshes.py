@@ -398,6 +398,17 @@ def test_impossible_geometry_names_the_parameter() -> None:
     assert isinstance(MeshError("x"), ValueError)
 
 
+def test_a_failing_gmsh_model_raises_and_leaves_gmsh_usable() -> None:
+    from meshes.stack import mesh_from_rank0
+
+    def broken() -> None:
+        raise RuntimeError("no geometry")
+
+    with pytest.raises(RuntimeError, match="no geometry"):
+        mesh_from_rank0(MPI.COMM_WORLD, broken)
+    assert build_stack(specimen(1, 0.0), COARSE).mesh.topology.index_map(2).size_global > 0
+
+
 # --- CLI ---------------------------------------------------------------------------------
 
 
@@ -485,7 +496,7 @@ def test_dolfinx_reads_the_mesh_on_two_ranks(tmp_path: Path) -> None:
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
     command = [mpirun, "-n", "2", "--oversubscribe", PYTHON, str(script), str(tmp_path / "cache")]
-    done = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300, cwd=REPO)
+    done = subprocess.run(command, capture_output=True, text=True, env=env, timeout=120, cwd=REPO)
     assert done.returncode == 0, done.stderr[-3000:]
     line = next(x for x in done.stdout.splitlines() if x.startswith("RESULT "))
     results = json.loads(line[len("RESULT ") :])
