@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dolfinx.mesh
 import numpy as np
+from dolfinx import fem
 
 from meshes import tags
 from meshes.resolution import MeshError
@@ -58,3 +59,24 @@ def interface_pairs(stack: StackMesh, k: int) -> tuple[np.ndarray, np.ndarray]:
 def _sorted_by_x(stack: StackMesh, nodes: np.ndarray) -> np.ndarray:
     x = stack.mesh.geometry.x[nodes]
     return nodes[np.lexsort((x[:, 1], x[:, 0]))]
+
+
+def interface_dof_pairs(space: fem.FunctionSpace, stack: StackMesh, k: int) -> tuple:
+    """(lower, upper): dofs (block indices for a vector space) of interface k, paired.
+
+    ``space`` is a Lagrange space on ``stack.mesh`` (any degree). Sorted by x; lower[i] and
+    upper[i] sit at the same point. Local to this process (serial use, as interface_pairs).
+    """
+    coordinates = space.tabulate_dof_coordinates()
+    sides = []
+    for tag in (tags.interface_lower(k), tags.interface_upper(k)):
+        dofs = fem.locate_dofs_topological(space, 1, stack.facet_tags.find(tag))
+        x = coordinates[dofs]
+        sides.append(dofs[np.lexsort((x[:, 1], x[:, 0]))])
+    lower, upper = sides
+    scale = stack.specimen.thickness
+    if len(lower) != len(upper) or not np.allclose(
+        coordinates[lower], coordinates[upper], rtol=0, atol=1e-9 * scale
+    ):
+        raise MeshError(f"interface {k}: the two sides' dofs do not coincide one to one")
+    return lower, upper

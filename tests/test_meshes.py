@@ -26,7 +26,7 @@ from analytic.specimen import Specimen
 from meshes import MeshError, Resolution, StackMesh, build_stack, tags
 from meshes.cli import main as mesh_cli
 from meshes.grading import graded_division, x_nodes, x_segments
-from meshes.interfaces import facet_nodes, interface_pairs, tagged_nodes
+from meshes.interfaces import facet_nodes, interface_dof_pairs, interface_pairs, tagged_nodes
 from meshes.io import cache_key, cached_stack, read_stack, write_mesh
 from meshes.summary import mesh_summary
 
@@ -139,6 +139,20 @@ def test_interface_sides_match_one_to_one(stack: StackMesh) -> None:
         assert set(pair_lower) == set(lower) and set(pair_upper) == set(upper)
         np.testing.assert_array_equal(mesh.geometry.x[pair_lower], mesh.geometry.x[pair_upper])
         assert np.all(mesh.geometry.x[lower, 1] == (k + 1) * stack.specimen.thickness)
+
+
+@pytest.mark.parametrize("degree", [1, 2])
+def test_interface_dof_pairs_of_a_vector_space(stack: StackMesh, degree: int) -> None:
+    space = fem.VectorFunctionSpace(stack.mesh, ("Lagrange", degree))
+    coordinates = space.tabulate_dof_coordinates()
+    n_x = len(x_nodes(stack.specimen, stack.resolution)) - 1
+    for k in range(stack.specimen.n_layers - 1):
+        lower, upper = interface_dof_pairs(space, stack, k)
+        assert len(lower) == len(upper) == degree * n_x + 1
+        assert not set(lower) & set(upper)
+        # dof coordinates are pushed forward through each cell: equal up to round-off
+        np.testing.assert_allclose(coordinates[lower], coordinates[upper], rtol=0, atol=1e-13)
+        assert np.all(np.diff(coordinates[lower, 0]) > 0)
 
 
 # --- measures of the tags ----------------------------------------------------------------
