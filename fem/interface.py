@@ -42,11 +42,20 @@ import numpy as np
 _B_G = np.zeros((2, 12))
 _B_G[:, 6:8] = np.eye(2)  # up(i)
 _B_G[:, 4:6] = -np.eye(2)  # low(i)
-_B_D = np.zeros((2, 12))
-_B_D[:, 8:10] = 0.5 * np.eye(2)
-_B_D[:, 10:12] = 0.5 * np.eye(2)
-_B_D[:, 0:2] = -0.5 * np.eye(2)
-_B_D[:, 2:4] = -0.5 * np.eye(2)
+
+
+def _frame_map(lower_share: float) -> np.ndarray:
+    """d = xbar(i+1) - xbar(i-1) with xbar = a x_low + (1 - a) x_up: its 2x12 map."""
+    a = lower_share
+    B = np.zeros((2, 12))
+    B[:, 8:10] = a * np.eye(2)
+    B[:, 10:12] = (1 - a) * np.eye(2)
+    B[:, 0:2] = -a * np.eye(2)
+    B[:, 2:4] = -(1 - a) * np.eye(2)
+    return B
+
+
+_B_D = _frame_map(0.5)
 
 
 @dataclass(frozen=True)
@@ -190,6 +199,10 @@ class PenaltyCoulomb:
     friction: float
     k_normal: float
     k_tangent: float
+    frame_lower_share: float = 0.5  # the frame follows a x_low + (1 - a) x_up
+    # pressure already applied to both sides as a follower load (the vacuum, each layer in the
+    # bag): the pairs then transmit p_N - background; Coulomb still acts on the full p_N.
+    background_pressure: float = 0.0
 
     def initial_state(self) -> InterfaceState:
         return InterfaceState.zero(self.pairs.size)
@@ -204,11 +217,8 @@ class PenaltyCoulomb:
         q = self.gather(u)
         uv = q.reshape(-1, 6, 2)
         g = uv[:, 3] - uv[:, 2]
-        d = (
-            pairs.X[pairs.next]
-            - pairs.X[pairs.prev]
-            + 0.5 * (uv[:, 4] + uv[:, 5] - uv[:, 0] - uv[:, 1])
-        )
+        BD = _frame_map(self.frame_lower_share)
+        d = pairs.X[pairs.next] - pairs.X[pairs.prev] + q @ BD.T
         ld = np.linalg.norm(d, axis=1)
         t = d / ld[:, None]
         n = np.stack([-t[:, 1], t[:, 0]], axis=1)
@@ -221,15 +231,16 @@ class PenaltyCoulomb:
         pN = np.where(contact, pN_trial, 0.0)
         t_trial = state.lambda_t + kT * (gT - state.slip)
         limit = mu * pN
-        stick = contact & (np.abs(t_trial) <= limit)
+        stick = contact & (np.abs(t_trial) <= limit) & (limit > 0.0)
         sgn = np.sign(t_trial)
         tT = np.where(stick, t_trial, limit * sgn)
 
         # gradients of g_N, g_T with respect to the 12 local dofs
-        gradN = n @ _B_G + (-gT / ld)[:, None] * (n @ _B_D)
-        gradT = t @ _B_G + (gN / ld)[:, None] * (n @ _B_D)
+        gradN = n @ _B_G + (-gT / ld)[:, None] * (n @ BD)
+        gradT = t @ _B_G + (gN / ld)[:, None] * (n @ BD)
         w = pairs.weight
-        residual = w[:, None] * (-pN[:, None] * gradN + tT[:, None] * gradT)
+        pX = pN - self.background_pressure  # the normal traction the pair transmits
+        residual = w[:, None] * (-pX[:, None] * gradN + tT[:, None] * gradT)
         if not tangent:
             return InterfaceResponse(
                 gN, gT, pN, tT, contact, stick, residual, np.zeros((0, 12, 12))
@@ -249,12 +260,12 @@ class PenaltyCoulomb:
         mixT = nn * inv[:, None, None]  # d t / d d
         ddN = (gT[:, None, None] * sym - gN[:, None, None] * nn) * inv2[:, None, None]
         ddT = (-gT[:, None, None] * nn - gN[:, None, None] * sym) * inv2[:, None, None]
-        BG, BD = _B_G, _B_D
+        BG = _B_G
         HN = BG.T @ mixN @ BD
         HN = HN + HN.transpose(0, 2, 1) + BD.T @ ddN @ BD
         HT = BG.T @ mixT @ BD
         HT = HT + HT.transpose(0, 2, 1) + BD.T @ ddT @ BD
-        K += -pN[:, None, None] * HN + tT[:, None, None] * HT
+        K += -pX[:, None, None] * HN + tT[:, None, None] * HT
         K *= w[:, None, None]
         return InterfaceResponse(gN, gT, pN, tT, contact, stick, residual, K)
 

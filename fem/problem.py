@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import dolfinx
 import dolfinx.cpp
+import dolfinx.mesh
 import numpy as np
 import ufl
 from dolfinx import fem
@@ -35,6 +36,11 @@ class Loading:
 
     pressure_faces: tuple[int, ...] = (tags.TOP, tags.BOTTOM, tags.FREE_END)
     follower: bool = True  # False: fixed-direction pressure on the reference faces (tests only)
+    # Each layer in the bag: the vacuum also acts on both sides of every interface (follower,
+    # exact deformed area), and the interface law transmits only p_N - p. In the continuum
+    # this is an identity; with node pairs it removes an O(p x slip) error (the exposed strips
+    # at the staggered free ends) that otherwise stiffens a slipped stack (see the tests).
+    interfaces_in_bag: bool = True
 
 
 DEFAULT_LOADING = Loading()
@@ -67,8 +73,9 @@ class StackProblem:
         du = ufl.TrialFunction(self.V)
         md = {"quadrature_degree": settings.quadrature_degree}
         dx = ufl.Measure("dx", domain=mesh, metadata=md)
-        ds = ufl.Measure("ds", domain=mesh, subdomain_data=stack.facet_tags, metadata=md)
-        ds_vac = sum((ds(tag) for tag in loading.pressure_faces[1:]), ds(loading.pressure_faces[0]))
+        ds_vac = ufl.Measure(
+            "ds", domain=mesh, subdomain_data=self._vacuum_facets(loading), metadata=md
+        )(1)
         self.p = fem.Constant(mesh, PETSc.ScalarType(self.pressure_value))
         E, nu = spec.youngs_modulus, spec.poisson_ratio
         if loading.follower:
@@ -87,7 +94,13 @@ class StackProblem:
         coords = self.V.tabulate_dof_coordinates()
         self.coords = coords[:, :2]
         self.pairs = self._node_pairs(coords, degree)
-        self.law = PenaltyCoulomb(self.pairs, self.friction, settings.k_normal, settings.k_tangent)
+        self.law = PenaltyCoulomb(
+            self.pairs,
+            self.friction,
+            settings.k_normal,
+            settings.k_tangent,
+            background_pressure=self.pressure_value if loading.interfaces_in_bag else 0.0,
+        )
         self._A = self._create_matrix()
         self.sym_dofs, self.support_dof, self.load_dof = self._bc_dofs()
         self.bc_dofs = np.concatenate([self.sym_dofs, [self.support_dof, self.load_dof]]).astype(
@@ -95,6 +108,18 @@ class StackProblem:
         )
 
     # --- setup ---------------------------------------------------------------------------
+    def _vacuum_facets(self, loading: Loading) -> dolfinx.mesh.MeshTags:
+        """Facets under vacuum, all marked 1."""
+        ft = self.stack.facet_tags
+        wanted = list(loading.pressure_faces)
+        if loading.interfaces_in_bag:
+            for k in range(self.specimen.n_layers - 1):
+                wanted += [tags.interface_lower(k), tags.interface_upper(k)]
+        facets = np.unique(np.concatenate([ft.find(t) for t in wanted])).astype(np.int32)
+        return dolfinx.mesh.meshtags(
+            self.stack.mesh, 1, facets, np.ones(facets.size, dtype=np.int32)
+        )
+
     def _node_pairs(self, coords: np.ndarray, degree: int):
         ft = self.stack.facet_tags
         lower, upper = [], []

@@ -1,0 +1,86 @@
+"""Small stacks (2-4 layers, short span, slip at small deflection) against beam formulas.
+
+Beam formulas inline: K0 = 48 E_bar I / L^3 with I = b (n h)^3 / 12 (cohesive stack),
+K_free = n 48 E_bar b h^3 / (12 L^3) (n free layers), 2 F0 = 2 (2 mu p b h n / 3) (Eq. 8).
+"""
+
+import numpy as np
+import pytest
+
+from analytic.specimen import Specimen
+from fem.path import LoadPath
+from fem.problem import Loading
+from fem.settings import SolverSettings
+from meshes import Resolution, build_stack
+
+L, LH = 40.0, 10.0
+
+
+def _spec(n, pressure=0.0068, friction=0.55):
+    return Specimen(n_layers=n, span=L, overhang=LH, pressure=pressure, friction=friction)
+
+
+def _k_cohesive(s):
+    return 48 * s.plane_strain_modulus * s.width * (s.n_layers * s.thickness) ** 3 / 12 / L**3
+
+
+def _k_free(s):
+    return s.n_layers * 48 * s.plane_strain_modulus * s.width * s.thickness**3 / 12 / L**3
+
+
+def _initial_stiffness(spec, loading=Loading(), w=0.01, element_length=1.0):
+    stack = build_stack(spec, Resolution(element_length=element_length))
+    path = LoadPath(stack, SolverSettings(), loading=loading)
+    path.pressurise()
+    path.advance(w, "load")
+    return path.F / w
+
+
+@pytest.mark.parametrize("n", [2, 4])
+def test_preslip_stiffness_is_cohesive_beam(n):
+    s = _spec(n)
+    assert _initial_stiffness(s) / _k_cohesive(s) == pytest.approx(1.0, abs=0.01)
+
+
+@pytest.mark.parametrize("n", [2, 4])
+@pytest.mark.parametrize("pressure", [0.0068, 0.068])
+def test_frictionless_stack_is_n_free_layers_whatever_the_vacuum(n, pressure):
+    """mu = 0: the vacuum (a hydrostatic state of each layer) must not change the stiffness."""
+    s = _spec(n, pressure=pressure, friction=0.0)
+    assert _initial_stiffness(s) / _k_free(s) == pytest.approx(1.0, abs=0.01)
+
+
+def test_node_pairs_carrying_the_whole_vacuum_stiffen_a_frictionless_stack():
+    """The finding behind ``Loading.interfaces_in_bag``: if the pairs carry p itself, the
+    O(p x slip) mismatch at the staggered free ends acts as a clamp (measured 2.05 K_free)."""
+    s = _spec(2, pressure=0.068, friction=0.0)
+    ratio = _initial_stiffness(s, Loading(interfaces_in_bag=False)) / _k_free(s)
+    assert ratio > 1.5
+
+
+def test_knee_at_twice_F0_central_interface_first():
+    """n = 4: the tangent drops below 0.9 K0 at 2 F0 (Eq. 8, within 5%), the central interface
+    slips first and the outer ones follow."""
+    s = _spec(4)
+    K0 = _k_cohesive(s)
+    two_F0 = 2 * (2 * s.friction * s.pressure * s.width * s.thickness * s.n_layers / 3)
+    w0 = two_F0 / K0
+    stack = build_stack(s, Resolution(element_length=1.0))
+    path = LoadPath(stack, SolverSettings(max_increment=0.02 * w0))
+    path.pressurise()
+    path.advance(0.8 * w0, "load")
+    path.advance(1.6 * w0, "load")
+    w = np.array([r["w"] for r in path.records])
+    F = np.array([r["F"] for r in path.records])
+    frac = np.array([r["slip_fraction"] for r in path.records])
+    tangent = np.diff(F) / np.diff(w)
+    knee = int(np.argmax(tangent < 0.9 * K0))  # first step with tangent < 0.9 K0
+    assert knee > 0
+    F_knee = F[knee]  # load at the start of that step
+    assert F_knee / two_F0 == pytest.approx(1.0, abs=0.05)
+    # central interface (k = 1) reaches half-slip between the supports before the outer ones
+    first = [
+        int(np.argmax(frac[:, k] >= 0.5)) if (frac[:, k] >= 0.5).any() else 10**9 for k in range(3)
+    ]
+    assert first[1] < first[0] and first[1] < first[2], first
+    assert max(first) < len(w), "outer interfaces never slipped"
