@@ -4,7 +4,8 @@ The x axis is cut at the load point (x = 0), the support (x = L/2) and the edges
 zones around them. Each piece (a ``Segment``) is meshed as a transfinite curve: uniform, or a
 geometric progression whose smallest element, ``fine_length``, touches the load point or the
 support. Zones that would overlap are cut at the midpoint between centres; zones beyond the
-free end are cut at the free end.
+free end are cut at the free end; a zone is at least one fine element long, and is extended
+to the midpoint / free end rather than leave less than a fine element there.
 """
 
 from __future__ import annotations
@@ -16,8 +17,6 @@ import numpy as np
 
 from analytic.specimen import Specimen
 from meshes.resolution import Resolution
-
-_MAX_ELEMENTS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -66,9 +65,9 @@ def x_nodes(specimen: Specimen, resolution: Resolution) -> np.ndarray:
 def _half_segments(specimen: Specimen, resolution: Resolution) -> tuple[Segment, ...]:
     support = 0.5 * specimen.span
     end = support + specimen.overhang
-    r_in = min(resolution.refinement_radius, 0.5 * support)
-    r_out = min(resolution.refinement_radius, specimen.overhang)
     fine, coarse = resolution.fine_length, resolution.element_length
+    r_in = _zone(resolution.refinement_radius, 0.5 * support, fine)
+    r_out = _zone(resolution.refinement_radius, specimen.overhang, fine)
     pieces = [
         (0.0, r_in, "start"),
         (r_in, support - r_in, None),
@@ -78,7 +77,7 @@ def _half_segments(specimen: Specimen, resolution: Resolution) -> tuple[Segment,
     ]
     segments = []
     for x0, x1, fine_end in pieces:
-        if x1 - x0 <= 1e-12 * end:
+        if x1 == x0:  # an empty zone (radius 0, or cut to the room there is)
             continue
         if fine_end is None:
             segments.append(Segment(x0, x1, _uniform_count(x1 - x0, coarse)))
@@ -86,6 +85,18 @@ def _half_segments(specimen: Specimen, resolution: Resolution) -> tuple[Segment,
         n, ratio = graded_division(x1 - x0, fine, coarse)
         segments.append(Segment(x0, x1, n, ratio if fine_end == "start" else 1.0 / ratio))
     return tuple(segments)
+
+
+def _zone(radius: float, room: float, fine: float) -> float:
+    """The length of a refined zone: at least one fine element, at most ``room``.
+
+    Snapped to ``room`` if less than a fine element would be left over, so that no sliver
+    element appears between a zone and the midpoint or the free end.
+    """
+    if radius == 0.0:
+        return 0.0
+    zone = max(radius, fine)
+    return room if zone > room - fine else zone
 
 
 def _uniform_count(length: float, size: float) -> int:
@@ -99,24 +110,30 @@ def graded_division(length: float, fine: float, coarse: float) -> tuple[int, flo
     """
     if fine >= coarse:
         return _uniform_count(length, coarse), 1.0
-    for n in range(1, _MAX_ELEMENTS):
-        if length <= n * fine * (1.0 + 1e-9):
-            return n, 1.0
-        if n == 1:
-            continue
-        q = _ratio(length / fine, n)
-        if fine * q ** (n - 1) <= coarse * (1.0 + 1e-9):
-            return n, q
-    raise AssertionError("graded_division did not terminate")  # pragma: no cover
+    n_uniform = _uniform_count(length, fine)  # enough elements of at most ``fine``
+    if n_uniform <= 2:
+        return n_uniform, 1.0
+    lo, hi = 1, n_uniform  # the last size shrinks as n grows: bisect for the fewest that fit
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if fine * _ratio(length / fine, mid) ** (mid - 1) <= coarse * (1.0 + 1e-9):
+            hi = mid
+        else:
+            lo = mid
+    if hi == n_uniform:
+        return n_uniform, 1.0
+    return hi, _ratio(length / fine, hi)
 
 
 def _ratio(total: float, n: int) -> float:
-    """q > 1 with 1 + q + ... + q^(n-1) = total (> n), by bisection."""
-    lo, hi = 1.0, max(2.0, total)
+    """q > 1 with 1 + q + ... + q^(n-1) = total (> n >= 2), by bisection."""
+    lo, hi = 1.0, total ** (1.0 / (n - 1))  # the sum is at least q^(n-1)
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        if sum(mid**i for i in range(n)) < total:
+        if (mid**n - 1.0) / (mid - 1.0) < total:
             lo = mid
         else:
             hi = mid
+        if hi - lo <= 1e-15 * hi:
+            break
     return 0.5 * (lo + hi)

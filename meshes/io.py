@@ -128,7 +128,8 @@ def read_msh(path: str | os.PathLike, comm: MPI.Comm = MPI.COMM_WORLD):
 
 def _parameters(specimen: Specimen, resolution: Resolution) -> dict:
     geometry = {name: getattr(specimen, name) for name in GEOMETRY_FIELDS}
-    return {"format": FORMAT_VERSION, "specimen": geometry, "resolution": asdict(resolution)}
+    mesh_resolution = asdict(resolution) | {"refined_length": resolution.fine_length}
+    return {"format": FORMAT_VERSION, "specimen": geometry, "resolution": mesh_resolution}
 
 
 def _make_tmp(folder: Path, comm: MPI.Comm) -> Path:

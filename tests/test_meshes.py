@@ -266,6 +266,50 @@ def test_grading_is_robust(overhang: float, radius: float, full: bool) -> None:
             assert sizes.max() <= 0.25 * (1 + 1e-9)
 
 
+try:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+except ImportError:  # pragma: no cover - hypothesis is a dev dependency
+    given = None
+
+if given is not None:
+
+    @settings(max_examples=150, deadline=None)
+    @given(
+        span=st.floats(0.5, 200.0),
+        overhang=st.floats(0.0, 100.0),
+        coarse_fraction=st.floats(0.01, 1.0),
+        fine_fraction=st.floats(0.05, 1.0),
+        radius=st.floats(0.0, 50.0),
+        full=st.booleans(),
+    )
+    def test_grading_invariants(
+        span: float,
+        overhang: float,
+        coarse_fraction: float,
+        fine_fraction: float,
+        radius: float,
+        full: bool,
+    ) -> None:
+        """Any geometry: exact ends and centres, sizes <= element_length, fine at centres."""
+        end = 0.5 * span + overhang
+        coarse = coarse_fraction * end
+        fine = fine_fraction * coarse
+        sp = Specimen(n_layers=1, span=span, overhang=overhang)
+        res = Resolution(
+            element_length=coarse, refined_length=fine, refinement_radius=radius, full_model=full
+        )
+        nodes = x_nodes(sp, res)
+        sizes = np.diff(nodes)
+        assert nodes[0] == (-end if full else 0.0) and nodes[-1] == end
+        assert sizes.min() > 0 and sizes.max() <= coarse * (1 + 1e-6)
+        assert len(nodes) < 100 + 10 * (nodes[-1] - nodes[0]) / fine
+        for centre in (0.0, 0.5 * span):
+            i = int(np.flatnonzero(nodes == centre)[0])
+            if radius > 0:
+                assert sizes[max(i - 1, 0) : i + 1].max() <= fine * (1 + 1e-6)
+
+
 def test_graded_division_grows_from_fine_to_at_most_coarse() -> None:
     n, q = graded_division(5.0, 0.25, 1.0)
     sizes = 0.25 * q ** np.arange(n)
@@ -331,13 +375,17 @@ def test_cache_builds_once_and_reuses(tmp_path: Path) -> None:
     assert cache_key(sp.with_(friction=0.2, pressure=0.01), res) == cache_key(sp, res)
     assert cache_key(sp.with_(overhang=1.5), res) != cache_key(sp, res)
     assert cache_key(sp, _r(order=1)) != cache_key(sp, res)
+    assert cache_key(sp, _r(refined_length=0.25)) == cache_key(sp, res)  # the default, explicit
 
 
 def test_written_files_read_back(tmp_path: Path) -> None:
     stack = built("n2-Lh0")
     write_mesh(stack, tmp_path / "out")
     again = read_stack(tmp_path / "out")
-    assert again.specimen.n_layers == 2 and again.resolution == stack.resolution
+    assert again.specimen.n_layers == 2
+    assert cache_key(again.specimen, again.resolution) == cache_key(
+        stack.specimen, stack.resolution
+    )
     np.testing.assert_array_equal(again.mesh.geometry.x, stack.mesh.geometry.x)
     with XDMFFile(MPI.COMM_WORLD, str(tmp_path / "out" / "stack.xdmf"), "r") as xdmf:
         mesh = xdmf.read_mesh(name="stack")
