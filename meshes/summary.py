@@ -9,6 +9,7 @@ from dolfinx import fem
 from mpi4py import MPI
 
 from meshes import tags
+from meshes.grading import x_nodes
 from meshes.stack import StackMesh
 
 
@@ -22,6 +23,7 @@ def mesh_summary(stack: StackMesh) -> dict[str, Any]:
     tdim = mesh.topology.dim
     q2 = fem.VectorFunctionSpace(mesh, ("Lagrange", 2))
     mesh.topology.create_entities(tdim - 1)
+    sizes = np.diff(x_nodes(stack.specimen, stack.resolution))
     return {
         "layers": stack.specimen.n_layers,
         "order": stack.resolution.order,
@@ -29,6 +31,9 @@ def mesh_summary(stack: StackMesh) -> dict[str, Any]:
         "vertices": mesh.topology.index_map(0).size_global,
         "nodes": mesh.geometry.index_map().size_global,
         "dofs_vector_q2": q2.dofmap.index_map.size_global * q2.dofmap.index_map_bs,
+        "elements_along_x": len(sizes),
+        "element_length_min": float(sizes.min()),
+        "element_length_max": float(sizes.max()),
         "cells_per_tag": _counts(stack.cell_tags, mesh.topology.index_map(tdim), mesh.comm),
         "facets_per_tag": _counts(stack.facet_tags, mesh.topology.index_map(tdim - 1), mesh.comm),
     }
@@ -46,12 +51,30 @@ def _counts(meshtags: Any, index_map: Any, comm: MPI.Comm) -> dict[str, int]:
 
 
 def format_summary(summary: dict[str, Any]) -> str:
-    """A few lines for a terminal."""
+    """A few lines for a terminal; equal counts of layers / interface sides are grouped."""
     lines = [
         f"layers {summary['layers']}, order {summary['order']}: {summary['cells']} cells, "
-        f"{summary['nodes']} nodes, {summary['dofs_vector_q2']} DOFs (vector Q2)"
+        f"{summary['nodes']} nodes, {summary['dofs_vector_q2']} DOFs (vector Q2)",
+        f"along x: {summary['elements_along_x']} elements, "
+        f"{summary['element_length_min']:.4g} to {summary['element_length_max']:.4g} mm",
+        "cells: " + _grouped(summary["cells_per_tag"]),
+        "facets: " + _grouped(summary["facets_per_tag"]),
     ]
-    for key in ("cells_per_tag", "facets_per_tag"):
-        items = ", ".join(f"{name} {count}" for name, count in summary[key].items())
-        lines.append(f"{key}: {items}")
     return "\n".join(lines)
+
+
+def _grouped(counts: dict[str, int]) -> str:
+    groups: dict[str, list[int]] = {}
+    for name, count in counts.items():
+        prefix = name.rstrip("0123456789")
+        if prefix.endswith("_"):
+            groups.setdefault(prefix[:-1] + " (each of {n})", []).append(count)
+        else:
+            groups[name] = [count]
+    parts = []
+    for label, values in groups.items():
+        if len(set(values)) == 1:
+            parts.append(f"{label.format(n=len(values))} {values[0]}")
+        else:
+            parts.append(f"{label.format(n=len(values))} {min(values)}..{max(values)}")
+    return ", ".join(parts)

@@ -348,6 +348,8 @@ def test_summary_counts(stack: StackMesh) -> None:
     assert summary["nodes"] == n * (p * n_x + 1) * (p * t + 1)
     assert summary["dofs_vector_q2"] == 2 * n * (2 * n_x + 1) * (2 * t + 1)
     assert summary["cells_per_tag"] == {f"layer_{k}": n_x * t for k in range(n)}
+    assert summary["elements_along_x"] == n_x
+    assert summary["element_length_max"] <= res.element_length * (1 + 1e-9)
     facets = summary["facets_per_tag"]
     assert facets["top"] == facets["bottom"] == n_x
     assert facets["free_end"] == n * t * (2 if res.full_model else 1)
@@ -482,6 +484,8 @@ def test_cli_writes_mesh_and_prints_size(tmp_path: Path, capsys: pytest.CaptureF
     printed = capsys.readouterr().out
     expected = mesh_summary(build_stack(specimen(2, 1.0), COARSE))
     assert f"{expected['dofs_vector_q2']} DOFs (vector Q2)" in printed
+    assert f"along x: {expected['elements_along_x']} elements" in printed
+    assert "interface_upper (each of 1) " in printed
     assert (out / "stack.msh").stat().st_size > 0 and (out / "stack.xdmf").exists()
     assert mesh_cli(argv + ["--elements-per-layer", "0"]) == 2
     assert "elements_per_layer" in capsys.readouterr().err
