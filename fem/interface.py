@@ -211,8 +211,19 @@ class PenaltyCoulomb:
         """(m, 12) local dof values from the global unrolled displacement vector."""
         return u[self.pairs.local_dofs()]
 
-    def evaluate(self, u: np.ndarray, state: InterfaceState, tangent: bool = True):
-        """Gaps, tractions and the local residual (and tangent) at displacement ``u``."""
+    def evaluate(
+        self,
+        u: np.ndarray,
+        state: InterfaceState,
+        tangent: bool = True,
+        limit_sticks: bool = False,
+    ):
+        """Gaps, tractions and the local residual (and tangent) at displacement ``u``.
+
+        A pair exactly at the Coulomb limit has the same traction on both branches; it is put
+        on the slip branch (its slip goes on), or with ``limit_sticks`` on the stick branch
+        (the right predictor when the loading reverses).
+        """
         pairs = self.pairs
         q = self.gather(u)
         uv = q.reshape(-1, 6, 2)
@@ -231,7 +242,12 @@ class PenaltyCoulomb:
         pN = np.where(contact, pN_trial, 0.0)
         t_trial = state.lambda_t + kT * (gT - state.slip)
         limit = mu * pN
-        stick = contact & (np.abs(t_trial) <= limit) & (limit > 0.0)
+        # strictly inside the cone: a pair exactly at the limit (it slipped in the last step)
+        # starts the next step on the slip branch, so the predictor keeps its slip tangent
+        if limit_sticks:
+            stick = contact & (np.abs(t_trial) <= limit * (1.0 + 1e-12)) & (limit > 0.0)
+        else:
+            stick = contact & (np.abs(t_trial) < limit * (1.0 - 1e-12))
         sgn = np.sign(t_trial)
         tT = np.where(stick, t_trial, limit * sgn)
 

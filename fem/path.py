@@ -70,6 +70,7 @@ class LoadPath:
         self._span_mask = x <= 0.5 * stack.specimen.span
         self._n_interfaces = stack.specimen.n_layers - 1
         self.increment = settings.initial_increment
+        self._direction = 1.0  # sign of the last accepted deflection increment
 
     # --- the path ------------------------------------------------------------------------
     def pressurise(self) -> None:
@@ -87,7 +88,7 @@ class LoadPath:
         self.u_load0 = float(self.u[P.load_dof])
         self._fp = P.pressure_forces(self.u)
         self._energy0 = (P.strain_energy(self.u), P.law.stored_energy(self.u, self.state))
-        self._record("vacuum", 0, 0)
+        self._record("vacuum", rep.iterations, 0)
 
     def advance(self, w_target: float, phase: str) -> None:
         """Move the load point to deflection ``w_target`` in adaptive increments."""
@@ -98,7 +99,7 @@ class LoadPath:
             while True:
                 dw = min(self.increment, abs(w_target - self.w))
                 w_try = self.w + direction * dw
-                rep = self._attempt(w_try)
+                rep = self._attempt(w_try, reversal=direction != self._direction)
                 if rep.converged:
                     break
                 cuts += 1
@@ -110,6 +111,7 @@ class LoadPath:
                         f"(last increment {dw:.3g} mm, residuals {_fmt(rep.residuals[-3:])})"
                     )
             self._accept(rep, w_try, phase, rep.iterations, cuts)
+            self._direction = direction
             if rep.iterations <= s.easy_iterations and cuts == 0:
                 self.increment = min(dw * s.grow_factor, s.max_increment)
             else:
@@ -165,11 +167,11 @@ class LoadPath:
             return
 
     # --- internals -----------------------------------------------------------------------
-    def _attempt(self, w_try: float):
+    def _attempt(self, w_try: float, reversal: bool = False):
         P = self.problem
         bc_values = np.zeros(P.bc_dofs.size)
         bc_values[-1] = self.u_load0 - w_try
-        return self.solver.solve(self.u, self.state, P.bc_dofs, bc_values)
+        return self.solver.solve(self.u, self.state, P.bc_dofs, bc_values, reversal)
 
     def _accept(self, rep, w: float, phase: str, iterations: int, cuts: int) -> None:
         P = self.problem

@@ -162,14 +162,17 @@ class StackProblem:
         r_int, _ = assemble(self.pairs, self.law.evaluate(u, state, tangent=False), self.n_dofs)
         return self._b.array[: self.n_dofs].copy() + r_int
 
-    def jacobian(self, u: np.ndarray, state: InterfaceState) -> PETSc.Mat:
+    def jacobian(
+        self, u: np.ndarray, state: InterfaceState, limit_sticks: bool = False
+    ) -> PETSc.Mat:
         """dR/du, no boundary conditions (the solver imposes them)."""
         self.set_displacement(u)
         A = self._A
         A.zeroEntries()
         fem_petsc.assemble_matrix(A, self._J)
         A.assemble(PETSc.Mat.AssemblyType.FLUSH)
-        _, K = assemble(self.pairs, self.law.evaluate(u, state), self.n_dofs)
+        response = self.law.evaluate(u, state, limit_sticks=limit_sticks)
+        _, K = assemble(self.pairs, response, self.n_dofs)
         if K is not None and K.nnz:
             K = K.tocsr()
             K.sum_duplicates()

@@ -78,8 +78,13 @@ class NewtonSolver:
         state: InterfaceState,
         bc_dofs: np.ndarray,
         bc_values: np.ndarray,
+        reversal: bool = False,
     ) -> NewtonReport:
-        """Solve R(u) = 0 with u[bc_dofs] = bc_values, starting from u0 (not modified)."""
+        """Solve R(u) = 0 with u[bc_dofs] = bc_values, starting from u0 (not modified).
+
+        ``reversal``: the loading direction has just changed; the first tangent then lets the
+        pairs at the Coulomb limit stick (elastic predictor) instead of slip on.
+        """
         s = self.settings
         u = u0.copy()
         free = np.ones(u.size, dtype=bool)
@@ -96,7 +101,7 @@ class NewtonSolver:
                 return NewtonReport(True, it, tuple(history), u, R)
             if it == s.max_iterations or not np.isfinite(res):
                 break
-            dx = self._direction(u, state, R, bc_dofs, remaining)
+            dx = self._direction(u, state, R, bc_dofs, remaining, reversal and it == 0)
             u, R = self._line_search(u, state, R, dx, free)
             u[bc_dofs] = np.where(
                 np.abs(bc_values - u[bc_dofs]) <= 1e-14 * (1 + np.abs(bc_values)),
@@ -105,9 +110,9 @@ class NewtonSolver:
             )
         return NewtonReport(False, s.max_iterations, tuple(history), u, R)
 
-    def _direction(self, u, state, R, bc_dofs, remaining) -> np.ndarray:
+    def _direction(self, u, state, R, bc_dofs, remaining, limit_sticks=False) -> np.ndarray:
         t = time.perf_counter()
-        A = self.problem.jacobian(u, state)
+        A = self.problem.jacobian(u, state, limit_sticks)
         self.timings.jacobian += time.perf_counter() - t
         t = time.perf_counter()
         self._rhs.array[:] = -R

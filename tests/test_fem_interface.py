@@ -106,10 +106,17 @@ def test_return_mapping_and_dissipation():
     new, diss = law.update(uu.ravel(), zero)
     np.testing.assert_allclose(new.slip, 1e-4 - 0.5 / 1e4, rtol=1e-9)
     assert diss == pytest.approx(0.5 * (1e-4 - 0.5e-4) * 2 * 1.5, rel=1e-9)
-    # same displacement again from the new history: now exactly at the limit, sticking
+    # same displacement again from the new history: exactly at the limit, the pair stays on
+    # the slip branch (so a continuing slip keeps its tangent) with the same traction
     r2 = law.evaluate(uu.ravel(), new, tangent=False)
-    assert r2.stick.all()
+    assert not r2.stick.any()
     np.testing.assert_allclose(r2.traction_t, 0.5, rtol=1e-9)
+    # a small reversal brings it back inside the cone: stick
+    back = uu.copy()
+    back[law.pairs.upper, 0] -= 1e-7
+    r3 = law.evaluate(back.ravel(), new, tangent=False)
+    assert r3.stick.all()
+    np.testing.assert_allclose(r3.traction_t, 0.5 - 1e-3, rtol=1e-9)
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.5, 5.0])

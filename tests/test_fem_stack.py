@@ -28,9 +28,9 @@ def _k_free(s):
     return s.n_layers * 48 * s.plane_strain_modulus * s.width * s.thickness**3 / 12 / L**3
 
 
-def _initial_stiffness(spec, loading=Loading(), w=0.01, element_length=1.0):
+def _initial_stiffness(spec, loading=None, w=0.01, element_length=1.0):
     stack = build_stack(spec, Resolution(element_length=element_length))
-    path = LoadPath(stack, SolverSettings(), loading=loading)
+    path = LoadPath(stack, SolverSettings(), loading=loading or Loading())
     path.pressurise()
     path.advance(w, "load")
     return path.F / w

@@ -1,0 +1,51 @@
+"""Load-unload cycles: adaptive path, energy balance, clear failure."""
+
+import numpy as np
+import pytest
+
+from analytic.specimen import Specimen
+from fem.path import solve_cycle
+from fem.settings import ConvergenceError, SolverSettings
+from meshes import Resolution, build_stack
+
+
+def _stack(n=4, element_length=1.0, pressure=0.0068):
+    s = Specimen(n_layers=n, span=40.0, overhang=10.0, pressure=pressure, friction=0.55)
+    return build_stack(s, Resolution(element_length=element_length))
+
+
+@pytest.fixture(scope="module")
+def cycle4():
+    """n = 4, loaded to ~2 w0 (past full slip between the supports) and unloaded."""
+    return solve_cycle(_stack(), SolverSettings(initial_increment=0.03, max_increment=0.06), 0.6)
+
+
+def test_cycle_returns_to_zero_load_with_residual_deflection(cycle4):
+    r = cycle4
+    assert r.phase[0] == "vacuum" and r.phase[-1] == "unload"
+    assert np.all(np.diff(r.w[r.phase == "load"]) > 0)
+    assert abs(r.F[-1]) <= 1e-4 * r.F.max()
+    assert r.w.max() == pytest.approx(0.6)
+    assert 0.05 < r.w[-1] < 0.6  # friction locks in a residual deflection
+
+
+def test_work_equals_stored_plus_dissipated(cycle4):
+    """W_load + W_vacuum = U_bulk + U_springs + D at every step, within 0.5% of the work."""
+    r = cycle4
+    err = np.abs(r.energy_balance_error())
+    assert err.max() <= 5e-3 * r.work.max()
+    assert r.dissipation[-1] > 0.5 * r.work[-1]  # most of the loop is friction
+    # the work of the load over the cycle is the area of the F-w loop
+    loop = np.sum(0.5 * (r.F[1:] + r.F[:-1]) * np.diff(r.w))
+    assert r.work[-1] == pytest.approx(loop, rel=1e-9)
+
+
+def test_iterations_per_step(cycle4):
+    assert np.median(cycle4.iterations[1:]) <= 6
+
+
+def test_no_unconverged_curve_is_returned():
+    """A solver that cannot converge raises, naming the step and deflection."""
+    settings = SolverSettings(max_iterations=2, max_cuts=2, initial_increment=0.3)
+    with pytest.raises(ConvergenceError, match=r"step .* w = "):
+        solve_cycle(_stack(n=2), settings, 0.6)
