@@ -23,7 +23,7 @@ from mpi4py import MPI
 from analytic.specimen import Specimen
 from meshes.gmsh_model import build_model
 from meshes.resolution import DEFAULT_RESOLUTION, MeshError, Resolution, check_against
-from meshes.stack import StackMesh, mesh_from_rank0, stack_mesh
+from meshes.stack import MeshAndTags, StackMesh, mesh_from_rank0, on_rank0, stack_mesh
 
 FORMAT_VERSION = 1
 MSH, XDMF, H5, META = "stack.msh", "stack.xdmf", "stack.h5", "meta.json"
@@ -81,7 +81,7 @@ def write_mesh(
     try:
         if isinstance(source, StackMesh):
             stack = source
-            mesh_from_rank0(comm, make_model, distribute=False)
+            on_rank0(comm, make_model, lambda: None)
         else:
             mesh, ct, ft = mesh_from_rank0(comm, make_model)
             stack = stack_mesh(mesh, ct, ft, specimen, resolution)
@@ -117,7 +117,7 @@ def read_stack(
     return stack_mesh(mesh, ct, ft, specimen, resolution)
 
 
-def read_msh(path: str | os.PathLike, comm: MPI.Comm = MPI.COMM_WORLD):
+def read_msh(path: str | os.PathLike, comm: MPI.Comm = MPI.COMM_WORLD) -> MeshAndTags:
     """(mesh, cell_tags, facet_tags) from a .msh read on rank 0.
 
     DOLFINx 0.5.2's ``gmshio.read_from_msh`` is broken (it finalises gmsh, then returns an

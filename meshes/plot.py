@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import numpy as np
 from dolfinx import plot
@@ -43,13 +44,13 @@ def plot_mesh(
     plotter.add_text(
         f"{stack.specimen.n_layers} layers, y x {scale:.3g}", font_size=10, position="upper_left"
     )
-    plotter.view_xy()
-    plotter.camera.tight(padding=0.05, adjust_render_window=False)
+    plotter.view_xy()  # type: ignore[call-arg]
+    plotter.camera.tight(padding=0.05, adjust_render_window=False)  # type: ignore[call-arg]
     plotter.screenshot(str(png_path))
     plotter.close()
 
 
-def _corner_grid(pyvista, topology, cell_types, geometry):  # noqa: ANN001, ANN202
+def _corner_grid(pyvista: Any, topology: Any, cell_types: Any, geometry: Any) -> Any:
     """Linear quads from the cells' corners (Lagrange cells would draw their subdivision)."""
     cells = np.asarray(topology).reshape(len(cell_types), -1)  # [count, node, node, ...]
     corners = np.column_stack([np.full(len(cells), 4), cells[:, 1:5]]).ravel()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TypeVar
 
 import dolfinx.mesh
 import gmsh
@@ -15,7 +15,14 @@ from analytic.specimen import Specimen
 from meshes.gmsh_model import build_model, gmsh_session
 from meshes.resolution import DEFAULT_RESOLUTION, MeshError, Resolution, check_against
 
+try:  # the MeshTags class: DOLFINx >= 0.6 / 0.5
+    from dolfinx.mesh import MeshTags  # type: ignore[attr-defined]
+except ImportError:
+    from dolfinx.cpp.mesh import MeshTags_int32 as MeshTags
+
 GDIM = 2
+T = TypeVar("T")
+MeshAndTags = tuple[dolfinx.mesh.Mesh, MeshTags, MeshTags]
 
 
 @dataclass(frozen=True)
@@ -23,8 +30,8 @@ class StackMesh:
     """A DOLFINx mesh of the stack with its tags (see ``meshes.tags``) and parameters."""
 
     mesh: dolfinx.mesh.Mesh
-    cell_tags: dolfinx.mesh.MeshTags
-    facet_tags: dolfinx.mesh.MeshTags
+    cell_tags: MeshTags
+    facet_tags: MeshTags
     specimen: Specimen
     resolution: Resolution
     support_point: tuple[float, float]  # (L/2, 0): bottom of layer 0 at the support (a node)
@@ -40,13 +47,20 @@ def build_stack(
     return stack_mesh(mesh, cell_tags, facet_tags, specimen, resolution)
 
 
-def mesh_from_rank0(
-    comm: MPI.Comm, make_model: Callable[[], None], distribute: bool = True
-) -> tuple[Any, Any, Any] | None:
-    """Run ``make_model`` in a gmsh session on rank 0, then distribute its mesh with DOLFINx.
+def mesh_from_rank0(comm: MPI.Comm, make_model: Callable[[], None]) -> MeshAndTags:
+    """Run ``make_model`` in a gmsh session on rank 0 and distribute its mesh with DOLFINx.
 
-    Returns (mesh, cell_tags, facet_tags), or None if not ``distribute``. An error on rank 0
-    is raised on every rank (as MeshError on the others) instead of leaving them waiting.
+    Returns (mesh, cell_tags, facet_tags), from the physical groups of the model.
+    """
+    return on_rank0(comm, make_model, lambda: gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM))
+
+
+def on_rank0(comm: MPI.Comm, make_model: Callable[[], None], then: Callable[[], T]) -> T:
+    """``make_model()`` in a gmsh session on rank 0, then ``then()`` on every rank.
+
+    On rank 0 ``then`` still runs inside the session (it may read the gmsh model). An error
+    in ``make_model`` is raised on every rank (as MeshError on the others) instead of leaving
+    them waiting for rank 0.
     """
     if comm.rank == 0:
         with gmsh_session():
@@ -56,21 +70,17 @@ def mesh_from_rank0(
                 comm.bcast(f"{type(error).__name__}: {error}", root=0)
                 raise
             comm.bcast(None, root=0)
-            if not distribute:
-                return None
-            return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
+            return then()
     failure = comm.bcast(None, root=0)
     if failure is not None:
         raise MeshError(f"meshing failed on rank 0: {failure}")
-    if not distribute:
-        return None
-    return gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=GDIM)
+    return then()
 
 
 def stack_mesh(
     mesh: dolfinx.mesh.Mesh,
-    cell_tags: dolfinx.mesh.MeshTags,
-    facet_tags: dolfinx.mesh.MeshTags,
+    cell_tags: MeshTags,
+    facet_tags: MeshTags,
     specimen: Specimen,
     resolution: Resolution,
 ) -> StackMesh:
