@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 from analytic.specimen import Specimen
@@ -32,6 +33,11 @@ class Resolution:
     def __post_init__(self) -> None:
         _check_int("elements_per_layer", self.elements_per_layer, minimum=1)
         _check_int("order", self.order, minimum=1)
+        _check_number("element_length", self.element_length)
+        _check_number("refinement_radius", self.refinement_radius)
+        if self.refined_length is not None:
+            _check_number("refined_length", self.refined_length)
+        self._normalise()
         if self.order not in (1, 2):
             raise MeshError(f"order must be 1 or 2, got {self.order}")
         _check_positive("element_length", self.element_length)
@@ -47,6 +53,15 @@ class Resolution:
             raise MeshError(f"refinement_radius must be >= 0, got {self.refinement_radius}")
         if not isinstance(self.full_model, bool):
             raise MeshError(f"full_model must be True or False, got {self.full_model!r}")
+
+    def _normalise(self) -> None:
+        """Plain int / float fields (numpy scalars, 1 vs 1.0: same value, same cache key)."""
+        for name in ("elements_per_layer", "order"):
+            object.__setattr__(self, name, int(getattr(self, name)))
+        for name in ("element_length", "refinement_radius"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        if self.refined_length is not None:
+            object.__setattr__(self, "refined_length", float(self.refined_length))
 
     @property
     def fine_length(self) -> float:
@@ -70,7 +85,7 @@ def check_against(specimen: Specimen, resolution: Resolution) -> None:
 
 
 def _check_number(name: str, value: object) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise MeshError(f"{name} must be a number, got {value!r}")
     if not math.isfinite(value):
         raise MeshError(f"{name} must be finite, got {value}")
@@ -83,7 +98,7 @@ def _check_positive(name: str, value: object) -> None:
 
 
 def _check_int(name: str, value: object, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise MeshError(f"{name} must be an integer, got {value!r}")
     if value < minimum:
         raise MeshError(f"{name} must be >= {minimum}, got {value}")

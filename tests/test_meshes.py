@@ -454,6 +454,15 @@ def test_bad_resolution_names_the_parameter(kwargs: dict, name: str) -> None:
         Resolution(**kwargs)
 
 
+def test_resolution_takes_numpy_scalars_and_normalises() -> None:
+    res = Resolution(
+        elements_per_layer=np.int64(2), element_length=1, refinement_radius=np.float32(1.5)
+    )
+    assert type(res.elements_per_layer) is int and type(res.element_length) is float
+    assert res == _r(elements_per_layer=2)
+    assert cache_key(specimen(1, 0.0), res) == cache_key(specimen(1, 0.0), _r(elements_per_layer=2))
+
+
 def test_impossible_geometry_names_the_parameter() -> None:
     with pytest.raises(MeshError, match="element_length"):
         build_stack(specimen(2, 0.0), Resolution(element_length=SPAN))  # half model is L/2 long
