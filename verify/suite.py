@@ -54,7 +54,7 @@ def run_case(
 ) -> CaseOutcome:
     """FE result (from ``reference``, the cache, or a new solve), checks, record and plot."""
     t0 = time.perf_counter()
-    work = cache / f"{case.name}-{case.key()}"
+    work = cache / case.key()  # by inputs alone: cases with the same inputs share a solve
     cached = True
     try:
         if reference is not None:

@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
 
 def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
     """Copy a case's cached FE result into the reference folder, with provenance."""
-    work = cache / f"{case.name}-{case.key()}"
+    work = cache / case.key()
     if not has_fe(work):
         return None
     fe = load_fe(work)

@@ -1,0 +1,103 @@
+"""Run a case's FE model: mesh (meshes), load-unload solve (fem), and its curve for comparison.
+
+The only place where ``verify`` drives the FE packages; everything downstream sees an
+``FECurve``. Interfaces are renumbered from the mesh's (k = 0 .. n-2 from the bottom) to the
+model's (j = 1 .. n-1 from the top): j = n - 1 - k.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .cases import Case
+from .compare import FECurve
+
+# [solver] keys that describe the path, not fem.SolverSettings
+PATH_KEYS = ("w_max", "unload", "field_deflections")
+SLIP_ONSET_FRACTION = 0.5  # an interface has slipped once half its span length slips
+
+
+def slip_onset(w: np.ndarray, loading: np.ndarray, slip_fraction: np.ndarray) -> dict[int, float]:
+    """Deflection at which each interface first slips over half its length between supports.
+
+    ``slip_fraction`` is (steps, n-1) in mesh order (from the bottom); the result is keyed by
+    interface from the top. The crossing of ``SLIP_ONSET_FRACTION`` is interpolated linearly
+    between the two loading steps that bracket it.
+    """
+    n_int = slip_fraction.shape[1]
+    steps = np.flatnonzero(loading)
+    onset = {}
+    for k in range(n_int):
+        frac = slip_fraction[steps, k]
+        hit = np.flatnonzero(frac >= SLIP_ONSET_FRACTION)
+        if not hit.size:
+            continue
+        i = hit[0]
+        w_on = float(w[steps[i]])
+        if i > 0 and frac[i] > frac[i - 1]:
+            t = (SLIP_ONSET_FRACTION - frac[i - 1]) / (frac[i] - frac[i - 1])
+            w_on = float(w[steps[i - 1]] + t * (w[steps[i]] - w[steps[i - 1]]))
+        onset[n_int - k] = w_on
+    return onset
+
+
+def fe_curve(result: Any, n_layers: int) -> FECurve:
+    """The comparison's view of a ``fem.FEResult``."""
+    phase = np.asarray(result.phase)
+    unloading = phase == "unload"
+    loading = phase == "load"
+    meta = {
+        "steps": int(result.w.size),
+        "newton_iterations": int(np.sum(result.iterations)),
+        "median_iterations": float(np.median(result.iterations)) if result.iterations.size else 0,
+        "cuts": int(np.sum(result.cuts)),
+        "dissipation_N_mm": float(result.dissipation[-1]) if result.dissipation.size else 0.0,
+        "max_energy_balance_error_N_mm": float(np.max(np.abs(result.energy_balance_error()))),
+        **{k: v for k, v in result.metadata.items() if k not in ("specimen", "settings")},
+    }
+    return FECurve(
+        np.asarray(result.w, dtype=float),
+        np.asarray(result.F, dtype=float),
+        unloading,
+        slip_onset(np.asarray(result.w), loading, np.asarray(result.slip_fraction)),
+        meta,
+    )
+
+
+def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) -> FECurve:
+    """Mesh and solve ``case`` on this process alone (MPI.COMM_SELF); outputs go to ``work``."""
+    from mpi4py import MPI
+
+    import fem.path
+    import fem.settings
+    import meshes
+
+    resolution = meshes.Resolution(**case.mesh)
+    settings = fem.settings.SolverSettings(
+        **{k: v for k, v in case.solver.items() if k not in PATH_KEYS}
+    )
+    stack = meshes.build_stack(case.specimen, resolution, comm=MPI.COMM_SELF)
+    progress(f"[{case.name}] mesh: {stack.mesh.topology.index_map(2).size_local} cells")
+
+    def report(step: Any) -> None:
+        progress(
+            f"[{case.name}] {step.phase:>6} step {step.index:4d}: w = {step.w:8.4f} mm, "
+            f"F = {step.F:9.4g} N, {step.iterations:2d} its, {step.cuts} cuts"
+        )
+
+    result = fem.path.solve_cycle(
+        stack,
+        settings,
+        w_max=case.w_max,
+        progress=report,
+        field_deflections=tuple(case.solver.get("field_deflections", ())),
+        unload=case.unload,
+    )
+    writer = getattr(fem, "write_result", None)
+    if writer is not None:
+        writer(result, work / "fe")
+    return fe_curve(result, case.specimen.n_layers)
