@@ -7,7 +7,6 @@ cycle, optionally perturbed), so each metric's verdict is known in advance.
 from __future__ import annotations
 
 import json
-import textwrap
 
 import numpy as np
 import pytest
