@@ -236,8 +236,7 @@ class LoadPath:
         self.displacements[i] = self.u.copy()
 
     def result(self, metadata: dict | None = None) -> FEResult:
-        recs = self.records[1:]  # without the vacuum step (w = 0, F = 0 is its own first row)
-        recs = self.records
+        recs = self.records  # the first row is the vacuum step (w = 0, F = 0)
         c = self.scale
 
         def col(key, dtype=float):
@@ -264,6 +263,7 @@ class LoadPath:
             displacements=dict(self.displacements),
             metadata=meta,
             stack=self.problem.stack,
+            pair_nodes=(self.problem.pairs.lower.copy(), self.problem.pairs.upper.copy()),
         )
 
 

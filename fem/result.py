@@ -36,6 +36,7 @@ class FEResult:
     displacements: dict[int, np.ndarray] = field(repr=False)  # step -> dof vector
     metadata: dict[str, Any] = field(default_factory=dict)
     stack: Any = field(default=None, repr=False, compare=False)  # the StackMesh (for XDMF)
+    pair_nodes: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
 
     @property
     def n_steps(self) -> int:

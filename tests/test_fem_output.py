@@ -1,0 +1,78 @@
+"""Outputs of a run (CSV, JSON, XDMF) and the ``layerjam solve`` entry points."""
+
+import argparse
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from fem import cli
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("solve")
+    parser = argparse.ArgumentParser()
+    cli.add_arguments(parser)
+    args = parser.parse_args(
+        [
+            "--n-layers",
+            "2",
+            "--span",
+            "20",
+            "--overhang",
+            "5",
+            "--pressure",
+            "0.0034",
+            "--w-max",
+            "0.2",
+            "--max-increment",
+            "0.05",
+            "--fields-at",
+            "0.1",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
+    assert cli.run(args) == 0
+    return out
+
+
+def test_curve_csv(run_dir):
+    rows = list(csv.DictReader(open(run_dir / "curve.csv")))
+    w = np.array([float(r["w_mm"]) for r in rows])
+    F = np.array([float(r["F_N"]) for r in rows])
+    assert rows[0]["phase"] == "vacuum" and rows[-1]["phase"] == "unload"
+    assert w.max() == pytest.approx(0.2)
+    assert F.max() > 0 and abs(F[-1]) < 1e-3 * F.max()
+    assert {"iterations", "cuts", "dissipation_Nmm", "slip_fraction_0"} <= set(rows[0])
+
+
+def test_json_record(run_dir):
+    rec = json.load(open(run_dir / "run.json"))
+    assert rec["specimen"]["n_layers"] == 2
+    assert rec["settings"]["k_normal"] > 0
+    assert len(rec["steps"]["iterations"]) == rec["steps"]["n"]
+    assert {"dolfinx", "petsc", "numpy"} <= set(rec["software"])
+    assert rec["wall_time"] > 0 and rec["dofs"] > 0
+    assert rec["mesh"]["cells"] > 0
+
+
+def test_fields_and_xdmf(run_dir):
+    fields = sorted(run_dir.glob("fields_step*.csv"))
+    assert len(fields) == 3  # w = 0.1, w_max, end of unloading
+    rows = list(csv.DictReader(open(fields[0])))
+    assert {"x", "slip", "traction_ratio", "pressure", "status"} <= set(rows[0])
+    ratio = np.array([float(r["traction_ratio"]) for r in rows])
+    assert np.all(np.abs(ratio) <= 1 + 1e-9)  # Coulomb
+    assert (run_dir / "displacement.xdmf").exists() and (run_dir / "displacement.h5").exists()
+
+
+def test_bad_parameters_give_exit_code_2(tmp_path, capsys):
+    parser = argparse.ArgumentParser()
+    cli.add_arguments(parser)
+    args = parser.parse_args(["--friction", "-1", "--out", str(tmp_path)])
+    assert cli.run(args) == 2
+    assert "friction" in capsys.readouterr().err
