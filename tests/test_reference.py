@@ -1,0 +1,52 @@
+"""The analytical model against the stored FE reference curves of the paper suite.
+
+``reference/<case>/`` holds FE results of ``layerjam verify --suite paper --store-reference``
+(CSV + JSON with provenance). These tests re-run the comparison in seconds without FE: if the
+analytical package changes its predictions, the checks of the paper cases say so.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from verify.cases import load_suite
+from verify.compare import compare_case
+from verify.fe_store import has_fe, load_fe
+
+REFERENCE = Path(__file__).resolve().parent.parent / "reference"
+CASES = load_suite("paper")
+STORED = [c for c in CASES if has_fe(REFERENCE / c.name)]
+
+
+def test_every_paper_case_has_reference_data():
+    if not STORED:
+        pytest.skip(
+            "no reference data stored yet (layerjam verify --suite paper --store-reference)"
+        )
+    missing = [c.name for c in CASES if c not in STORED]
+    assert not missing, f"paper cases without reference data: {missing}"
+
+
+@pytest.mark.parametrize("case", STORED, ids=[c.name for c in STORED])
+def test_model_meets_the_paper_cases_on_stored_fe(case):
+    fe = load_fe(REFERENCE / case.name)
+    results = compare_case(case, fe)
+    failed = [
+        f"{r.check.label}: FE {r.fe:.4g} model {r.model:.4g} err {r.error:.3g} tol {r.tolerance}"
+        for r in results
+        if r.failed
+    ]
+    assert not failed, failed
+
+
+@pytest.mark.parametrize("case", STORED, ids=[c.name for c in STORED])
+def test_reference_provenance(case):
+    import json
+
+    record = json.loads((REFERENCE / case.name / "fe_record.json").read_text())
+    prov = record["provenance"]
+    assert prov["specimen"] == case.specimen.as_dict()
+    assert prov["mesh"] == case.mesh and prov["solver"] == case.solver
+    assert prov["software"]["dolfinx"] and prov["revision"]
