@@ -99,5 +99,5 @@ def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) 
     )
     writer = getattr(fem, "write_result", None)
     if writer is not None:
-        writer(result, work / "fe")
+        writer(result, work / "fe", images=True)
     return fe_curve(result, case.specimen.n_layers)
