@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -171,7 +171,33 @@ class LoadPath:
         P = self.problem
         bc_values = np.zeros(P.bc_dofs.size)
         bc_values[-1] = self.u_load0 - w_try
-        return self.solver.solve(self.u, self.state, P.bc_dofs, bc_values, reversal)
+        rep = self.solver.solve(self.u, self.state, P.bc_dofs, bc_values, reversal)
+        self._trial_state = self.state
+        if rep.converged and self.settings.augmented_lagrangian:
+            rep = self._augment(rep, bc_values)
+        return rep
+
+    def _augment(self, rep, bc_values: np.ndarray):
+        """Uzawa loop: multipliers <- tractions, re-solve, until they stop changing.
+
+        At its fixed point the penalty gaps vanish (g_N = 0 in contact, no elastic slip in
+        stick), so the converged step does not depend on k_N, k_T.
+        """
+        P, s = self.problem, self.settings
+        state = self.state
+        its = rep.iterations
+        for _ in range(s.al_max_updates):
+            state, change = P.law.augment(rep.u, state)
+            if change <= s.al_tolerance:
+                break
+            rep = self.solver.solve(rep.u, state, P.bc_dofs, bc_values)
+            its += rep.iterations
+            if not rep.converged:
+                break
+        else:
+            rep = replace(rep, converged=False)
+        self._trial_state = state
+        return replace(rep, iterations=its)
 
     def _accept(self, rep, w: float, phase: str, iterations: int, cuts: int) -> None:
         P = self.problem
@@ -180,7 +206,7 @@ class LoadPath:
         e = self._energy
         e["work"] += 0.5 * (self.R[P.load_dof] + rep.R[P.load_dof]) * du[P.load_dof]
         e["pressure_work"] -= 0.5 * float(np.dot(self._fp + fp, du))
-        new_state, diss = P.law.update(rep.u, self.state)
+        new_state, diss = P.law.update(rep.u, self._trial_state)
         e["dissipation"] += diss
         self.u, self.R, self._fp, self.w = rep.u, rep.R, fp, w
         old_state, self.state = self.state, new_state

@@ -29,6 +29,7 @@ class SolverSettings:
     al_max_updates: int = 20
     # Newton
     rtol: float = 1.0e-8  # residual tolerance relative to the force scale of the problem
+    utol: float = 1.0e-10  # [mm] a correction this small with |R| < 100 rtol: converged
     max_iterations: int = 25
     line_search: bool = True
     line_search_max_halvings: int = 8

@@ -92,17 +92,23 @@ class NewtonSolver:
         bc_dofs = np.asarray(bc_dofs, dtype=np.int32)
         R = self._residual(u, state)
         history: list[float] = []
+        step_norm = np.inf
         for it in range(s.max_iterations + 1):
             remaining = bc_values - u[bc_dofs]
             res = float(np.linalg.norm(R[free]))
             scale = max(self.scale, float(np.linalg.norm(R[bc_dofs])))
             history.append(res / scale)
-            if res <= s.rtol * scale and not np.any(remaining):
+            done = res <= s.rtol * scale
+            # round-off floor of stiff penalties: a vanishing correction is convergence too
+            stalled = res <= 100 * s.rtol * scale and step_norm <= s.utol
+            if (done or stalled) and not np.any(remaining):
                 return NewtonReport(True, it, tuple(history), u, R)
             if it == s.max_iterations or not np.isfinite(res):
                 break
             dx = self._direction(u, state, R, bc_dofs, remaining, reversal and it == 0)
+            u_old = u
             u, R = self._line_search(u, state, R, dx, free)
+            step_norm = float(np.max(np.abs(u - u_old), initial=0.0))
             u[bc_dofs] = np.where(
                 np.abs(bc_values - u[bc_dofs]) <= 1e-14 * (1 + np.abs(bc_values)),
                 bc_values,

@@ -1,0 +1,79 @@
+"""FE cost on the paper's specimens: DOFs, Newton iterations per step, time per iteration and
+per curve, share of the linear solve (0 -> w_max -> unload). Prints figures, asserts nothing.
+
+    .venv/bin/python benchmarks/fem_benchmark.py              # n = 4, 8, 12, 16, 20, w_max = 8
+    .venv/bin/python benchmarks/fem_benchmark.py --n 4 8 --w-max 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from analytic.specimen import Specimen
+from fem.path import solve_cycle
+from fem.settings import SolverSettings
+from meshes import Resolution, build_stack
+
+
+def run_case(n: int, w_max: float, resolution: Resolution, settings: SolverSettings) -> dict:
+    spec = Specimen(n_layers=n)  # the paper's specimen (68 kPa, mu = 0.55, L = 100 mm)
+    t0 = time.perf_counter()
+    stack = build_stack(spec, resolution)
+    t_mesh = time.perf_counter() - t0
+    r = solve_cycle(stack, settings, w_max)
+    t = r.metadata["timings"]
+    wall = r.metadata["wall_time"]
+    its = r.iterations[1:]
+    return {
+        "n": n,
+        "dofs": r.metadata["dofs"],
+        "pairs": r.metadata["pairs"],
+        "steps": r.n_steps - 1,
+        "its_total": int(r.iterations.sum()),
+        "its_median": float(np.median(its)),
+        "its_max": int(its.max()),
+        "cuts": int(r.cuts.sum()),
+        "s_per_it": wall / max(t["iterations"], 1),
+        "curve_s": wall,
+        "mesh_s": t_mesh,
+        "linear_share": t["linear_solve"] / wall,
+        "jacobian_share": t["jacobian"] / wall,
+        "residual_share": t["residual"] / wall,
+        "F_max": float(r.F.max()),
+        "w_residual": float(r.w[-1]),
+        "dissipation": float(r.dissipation[-1]),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--n", type=int, nargs="*", default=[4, 8, 12, 16, 20])
+    parser.add_argument("--w-max", type=float, default=8.0)
+    parser.add_argument("--element-length", type=float, default=1.0)
+    args = parser.parse_args()
+    resolution = Resolution(element_length=args.element_length)
+    settings = SolverSettings(initial_increment=0.1, max_increment=0.5)
+    head = (
+        f"{'n':>3} {'dofs':>7} {'steps':>5} {'its':>5} {'med':>4} {'max':>4} {'cuts':>4} "
+        f"{'s/it':>6} {'curve s':>8} {'LU %':>5} {'J %':>4} {'R %':>4} {'F_max N':>8} "
+        f"{'w_res':>6} {'D Nmm':>7}"
+    )
+    print(f"0 -> {args.w_max} mm -> unload, element length {args.element_length} mm", flush=True)
+    print(head, flush=True)
+    for n in args.n:
+        c = run_case(n, args.w_max, resolution, settings)
+        print(
+            f"{c['n']:3d} {c['dofs']:7d} {c['steps']:5d} {c['its_total']:5d} "
+            f"{c['its_median']:4.1f} {c['its_max']:4d} {c['cuts']:4d} {c['s_per_it']:6.3f} "
+            f"{c['curve_s']:8.1f} {100 * c['linear_share']:5.1f} "
+            f"{100 * c['jacobian_share']:4.1f} {100 * c['residual_share']:4.1f} "
+            f"{c['F_max']:8.4f} {c['w_residual']:6.3f} {c['dissipation']:7.3f}",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()
