@@ -31,6 +31,11 @@ class SolverSettings:
     rtol: float = 1.0e-8  # residual tolerance relative to the force scale of the problem
     utol: float = 1.0e-10  # [mm] a correction this small with |R| < 100 rtol: converged
     max_iterations: int = 25
+    # linear solves: MUMPS LU; with reuse_factorization the LU of the first iteration of a
+    # step preconditions GMRES for the later ones (refactored if GMRES needs > krylov_max_its)
+    reuse_factorization: bool = False
+    krylov_max_its: int = 30
+    krylov_rtol: float = 1.0e-10
     line_search: bool = True
     line_search_max_halvings: int = 8
     # path (displacement control)

@@ -29,6 +29,8 @@ class Timings:
     jacobian: float = 0.0
     linear_solve: float = 0.0
     iterations: int = 0
+    factorizations: int = 0
+    krylov: int = 0
 
     def as_dict(self) -> dict[str, float]:
         return {
@@ -36,6 +38,8 @@ class Timings:
             "jacobian": self.jacobian,
             "linear_solve": self.linear_solve,
             "iterations": self.iterations,
+            "factorizations": self.factorizations,
+            "krylov_iterations": self.krylov,
         }
 
 
@@ -56,10 +60,18 @@ class NewtonSolver:
         self.settings = settings
         comm = problem.stack.mesh.comm
         self.ksp = PETSc.KSP().create(comm)
-        self.ksp.setType("preonly")
+        if settings.reuse_factorization:
+            self.ksp.setType("gmres")
+            self.ksp.setGMRESRestart(settings.krylov_max_its)
+            self.ksp.setTolerances(
+                rtol=settings.krylov_rtol, atol=0.0, max_it=settings.krylov_max_its
+            )
+        else:
+            self.ksp.setType("preonly")
         pc = self.ksp.getPC()
         pc.setType("lu")
         pc.setFactorSolverType("mumps")
+        self._fresh = True  # refactor at the next linear solve
         self._rhs = PETSc.Vec().createSeq(problem.n_dofs)
         self._dx = PETSc.Vec().createSeq(problem.n_dofs)
         self._xbc = PETSc.Vec().createSeq(problem.n_dofs)
@@ -90,6 +102,7 @@ class NewtonSolver:
         free = np.ones(u.size, dtype=bool)
         free[bc_dofs] = False
         bc_dofs = np.asarray(bc_dofs, dtype=np.int32)
+        self._fresh = True  # a new step: factorise its first Jacobian
         R = self._residual(u, state)
         history: list[float] = []
         step_norm = np.inf
@@ -125,11 +138,29 @@ class NewtonSolver:
         self._xbc.set(0.0)
         self._xbc.array[bc_dofs] = remaining
         A.zeroRowsColumns(bc_dofs, 1.0, self._xbc, self._rhs)
-        self.ksp.setOperators(A)
-        self.ksp.solve(self._rhs, self._dx)
+        self._linear_solve(A)
         self.timings.linear_solve += time.perf_counter() - t
         self.timings.iterations += 1
         return self._dx.array.copy()
+
+    def _linear_solve(self, A: PETSc.Mat) -> None:
+        ksp, pc = self.ksp, self.ksp.getPC()
+        if not self.settings.reuse_factorization:
+            ksp.setOperators(A)
+            ksp.solve(self._rhs, self._dx)
+            return
+        pc.setReusePreconditioner(not self._fresh)
+        ksp.setOperators(A)
+        ksp.solve(self._rhs, self._dx)
+        self.timings.krylov += ksp.getIterationNumber()
+        if ksp.getConvergedReason() <= 0 and not self._fresh:
+            pc.setReusePreconditioner(False)  # the old factors are too stale: refactor
+            ksp.setOperators(A)
+            ksp.solve(self._rhs, self._dx)
+            self.timings.factorizations += 1
+        elif self._fresh:
+            self.timings.factorizations += 1
+        self._fresh = False
 
     def _line_search(self, u, state, R, dx, free):
         """Backtracking on |R_free|: the first step length giving a sufficient decrease."""
