@@ -1,0 +1,73 @@
+"""`mpirun -n 2 layerjam verify`: the ranks share the cases, rank 0 writes one report."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+TINY = """
+[case]
+name = "{name}"
+claim = "two layers, coarse: pre-slip stiffness"
+suites = ["quick"]
+[specimen]
+n_layers = 2
+span = 20.0
+overhang = 2.0
+pressure = {p}
+[mesh]
+element_length = 2.0
+[solver]
+w_max = 0.4
+unload = false
+initial_increment = 0.1
+max_increment = 0.2
+[[check]]
+metric = "pre_slip_stiffness"
+rtol = 0.02
+"""
+
+
+@pytest.mark.mpi
+def test_two_ranks_share_the_suite(tmp_path, mpi_env):
+    cases = tmp_path / "cases"
+    cases.mkdir()
+    for i, p in enumerate((0.0068, 0.0136)):
+        (cases / f"c{i}.toml").write_text(TINY.format(name=f"tiny-{i}", p=p))
+    out = tmp_path / "out"
+    cmd = [
+        "mpirun",
+        "-n",
+        "2",
+        sys.executable,
+        "-m",
+        "verify.cli",
+        "verify",
+        "--cases-dir",
+        str(cases),
+        "--out",
+        str(out),
+        "--cache",
+        str(tmp_path / "cache"),
+    ]
+    run = subprocess.run(
+        cmd,
+        env=mpi_env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=Path(__file__).resolve().parent.parent,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "[0] [rank 0] case 1/1: tiny-0 " in run.stdout
+    assert "[1] [rank 1] case 1/1: tiny-1 " in run.stdout
+    assert run.stdout.count("verdict: PASS (2/2 cases pass)") == 1
+    for i in range(2):
+        assert (
+            json.loads((out / "cases" / f"tiny-{i}" / "case.json").read_text())["status"] == "pass"
+        )
+    assert "Verdict: PASS" in (out / "summary.md").read_text()
