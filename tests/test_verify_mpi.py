@@ -36,7 +36,7 @@ rtol = 0.02
 def test_two_ranks_share_the_suite(tmp_path, mpi_env):
     cases = tmp_path / "cases"
     cases.mkdir()
-    for i, p in enumerate((0.0068, 0.0136)):
+    for i, p in enumerate((0.0272, 0.0544)):  # w0 = 0.57 and 1.14 mm: no slip, quick
         (cases / f"c{i}.toml").write_text(TINY.format(name=f"tiny-{i}", p=p))
     out = tmp_path / "out"
     cmd = [
