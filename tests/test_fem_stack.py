@@ -59,8 +59,8 @@ def test_node_pairs_carrying_the_whole_vacuum_stiffen_a_frictionless_stack():
 
 
 def test_knee_at_twice_F0_central_interface_first():
-    """n = 4: the tangent drops below 0.9 K0 at 2 F0 (Eq. 8, within 5%), the central interface
-    slips first and the outer ones follow."""
+    """n = 4: the tangent drops below 0.9 K0 at 2 F0 (Eq. 8, within 5%; measured 0.997-1.013,
+    the bracketing step), the central interface slips first and the outer ones follow."""
     s = _spec(4)
     K0 = _k_cohesive(s)
     two_F0 = 2 * (2 * s.friction * s.pressure * s.width * s.thickness * s.n_layers / 3)
@@ -84,3 +84,19 @@ def test_knee_at_twice_F0_central_interface_first():
     ]
     assert first[1] < first[0] and first[1] < first[2], first
     assert max(first) < len(w), "outer interfaces never slipped"
+    # ... at 2 (F0 + F1) = 1.25 x 2 F0 (Eq. 4, F1 = F0 / 4); measured 1.2503
+    for k in (0, 2):
+        assert F[first[k]] / two_F0 == pytest.approx(1.25, abs=0.03)
+    # slipped, the stack never gets softer than n free layers (measured >= 3.29 K_free)
+    assert tangent.min() >= _k_free(s)
+
+
+def test_vacuum_alone_is_hydrostatic():
+    """After the vacuum step every pair carries exactly p and the load point carries nothing."""
+    s = _spec(4, pressure=0.068)
+    path = LoadPath(build_stack(s, Resolution(element_length=1.0)), SolverSettings())
+    path.pressurise()
+    r = path.problem.law.evaluate(path.u, path.state, tangent=False)
+    np.testing.assert_allclose(r.pressure, s.pressure, rtol=1e-6)
+    assert np.all(r.stick)
+    assert abs(path.F) < 1e-9
