@@ -53,15 +53,26 @@ def main() -> None:
     parser.add_argument("--n", type=int, nargs="*", default=[4, 8, 12, 16, 20])
     parser.add_argument("--w-max", type=float, default=8.0)
     parser.add_argument("--element-length", type=float, default=1.0)
+    parser.add_argument("--max-iterations", type=int, default=SolverSettings.max_iterations)
+    parser.add_argument("--easy-iterations", type=int, default=SolverSettings.easy_iterations)
     args = parser.parse_args()
     resolution = Resolution(element_length=args.element_length)
-    settings = SolverSettings(initial_increment=0.1, max_increment=0.5)
+    settings = SolverSettings(
+        initial_increment=0.1,
+        max_increment=0.5,
+        max_iterations=args.max_iterations,
+        easy_iterations=args.easy_iterations,
+    )
     head = (
         f"{'n':>3} {'dofs':>7} {'steps':>5} {'its':>5} {'med':>4} {'max':>4} {'cuts':>4} "
         f"{'s/it':>6} {'curve s':>8} {'LU %':>5} {'J %':>4} {'R %':>4} {'F_max N':>8} "
         f"{'w_res':>6} {'D Nmm':>7}"
     )
-    print(f"0 -> {args.w_max} mm -> unload, element length {args.element_length} mm", flush=True)
+    print(
+        f"0 -> {args.w_max} mm -> unload, element length {args.element_length} mm, "
+        f"max {args.max_iterations} its/attempt, grow if <= {args.easy_iterations} its",
+        flush=True,
+    )
     print(head, flush=True)
     for n in args.n:
         c = run_case(n, args.w_max, resolution, settings)

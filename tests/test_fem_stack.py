@@ -100,3 +100,35 @@ def test_vacuum_alone_is_hydrostatic():
     np.testing.assert_allclose(r.pressure, s.pressure, rtol=1e-6)
     assert np.all(r.stick)
     assert abs(path.F) < 1e-9
+
+
+def test_assembled_jacobian_matches_directional_finite_differences():
+    """Bulk + vacuum + interfaces, at a slipped state of a 2-layer stack: J v = dR/du . v."""
+    from petsc4py import PETSc
+
+    s = _spec(2)
+    path = LoadPath(build_stack(s, Resolution(element_length=1.0)), SolverSettings())
+    path.pressurise()
+    path.advance(
+        1.3 * 2 * (2 * s.friction * s.pressure * s.width * s.thickness * 2 / 3) / _k_cohesive(s),
+        "load",
+    )
+    P = path.problem
+    # a converged state of the *next* step, with the history before it: no pair sits exactly
+    # on the Coulomb limit (where R has a kink and finite differences straddle two branches)
+    rep = path._attempt(path.w + 0.02)
+    assert rep.converged
+    u, state = rep.u, path.state
+    resp = P.law.evaluate(u, state)
+    assert (resp.contact & ~resp.stick).sum() > 20  # a good share of pairs slipping
+    A = P.jacobian(u, state)
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        v = rng.standard_normal(P.n_dofs) * 1e-3
+        Jv = PETSc.Vec().createSeq(P.n_dofs)
+        A.mult(PETSc.Vec().createWithArray(v), Jv)
+        eps = 1e-6
+        fd = P.residual(u + eps * v, state) - P.residual(u - eps * v, state)
+        fd /= 2 * eps
+        err = np.linalg.norm(Jv.array - fd) / np.linalg.norm(fd)
+        assert err < 1e-5, err
