@@ -1,6 +1,9 @@
 """FE cost on the paper's specimens: DOFs, Newton iterations per step, time per iteration and
 per curve, share of the linear solve (0 -> w_max -> unload). Prints figures, asserts nothing.
 
+Columns: its = iterations of the accepted attempts, all = including attempts discarded by
+increment cuts, med/max = per accepted step; s/it and the shares are over all iterations.
+
     .venv/bin/python benchmarks/fem_benchmark.py              # n = 4, 8, 12, 16, 20, w_max = 8
     .venv/bin/python benchmarks/fem_benchmark.py --n 4 8 --w-max 2
 """
@@ -33,6 +36,7 @@ def run_case(n: int, w_max: float, resolution: Resolution, settings: SolverSetti
         "pairs": r.metadata["pairs"],
         "steps": r.n_steps - 1,
         "its_total": int(r.iterations.sum()),
+        "its_all": int(t["iterations"]),
         "its_median": float(np.median(its)),
         "its_max": int(its.max()),
         "cuts": int(r.cuts.sum()),
@@ -64,8 +68,8 @@ def main() -> None:
         easy_iterations=args.easy_iterations,
     )
     head = (
-        f"{'n':>3} {'dofs':>7} {'steps':>5} {'its':>5} {'med':>4} {'max':>4} {'cuts':>4} "
-        f"{'s/it':>6} {'curve s':>8} {'LU %':>5} {'J %':>4} {'R %':>4} {'F_max N':>8} "
+        f"{'n':>3} {'dofs':>7} {'steps':>5} {'its':>5} {'all':>5} {'med':>4} {'max':>4} "
+        f"{'cuts':>4} {'s/it':>6} {'curve s':>8} {'LU %':>5} {'J %':>4} {'R %':>4} {'F_max N':>8} "
         f"{'w_res':>6} {'D Nmm':>7}"
     )
     print(
@@ -77,7 +81,7 @@ def main() -> None:
     for n in args.n:
         c = run_case(n, args.w_max, resolution, settings)
         print(
-            f"{c['n']:3d} {c['dofs']:7d} {c['steps']:5d} {c['its_total']:5d} "
+            f"{c['n']:3d} {c['dofs']:7d} {c['steps']:5d} {c['its_total']:5d} {c['its_all']:5d} "
             f"{c['its_median']:4.1f} {c['its_max']:4d} {c['cuts']:4d} {c['s_per_it']:6.3f} "
             f"{c['curve_s']:8.1f} {100 * c['linear_share']:5.1f} "
             f"{100 * c['jacobian_share']:4.1f} {100 * c['residual_share']:4.1f} "
