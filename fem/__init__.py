@@ -7,6 +7,14 @@ search (``fem.solver``), adaptive displacement-controlled load-unload path (``fe
 
 Forces: the model is plane strain per unit width; reported loads are the total load
 F = 2 x reaction x b [N], comparable with the analytical model.
+
+Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
+
+- serial only (the interface assembly is numpy on one process);
+- deep in the slip regime of short stiff-ish stacks (n = 8, L = 40 mm, p = 6.8 kPa, at ~16 w0)
+  tens of pairs switch stick/slip per 1e-5 mm and the increments collapse (ConvergenceError);
+  the paper's specimens (L = 100 mm, 68 kPa) run 0 -> 8 mm -> unload for n = 4 ... 20;
+- the AL (Uzawa) option costs 3-5x the penalty iterations and converges slowly for soft k_T.
 """
 
 from fem.output import write_result
