@@ -59,6 +59,7 @@ def main() -> None:
     parser.add_argument("--element-length", type=float, default=1.0)
     parser.add_argument("--max-iterations", type=int, default=SolverSettings.max_iterations)
     parser.add_argument("--easy-iterations", type=int, default=SolverSettings.easy_iterations)
+    parser.add_argument("--stall-iterations", type=int, default=SolverSettings.stall_iterations)
     args = parser.parse_args()
     resolution = Resolution(element_length=args.element_length)
     settings = SolverSettings(
@@ -66,6 +67,7 @@ def main() -> None:
         max_increment=0.5,
         max_iterations=args.max_iterations,
         easy_iterations=args.easy_iterations,
+        stall_iterations=args.stall_iterations,
     )
     head = (
         f"{'n':>3} {'dofs':>7} {'steps':>5} {'its':>5} {'all':>5} {'med':>4} {'max':>4} "

@@ -31,6 +31,10 @@ class SolverSettings:
     rtol: float = 1.0e-8  # residual tolerance relative to the force scale of the problem
     utol: float = 1.0e-10  # [mm] a correction this small with |R| < 100 rtol: converged
     max_iterations: int = 25
+    # give an attempt up early (and cut the increment) if after ``stall_iterations`` the
+    # residual is still above ``stall_residual`` (relative); 0 disables
+    stall_iterations: int = 0
+    stall_residual: float = 1.0e-5
     # linear solves: MUMPS LU; with reuse_factorization the LU of the first iteration of a
     # step preconditions GMRES for the later ones (refactored if GMRES needs > krylov_max_its)
     reuse_factorization: bool = False

@@ -118,6 +118,8 @@ class NewtonSolver:
                 return NewtonReport(True, it, tuple(history), u, R)
             if it == s.max_iterations or not np.isfinite(res):
                 break
+            if 0 < s.stall_iterations <= it and res > s.stall_residual * scale:
+                break  # hopeless at this increment: let the path cut it
             dx = self._direction(u, state, R, bc_dofs, remaining, reversal and it == 0)
             u_old = u
             u, R = self._line_search(u, state, R, dx, free)
@@ -127,7 +129,7 @@ class NewtonSolver:
                 bc_values,
                 u[bc_dofs],
             )
-        return NewtonReport(False, s.max_iterations, tuple(history), u, R)
+        return NewtonReport(False, len(history) - 1, tuple(history), u, R)
 
     def _direction(self, u, state, R, bc_dofs, remaining, limit_sticks=False) -> np.ndarray:
         t = time.perf_counter()
