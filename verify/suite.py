@@ -25,6 +25,7 @@ from .compare import CheckResult, FECurve, compare_case
 from .fe_store import has_fe, load_fe, save_fe
 from .io import write_json
 from .plots import Series, plot_curves
+from .provenance import provenance
 
 Solve = Callable[[Case, Path, Callable[[str], None]], FECurve]
 RECORD = "case.json"
@@ -67,7 +68,7 @@ def run_case(
         else:
             cached = False
             fe = solve(case, work, progress)
-            save_fe(fe, work, provenance={"case": case.name, **case.inputs()})
+            save_fe(fe, work, provenance=provenance(case))
     except Exception as err:  # a failed case is reported; the others go on
         msg = f"{type(err).__name__}: {err}"
         progress(f"[{case.name}] ERROR {msg}")

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 from typing import Any
 
 from .cases import CASES_DIR, SUITES, Case, load_suite
-from .fe_store import has_fe, load_fe, save_fe
+from .fe_store import RECORD, has_fe, load_fe, save_fe
 from .findings import analytic_findings
+from .provenance import provenance
 from .report import read_records, write_report
 from .suite import run_cases
 
@@ -129,45 +131,8 @@ def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
     if not has_fe(work):
         return None
     fe = load_fe(work)
-    return save_fe(fe, reference / case.name, provenance=provenance(case))
-
-
-def provenance(case: Case) -> dict[str, Any]:
-    """Parameters, resolution, solver settings, software versions and code revision."""
-    import platform
-    import subprocess
-
-    versions: dict[str, str] = {"python": platform.python_version()}
-    for mod in ("numpy", "scipy", "dolfinx", "gmsh", "petsc4py", "ufl", "basix"):
-        try:
-            versions[mod] = str(__import__(mod).__version__)
-        except Exception:  # noqa: BLE001 - absent or without a version: say so
-            versions[mod] = "unavailable"
-    try:
-        rev = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            check=True,
-            cwd=Path(__file__).resolve().parent,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--", "analytic", "meshes", "fem", "verify"],
-            capture_output=True,
-            text=True,
-            cwd=Path(__file__).resolve().parent,
-        ).stdout.strip()
-        revision = rev + ("-dirty" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        revision = "unknown"
-    import datetime
-
-    return {
-        "case": case.name,
-        "study": case.study,
-        "claim": case.claim,
-        **case.inputs(),
-        "software": versions,
-        "revision": revision,
-        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-    }
+    record = json.loads((work / RECORD).read_text())
+    recorded = record.get("provenance", {})
+    # the solve's own provenance (revision, versions at solve time) when it has one
+    prov = recorded if "revision" in recorded else provenance(case)
+    return save_fe(fe, reference / case.name, provenance=prov)

@@ -1,0 +1,53 @@
+"""Where a result comes from: inputs, software versions, code revision, time."""
+
+from __future__ import annotations
+
+import datetime
+import platform
+import subprocess
+from pathlib import Path
+from typing import Any
+
+from .cases import Case
+
+_HERE = Path(__file__).resolve().parent
+
+
+def software_versions() -> dict[str, str]:
+    versions: dict[str, str] = {"python": platform.python_version()}
+    for mod in ("numpy", "scipy", "dolfinx", "gmsh", "petsc4py", "ufl", "basix"):
+        try:
+            versions[mod] = str(__import__(mod).__version__)
+        except Exception:  # noqa: BLE001 - absent or without a version: say so
+            versions[mod] = "unavailable"
+    return versions
+
+
+def code_revision() -> str:
+    """git HEAD of the checkout this code runs from, "-dirty" if its packages are modified."""
+    try:
+        rev = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True, cwd=_HERE
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "analytic", "meshes", "fem", "verify"],
+            capture_output=True,
+            text=True,
+            cwd=_HERE.parent,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return rev + ("-dirty" if dirty else "")
+
+
+def provenance(case: Case) -> dict[str, Any]:
+    """Parameters, resolution, solver settings, software versions and code revision."""
+    return {
+        "case": case.name,
+        "study": case.study,
+        "claim": case.claim,
+        **case.inputs(),
+        "software": software_versions(),
+        "revision": code_revision(),
+        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    }
