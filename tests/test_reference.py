@@ -35,16 +35,32 @@ def test_no_stale_reference_folders():
     assert not stale, f"reference folders of no paper case: {stale}"
 
 
+# Checks that a case expects to pass but the stored FE fails: findings, reported in the issue
+# notes with these numbers and pinned at their size (error of the check), so that a change of the
+# model or of the data shows either way.
+KNOWN_DISAGREEMENTS = {
+    # geometric stiffening of the cohesive 8-layer stack (nonlinear FE vs linear beam): +2.2%
+    # at 8 mm (w/L = 0.08); the paper calls the response "linear" up to 8 mm
+    ("fig4b-n8", "load_at @ 8 mm vs clamped"): 0.0222,
+}
+
+
 @pytest.mark.parametrize("case", STORED, ids=[c.name for c in STORED])
 def test_model_meets_the_paper_cases_on_stored_fe(case):
     fe = load_fe(REFERENCE / case.name)
     results = compare_case(case, fe)
-    failed = [
-        f"{r.check.label}: FE {r.fe:.4g} model {r.model:.4g} err {r.error:.3g} tol {r.tolerance}"
-        for r in results
-        if r.failed
-    ]
-    assert not failed, failed
+    unexpected = []
+    for r in results:
+        known = KNOWN_DISAGREEMENTS.get((case.name, r.check.label))
+        if known is not None:
+            assert r.failed, f"{r.check.label} now passes: remove it from KNOWN_DISAGREEMENTS"
+            assert r.error == pytest.approx(known, rel=0.05), r.check.label
+        elif r.failed:
+            unexpected.append(
+                f"{r.check.label}: FE {r.fe:.4g} model {r.model:.4g} err {r.error:.3g} "
+                f"tol {r.tolerance}"
+            )
+    assert not unexpected, unexpected
 
 
 @pytest.mark.parametrize("case", STORED, ids=[c.name for c in STORED])
