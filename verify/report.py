@@ -53,22 +53,27 @@ def _fmt(x: Any) -> str:
     return str(x)
 
 
+def _measured(c: dict[str, Any]) -> str:
+    """One check's numbers in words: FE vs model and the error against its tolerance."""
+    if c["kind"] == "minimum":
+        return f"{_fmt(c['fe'])}, required >= {_fmt(c['tolerance'])}"
+    return (
+        f"FE {_fmt(c['fe'])} vs model {_fmt(c['model'])} ({c['kind']} error {_fmt(c['error'])}, "
+        f"tolerance {_fmt(c['tolerance'])})"
+    )
+
+
 def _findings(records: list[dict[str, Any]]) -> list[str]:
     lines = []
     for r in records:
         for c in r.get("checks", []):
             if c["status"] == "finding":
                 lines.append(
-                    f"{r['name']}: {c['label']}: FE {_fmt(c['fe'])} vs model {_fmt(c['model'])} "
-                    f"({c['kind']} error {_fmt(c['error'])}, beyond {_fmt(c['tolerance'])}) "
-                    "- a disagreement the paper reports; not a failure"
+                    f"{r['name']}: {c['label']}: {_measured(c)} - a known disagreement "
+                    "(expect = finding), not a failure"
                 )
             elif c["status"] == "FAIL":
-                lines.append(
-                    f"**FAIL** {r['name']}: {c['label']}: FE {_fmt(c['fe'])} vs model "
-                    f"{_fmt(c['model'])} ({c['kind']} error {_fmt(c['error'])} > "
-                    f"{_fmt(c['tolerance'])})"
-                )
+                lines.append(f"**FAIL** {r['name']}: {c['label']}: {_measured(c)}")
         if r["status"] in ("error", "missing"):
             lines.append(f"**{r['status'].upper()}** {r['name']}: {r.get('message', '')}")
     return lines
