@@ -17,7 +17,7 @@ if [ -n "$missing" ]; then
   echo "[setup] installing Debian packages:$missing"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
   $SUDO apt-get update -q
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends $missing
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q $missing
 fi
 
 if [ ! -x "$VENV/bin/python" ]; then
