@@ -52,6 +52,10 @@ KNOWN_DISAGREEMENTS = {
     # (the model's w0 = 1.263 mm lies inside); the interpolated onset 1.202 mm puts the load at
     # 0.947 x 2F0. Fix: resolve the onset (step control near w0 or a bracket-aware metric).
     ("fig4c-n20-p48", "first_slip_load vs clamped"): 0.0527,
+    # the same artefact at mu = 0.3: the bracketing step spans 0.659..1.039 mm, the model's
+    # w0 = 1.004 mm lies inside, the interpolated onset is 0.856 mm
+    ("fig4f-mu0.3", "first_slip_load vs clamped"): 0.156,
+    ("fig4f-mu0.3", "first_slip_deflection vs clamped"): 0.148,
 }
 
 
