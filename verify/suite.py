@@ -45,6 +45,11 @@ def case_dir(out: Path, case: Case) -> Path:
     return out / "cases" / case.name
 
 
+def fe_dir(cache: Path, case: Case) -> Path:
+    """Where a case's FE result is cached: by its inputs alone, so equal inputs share a solve."""
+    return cache / case.key()
+
+
 def run_case(
     case: Case,
     out: Path,
@@ -55,7 +60,7 @@ def run_case(
 ) -> CaseOutcome:
     """FE result (from ``reference``, the cache, or a new solve), checks, record and plot."""
     t0 = time.perf_counter()
-    work = cache / case.key()  # by inputs alone: cases with the same inputs share a solve
+    work = fe_dir(cache, case)
     cached = True
     try:
         if reference is not None:

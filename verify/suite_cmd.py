@@ -12,7 +12,7 @@ from .fe_store import RECORD, has_fe, load_fe, save_fe
 from .findings import analytic_findings
 from .provenance import provenance
 from .report import read_records, write_report
-from .suite import run_cases
+from .suite import fe_dir, run_cases
 
 REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 
@@ -127,12 +127,12 @@ def run(args: argparse.Namespace) -> int:
 
 def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
     """Copy a case's cached FE result into the reference folder, with provenance."""
-    work = cache / case.key()
+    work = fe_dir(cache, case)
     if not has_fe(work):
         return None
     fe = load_fe(work)
     record = json.loads((work / RECORD).read_text())
     recorded = record.get("provenance", {})
     # the solve's own provenance (revision, versions at solve time) when it has one
-    prov = recorded if "revision" in recorded else provenance(case)
+    prov = recorded if "revision" in recorded else {**provenance(case), "recorded": "at store time"}
     return save_fe(fe, reference / case.name, provenance=prov)
