@@ -12,6 +12,7 @@ name = "n4-short-span"
 study = "Fig. 4b"
 claim = "pre-slip stiffness 48 E_bar I / L^3; first slip at 2 F0 (Eq. 8)"
 suites = ["quick"]
+sweep = "n_layers"    # optional: the Specimen field this case's study varies (see SWEEPS)
 
 [specimen]            # analytic.Specimen fields; `preset` first, then overrides
 preset = "paper-n20"
@@ -45,6 +46,9 @@ from analytic.specimen import Specimen, SpecimenError, preset
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 SUITES = ("quick", "paper")
 EXPECT = ("pass", "finding")
+# Specimen fields a study may vary. A case's ``sweep`` names one; the report groups it with every
+# case whose specimen and path differ from its own in that field only (``verify.studies``).
+SWEEPS = ("n_layers", "pressure", "friction", "overhang")
 
 
 class CaseError(ValueError):
@@ -78,6 +82,7 @@ class Case:
     solver: dict[str, Any]
     checks: tuple[Check, ...]
     path: Path | None = field(default=None, compare=False)
+    sweep: str | None = None  # the study's varied Specimen field; not an FE input (not in key())
 
     @property
     def w_max(self) -> float:
@@ -113,6 +118,9 @@ def load_case(path: str | Path) -> Case:
         raise CaseError(
             f"{where}: [case] suites must be a non-empty subset of {SUITES}, got {suites}"
         )
+    sweep = head.get("sweep")
+    if sweep is not None and sweep not in SWEEPS:
+        raise CaseError(f"{where}: [case] sweep must be one of {SWEEPS}, got {sweep!r}")
     spec_data = dict(data.get("specimen", {}))
     try:
         base = preset(spec_data.pop("preset")) if "preset" in spec_data else Specimen()
@@ -143,6 +151,7 @@ def load_case(path: str | Path) -> Case:
         solver=solver,
         checks=tuple(checks),
         path=path,
+        sweep=sweep,
     )
 
 
