@@ -62,3 +62,179 @@ def test_paper_cases_declare_their_sweep():
     assert sum(s == "friction" for s in sweeps.values()) == 4
     assert sum(s == "overhang" for s in sweeps.values()) == 5
     assert all(c.sweep is None for c in load_suite("quick"))
+
+
+# --- grouping -------------------------------------------------------------------------------
+
+
+def record(name, spec, w_max=8.0, status="pass"):
+    """A case record as ``verify.suite`` writes it (only what the studies read)."""
+    solver = {"w_max": w_max}
+    return {
+        "name": name,
+        "status": status,
+        "checks": [],
+        "inputs": {"specimen": spec.as_dict(), "solver": solver},
+    }
+
+
+def test_sweeps_group_cases_that_differ_in_the_swept_field_only():
+    from analytic import Specimen
+    from verify.studies import sweep_groups
+
+    base = Specimen()
+    records = [
+        record("n16", base.with_(n_layers=16)),
+        record("n20", base),
+        record("n12-p48", base.with_(n_layers=12, pressure=0.048)),  # two fields differ
+        record("p48", base.with_(pressure=0.048)),
+        record("n20-short", base, w_max=4.0),  # another path
+    ]
+    groups = sweep_groups(records, {"n16": "n_layers", "p48": "pressure"})
+    members = {g.name: [r["name"] for r in g.members] for g in groups}
+    assert members == {"n_layers": ["n16", "n20"], "pressure": ["p48", "n20"]}
+
+
+def test_equal_values_count_once_and_a_second_group_gets_its_own_name():
+    from analytic import Specimen
+    from verify.studies import sweep_groups
+
+    base = Specimen()
+    records = [
+        record("a8", base.with_(n_layers=8)),
+        record("a20", base),
+        record("b20", base),  # same specimen as a20: one point, the declaring case kept
+        record("c8", base.with_(n_layers=8, friction=0.3)),
+        record("c20", base.with_(friction=0.3)),
+    ]
+    groups = sweep_groups(records, {"a8": "n_layers", "b20": "n_layers", "c8": "n_layers"})
+    members = {g.name: [r["name"] for r in g.members] for g in groups}
+    assert members == {"n_layers": ["a8", "b20"], "n_layers-2": ["c8", "c20"]}
+
+
+def test_paper_sweeps():
+    """fig4b-n20 is the 68 kPa point of the pressure sweep; not a friction or overhang point."""
+    from verify.studies import sweep_groups
+
+    cases = load_suite("paper")
+    records = [record(c.name, c.specimen, c.w_max) for c in cases]
+    groups = sweep_groups(records, {c.name: c.sweep for c in cases if c.sweep})
+    members = {g.name: [r["name"] for r in g.members] for g in groups}
+    assert members == {
+        "n_layers": ["fig4b-n8", "fig4b-n12", "fig4b-n16", "fig4b-n20"],
+        "pressure": ["fig4c-n20-p24", "fig4c-n20-p48", "fig4b-n20"],
+        "friction": [f"fig4f-mu0.{i}" for i in (2, 3, 4, 5)],
+        "overhang": [f"fig5a-Lh{lh}" for lh in (0, 5, 10, 20, 40)],
+    }
+
+
+# --- tables and plots from the stored reference data -----------------------------------------
+
+REFERENCE = Path(__file__).resolve().parent.parent / "reference"
+
+
+@pytest.fixture(scope="module")
+def paper_report(tmp_path_factory):
+    """The paper suite's records against the stored FE and its studies."""
+    from verify.report import read_records
+    from verify.studies import write_studies
+    from verify.suite import run_cases
+
+    out = tmp_path_factory.mktemp("paper")
+    cases = load_suite("paper")
+    run_cases(cases, out, out / "cache", None, progress=lambda m: None, reference=REFERENCE)  # type: ignore[arg-type]
+    records = read_records(out, [c.name for c in cases])
+    sweeps = {c.name: c.sweep for c in cases if c.sweep}
+    studies = write_studies(out, records, sweeps, {c.name: REFERENCE / c.name for c in cases})
+    return out, {s.sweep.name: s for s in studies}
+
+
+def read_table(path):
+    import csv
+
+    with open(path, newline="") as f:
+        return {row["case"]: row for row in csv.DictReader(f)}
+
+
+def stored_curve(name):
+    """The stored FE curve read directly: loading (w, F) and the whole path."""
+    import csv
+
+    import numpy as np
+
+    with open(REFERENCE / name / "fe_curve.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    w = np.array([float(r["w_mm"]) for r in rows])
+    force = np.array([float(r["F_N"]) for r in rows])
+    loading = np.array([r["unloading"] == "0" for r in rows])
+    return w, force, loading
+
+
+def test_fe_columns_are_the_stored_curves(paper_report):
+    import numpy as np
+
+    out, studies = paper_report
+    table = read_table(studies["n_layers"].table)
+    assert list(table) == ["fig4b-n8", "fig4b-n12", "fig4b-n16", "fig4b-n20"]
+    for name, row in table.items():
+        w, force, loading = stored_curve(name)
+        assert float(row["fe_load_N"]) == pytest.approx(np.interp(8.0, w[loading], force[loading]))
+        loop = float(np.sum(0.5 * (force[1:] + force[:-1]) * np.diff(w)))
+        assert float(row["fe_energy_Nmm"]) == pytest.approx(loop, abs=1e-9)
+    assert float(table["fig4b-n20"]["fe_load_N"]) == pytest.approx(9.046, abs=1e-3)
+
+
+@pytest.mark.parametrize("sweep", ["n_layers", "pressure", "friction", "overhang"])
+def test_model_columns_are_the_analytic_package(paper_report, sweep):
+    """From a check's value (clamped energy, load_at) or computed: the same analytic numbers."""
+    import analytic
+
+    out, studies = paper_report
+    cases = {c.name: c for c in load_suite("paper")}
+    for name, row in read_table(studies[sweep].table).items():
+        spec, w_max = cases[name].specimen, cases[name].w_max
+        assert float(row["w_max_mm"]) == w_max
+        w, _, loading = stored_curve(name)
+        w_peak = float(w[loading].max())
+        for hyp in ("clamped", "simply_supported"):
+            load = analytic.load_at(analytic.loading_curve(spec, hyp), w_max)
+            energy = analytic.dissipated_energy(spec, w_peak, hyp)
+            assert float(row[f"{hyp}_load_N"]) == pytest.approx(float(load), rel=1e-12)
+            assert float(row[f"{hyp}_energy_Nmm"]) == pytest.approx(energy, rel=1e-12)
+
+
+def test_the_studies_show_the_papers_trends(paper_report):
+    """Energy grows with n, p and mu; the clamped model is closer to FE than the simply
+    supported one for every long-overhang case, the simply supported one for L_h = 0 (Fig. 6)."""
+    out, studies = paper_report
+    for sweep in ("n_layers", "pressure", "friction"):
+        energies = [float(r["fe_energy_Nmm"]) for r in read_table(studies[sweep].table).values()]
+        assert energies == sorted(energies) and energies[-1] > 30.0
+        for row in read_table(studies[sweep].table).values():
+            assert float(row["clamped_curve_error"]) <= float(row["simply_supported_curve_error"])
+    overhang = read_table(studies["overhang"].table)
+    err = {
+        n: float(r["clamped_curve_error"]) - float(r["simply_supported_curve_error"])
+        for n, r in overhang.items()
+    }
+    assert err["fig5a-Lh0"] > 0 and all(v < 0 for n, v in err.items() if n != "fig5a-Lh0")
+
+
+def test_a_sweep_without_fe_data_is_noted(paper_report):
+    out, studies = paper_report
+    pressure = studies["pressure"]
+    assert [r["case"] for r in pressure.rows] == ["fig4c-n20-p48", "fig4b-n20"]
+    if not (REFERENCE / "fig4c-n20-p24" / "fe_curve.csv").is_file():
+        assert any("fig4c-n20-p24" in n and "no FE data" in n for n in pressure.notes)
+
+
+def test_fewer_than_two_cases_with_fe_skip_the_sweep(tmp_path):
+    from analytic import Specimen
+    from verify.studies import write_studies
+
+    base = Specimen()
+    records = [record("n16", base.with_(n_layers=16), status="error"), record("n20", base)]
+    (study,) = write_studies(tmp_path, records, {"n16": "n_layers"}, {})
+    assert study.rows == () and study.table is None and study.images == ()
+    assert study.notes == ("skipped: 0 of 2 cases have FE data",)
+    assert not (tmp_path / "studies").exists()
