@@ -135,8 +135,9 @@ REFERENCE = Path(__file__).resolve().parent.parent / "reference"
 
 @pytest.fixture(scope="module")
 def paper_report(tmp_path_factory):
-    """The paper suite's records against the stored FE and its studies."""
-    from verify.report import read_records
+    """The paper suite's records against the stored FE, its studies and its report."""
+    from verify.findings import analytic_findings
+    from verify.report import read_records, write_report
     from verify.studies import write_studies
     from verify.suite import run_cases
 
@@ -146,6 +147,7 @@ def paper_report(tmp_path_factory):
     records = read_records(out, [c.name for c in cases])
     sweeps = {c.name: c.sweep for c in cases if c.sweep}
     studies = write_studies(out, records, sweeps, {c.name: REFERENCE / c.name for c in cases})
+    write_report(out, records, "paper", analytic_findings(), studies)
     return out, {s.sweep.name: s for s in studies}
 
 
@@ -238,3 +240,52 @@ def test_fewer_than_two_cases_with_fe_skip_the_sweep(tmp_path):
     assert study.rows == () and study.table is None and study.images == ()
     assert study.notes == ("skipped: 0 of 2 cases have FE data",)
     assert not (tmp_path / "studies").exists()
+
+
+# --- the report ------------------------------------------------------------------------------
+
+
+def test_report_has_a_studies_section_with_its_images(paper_report):
+    out, studies = paper_report
+    md = (out / "summary.md").read_text()
+    assert md.index("## Findings") < md.index("## Studies") < md.index("## Cases")
+    for name in ("n_layers", "pressure", "friction", "overhang"):
+        assert f"### {name} sweep: " in md
+        for png in ("curves.png", "parameters.png"):
+            assert (out / "studies" / name / png).stat().st_size > 10_000
+            assert f"](studies/{name}/{png})" in md
+    assert "| fig4b-n20 | 20 | 9.046 | 8.387 | 7.602 |" in md  # n, F(8 mm): FE, clamped, ss
+    html = (out / "index.html").read_text()
+    head, studies_part = html.split("<h2>Studies</h2>")
+    studies_part = studies_part.split("<h2>fig4b-n12 ")[0]  # up to the first case section
+    assert "<h2>Findings</h2>" in head
+    assert studies_part.count("data:image/png;base64,") == 8  # embedded: self-contained
+    assert 'src="studies/' not in html
+
+
+def test_a_suite_without_sweeps_has_no_studies_section(tmp_path):
+    from verify.report import read_records, write_report
+    from verify.studies import write_studies
+    from verify.suite_cmd import sweeps_of
+
+    cases = load_suite("quick")
+    records = read_records(tmp_path, [c.name for c in cases])  # all missing
+    studies = write_studies(tmp_path, records, sweeps_of(cases), {})
+    assert studies == []
+    write_report(tmp_path, records, "quick", [], studies)
+    assert "Studies" not in (tmp_path / "summary.md").read_text()
+    assert "Studies" not in (tmp_path / "index.html").read_text()
+
+
+def test_verify_command_writes_the_studies_from_the_reference(tmp_path, monkeypatch):
+    """The hook in ``layerjam verify``: sweeps from the case files, FE from reference/."""
+    import verify.suite_cmd as cmd
+    from verify.cli import main
+
+    monkeypatch.setattr(cmd, "_solver", lambda: pytest.fail("must not solve"))
+    out = tmp_path / "report"
+    args = ["verify", "--suite", "paper", "--use-reference", "--out", str(out)]
+    main([*args, "--cache", str(tmp_path / "cache")])
+    for name in ("n_layers", "pressure", "friction", "overhang"):
+        assert (out / "studies" / name / "table.csv").is_file()
+    assert "## Studies" in (out / "summary.md").read_text()

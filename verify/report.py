@@ -1,7 +1,8 @@
 """The verification report: a Markdown summary (what CI shows) and a self-contained HTML page.
 
 Both are built from the per-case records (``cases/<name>/case.json``) alone, so a report can be
-assembled after cluster jobs wrote their records separately.
+assembled after cluster jobs wrote their records separately; the cross-case studies (written
+beforehand by ``verify.studies``, which reads the FE curves too) come in as ``Study`` objects.
 """
 
 from __future__ import annotations
@@ -9,10 +10,12 @@ from __future__ import annotations
 import base64
 import html
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from .io import atomic_write_text
+from .studies import AXIS, Study
 
 
 def read_records(out: Path, names: list[str] | None = None) -> list[dict[str, Any]]:
@@ -79,7 +82,65 @@ def _findings(records: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def markdown(records: list[dict[str, Any]], out_dir: Path, title: str, notes: list[str]) -> str:
+STUDY_COLUMNS = (
+    ("F(w_max) FE", "fe_load_N"),
+    ("clamped", "clamped_load_N"),
+    ("simply supp.", "simply_supported_load_N"),
+    ("energy FE", "fe_energy_Nmm"),
+    ("clamped", "clamped_energy_Nmm"),
+    ("simply supp.", "simply_supported_energy_Nmm"),
+    ("curve err. clamped", "clamped_curve_error"),
+    ("simply supp.", "simply_supported_curve_error"),
+)
+STUDIES_INTRO = (
+    "Cases that differ in one specimen parameter only: load at w_max [N], hysteresis energy of "
+    "the load-unload loop [N mm] and RMS curve error (relative to the model's peak), FE against "
+    "the clamped and the simply supported model (Fig. 4b-f, 5a, 6)."
+)
+
+
+def _study_cells(study: Study) -> tuple[list[str], list[list[str]]]:
+    """Header and rows of a study's table (the parameter in the plotted unit)."""
+    field = study.sweep.field
+    axis = AXIS[field]
+    header = ["case", axis.label] + [name for name, _ in STUDY_COLUMNS]
+    rows = [
+        [row["case"], axis.show(row[field])] + [_fmt(row[col]) for _, col in STUDY_COLUMNS]
+        for row in study.rows
+    ]
+    return header, rows
+
+
+def _rel(path: Path, out: Path) -> str:
+    return path.relative_to(out).as_posix() if path.is_relative_to(out) else str(path)
+
+
+def markdown_studies(studies: Sequence[Study], out: Path) -> list[str]:
+    if not studies:
+        return []
+    lines = ["## Studies", "", STUDIES_INTRO, ""]
+    for study in studies:
+        lines += [f"### {study.sweep.name} sweep: {study.title}", ""]
+        lines += [f"- {n}" for n in study.notes] + ([""] if study.notes else [])
+        if not study.rows:
+            continue
+        header, rows = _study_cells(study)
+        lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
+        lines.append("")
+        if study.table is not None:
+            lines += [f"Table: [{study.table.name}]({_rel(study.table, out)})", ""]
+        lines += [f"![{png.stem}]({_rel(png, out)})" for png in study.images] + [""]
+    return lines
+
+
+def markdown(
+    records: list[dict[str, Any]],
+    out_dir: Path,
+    title: str,
+    notes: list[str],
+    studies: Sequence[Study] = (),
+) -> str:
     ok = verdict(records)
     n_pass = sum(r["status"] == "pass" for r in records)
     out = [
@@ -91,6 +152,7 @@ def markdown(records: list[dict[str, Any]], out_dir: Path, title: str, notes: li
     findings = _findings(records)
     if findings or notes:
         out += ["## Findings", ""] + [f"- {f}" for f in notes + findings] + [""]
+    out += markdown_studies(studies, out_dir)
     out += ["## Cases", "", "| case | study | status | time [s] |", "|---|---|---|---|"]
     for r in records:
         out.append(
@@ -124,7 +186,32 @@ def _img(path: Path) -> str:
     return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{data}">'
 
 
-def html_page(records: list[dict[str, Any]], out: Path, title: str, notes: list[str]) -> str:
+def html_studies(studies: Sequence[Study]) -> list[str]:
+    if not studies:
+        return []
+    e = html.escape
+    parts = ["<h2>Studies</h2>", f"<p>{e(STUDIES_INTRO)}</p>"]
+    for study in studies:
+        parts.append(f"<h3>{e(study.sweep.name)} sweep: {e(study.title)}</h3>")
+        if study.notes:
+            parts.append("<ul>" + "".join(f"<li>{e(n)}</li>" for n in study.notes) + "</ul>")
+        if not study.rows:
+            continue
+        header, rows = _study_cells(study)
+        parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in header) + "</tr>")
+        parts += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in rows]
+        parts.append("</table>")
+        parts += [_img(png) for png in study.images]
+    return parts
+
+
+def html_page(
+    records: list[dict[str, Any]],
+    out: Path,
+    title: str,
+    notes: list[str],
+    studies: Sequence[Study] = (),
+) -> str:
     ok = verdict(records)
     e = html.escape
     parts = [
@@ -143,6 +230,7 @@ def html_page(records: list[dict[str, Any]], out: Path, title: str, notes: list[
         parts.append("<h2>Findings</h2><ul>")
         parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
         parts.append("</ul>")
+    parts += html_studies(studies)
     for r in records:
         parts.append(
             f"<h2>{e(r['name'])} <span class='{e(r['status'])}'>{e(r['status'])}</span></h2>"
@@ -169,8 +257,17 @@ def html_page(records: list[dict[str, Any]], out: Path, title: str, notes: list[
     return "\n".join(parts)
 
 
-def write_report(out: Path, records: list[dict[str, Any]], title: str, notes: list[str]) -> bool:
-    """Write summary.md and index.html into ``out``; return the verdict."""
-    atomic_write_text(out / "summary.md", markdown(records, out, title, notes))
-    atomic_write_text(out / "index.html", html_page(records, out, title, notes))
+def write_report(
+    out: Path,
+    records: list[dict[str, Any]],
+    title: str,
+    notes: list[str],
+    studies: Sequence[Study] = (),
+) -> bool:
+    """Write summary.md and index.html into ``out``; return the verdict.
+
+    ``studies`` (``verify.studies.write_studies``) adds the cross-case section after the findings.
+    """
+    atomic_write_text(out / "summary.md", markdown(records, out, title, notes, studies))
+    atomic_write_text(out / "index.html", html_page(records, out, title, notes, studies))
     return verdict(records)

@@ -12,6 +12,7 @@ from .fe_store import RECORD, has_fe, load_fe, save_fe
 from .findings import analytic_findings
 from .provenance import provenance
 from .report import read_records, write_report
+from .studies import write_studies
 from .suite import fe_dir, run_cases
 
 REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
@@ -116,13 +117,26 @@ def run(args: argparse.Namespace) -> int:
         return 0
     records = read_records(args.out, names)
     title = f"layerjam verification: {args.suite} suite"
-    ok = write_report(args.out, records, title, analytic_findings())
+    studies = write_studies(args.out, records, sweeps_of(cases), fe_dirs(cases, args))
+    ok = write_report(args.out, records, title, analytic_findings(), studies)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
         f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r['status'] == 'pass' for r in records)}"
         f"/{len(records)} cases pass)"
     )
     return 0 if ok else 1
+
+
+def sweeps_of(cases: list[Case]) -> dict[str, str]:
+    """Case name -> the Specimen field of the sweep it opens (cases with a ``sweep`` key)."""
+    return {c.name: c.sweep for c in cases if c.sweep is not None}
+
+
+def fe_dirs(cases: list[Case], args: argparse.Namespace) -> dict[str, Path]:
+    """Where each case's FE result is: the stored reference or the run cache."""
+    if args.use_reference:
+        return {c.name: REFERENCE_DIR / c.name for c in cases}
+    return {c.name: fe_dir(args.cache, c) for c in cases}
 
 
 def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
