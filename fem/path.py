@@ -70,6 +70,9 @@ class LoadPath:
         self._span_mask = x <= 0.5 * stack.specimen.span
         self._n_interfaces = stack.specimen.n_layers - 1
         self.increment = settings.initial_increment
+        self.onset_located = False  # a loading step has passed the first slip
+        self.onset_refinements = 0  # attempts re-taken shorter to locate it
+        self._resume: float | None = None  # the increment to go on with once it is located
         self._direction = 1.0  # sign of the last accepted deflection increment
 
     # --- the path ------------------------------------------------------------------------
@@ -100,6 +103,12 @@ class LoadPath:
                 dw = min(self.increment, abs(w_target - self.w))
                 w_try = self.w + direction * dw
                 rep = self._attempt(w_try, reversal=direction != self._direction)
+                if rep.converged and phase == "load" and self._passes_onset(rep, dw):
+                    if self._resume is None:
+                        self._resume = self.increment  # go on with it once located
+                    self.increment = dw / 2.0  # locate the first slip: re-take a shorter step
+                    self.onset_refinements += 1
+                    continue
                 if rep.converged:
                     break
                 cuts += 1
@@ -112,7 +121,11 @@ class LoadPath:
                     )
             self._accept(rep, w_try, phase, rep.iterations, cuts)
             self._direction = direction
-            if rep.iterations <= s.easy_iterations and cuts == 0:
+            if self._resume is not None:  # bisecting towards the first slip
+                self.increment = dw
+                if self.onset_located:
+                    self.increment, self._resume = self._resume, None
+            elif rep.iterations <= s.easy_iterations and cuts == 0:
                 self.increment = min(dw * s.grow_factor, s.max_increment)
             else:
                 self.increment = dw
@@ -167,6 +180,13 @@ class LoadPath:
             return
 
     # --- internals -----------------------------------------------------------------------
+    def _passes_onset(self, rep, dw: float) -> bool:
+        """This attempt is longer than ``onset_resolution`` and contains the first slip."""
+        s = self.settings
+        if s.onset_resolution <= 0 or dw <= s.onset_resolution or self.onset_located:
+            return False
+        return bool(np.max(self._slip_fractions(rep.u, self.state)) >= s.onset_fraction)
+
     def _attempt(self, w_try: float, reversal: bool = False):
         P = self.problem
         bc_values = np.zeros(P.bc_dofs.size)
@@ -233,12 +253,9 @@ class LoadPath:
     def _record(self, phase: str, iterations: int, cuts: int, state: InterfaceState | None = None):
         P = self.problem
         # the stick/slip status of the step: evaluated with the history *before* it
-        resp = P.law.evaluate(self.u, state if state is not None else self.state, tangent=False)
-        slipping = resp.contact & ~resp.stick
-        frac = np.zeros(self._n_interfaces)
-        for k in range(self._n_interfaces):
-            m = (P.pairs.interface == k) & self._span_mask
-            frac[k] = float(np.mean(slipping[m])) if m.any() else 0.0
+        frac = self._slip_fractions(self.u, state if state is not None else self.state)
+        if phase == "load" and np.max(frac, initial=0.0) >= self.settings.onset_fraction:
+            self.onset_located = True
         U_bulk = P.strain_energy(self.u) - self._energy0[0]
         U_int = P.law.stored_energy(self.u, self.state) - self._energy0[1]
         self.records.append(
@@ -254,6 +271,17 @@ class LoadPath:
                 **self._energy,
             )
         )
+
+    def _slip_fractions(self, u: np.ndarray, state: InterfaceState) -> np.ndarray:
+        """Per interface, the share of its pairs between load point and support that slip."""
+        P = self.problem
+        resp = P.law.evaluate(u, state, tangent=False)
+        slipping = resp.contact & ~resp.stick
+        frac = np.zeros(self._n_interfaces)
+        for k in range(self._n_interfaces):
+            m = (P.pairs.interface == k) & self._span_mask
+            frac[k] = float(np.mean(slipping[m])) if m.any() else 0.0
+        return frac
 
     def store_fields(self) -> None:
         """Keep the interface fields and the displacement of the current step."""
@@ -273,6 +301,7 @@ class LoadPath:
         meta.setdefault("timings", self.solver.timings.as_dict())
         meta.setdefault("dofs", self.problem.n_dofs)
         meta.setdefault("pairs", self.problem.pairs.size)
+        meta.setdefault("onset_refinements", self.onset_refinements)
         return FEResult(
             w=col("w"),
             F=col("F"),

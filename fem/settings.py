@@ -35,6 +35,10 @@ class SolverSettings:
     # residual is still above ``stall_residual`` (relative); 0 disables
     stall_iterations: int = 0
     stall_residual: float = 1.0e-5
+    # give an attempt up as diverging once its residual exceeds ``divergence_ratio`` times the
+    # smallest residual it reached after the predictor (0 disables): a diverging attempt
+    # (residuals rising to 1e7) otherwise spends all ``max_iterations`` before its cut
+    divergence_ratio: float = 1.0e3
     # linear solves: MUMPS LU; with reuse_factorization the LU of the first iteration of a
     # step preconditions GMRES for the later ones (refactored if GMRES needs > krylov_max_its)
     reuse_factorization: bool = False
@@ -46,10 +50,16 @@ class SolverSettings:
     initial_increment: float = 0.05  # first deflection increment [mm]
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
     max_increment: float = 0.5  # [mm]
-    grow_factor: float = 1.5  # increment growth after an easy step
-    easy_iterations: int = 5  # a step that converges in at most this many iterations is easy
+    grow_factor: float = 2.0  # increment growth after an easy step
+    easy_iterations: int = 10  # a step that converges in at most this many iterations is easy
     max_cuts: int = 12  # bisections allowed within one step
     quadrature_degree: int = 4
+    # slip onset: the first loading step in which an interface slips over ``onset_fraction``
+    # of its length between load point and support is re-taken with halved increments until
+    # it is at most ``onset_resolution`` [mm] long (0 disables), so the first slip is located
+    # to that resolution instead of to the width of a grown increment
+    onset_fraction: float = 0.5
+    onset_resolution: float = 0.01
 
     def with_(self, **changes: Any) -> SolverSettings:
         return replace(self, **changes)

@@ -120,6 +120,8 @@ class NewtonSolver:
                 break
             if 0 < s.stall_iterations <= it and res > s.stall_residual * scale:
                 break  # hopeless at this increment: let the path cut it
+            if _diverging(history, s.divergence_ratio):
+                break  # the residual runs away: let the path cut the increment now
             dx = self._direction(u, state, R, bc_dofs, remaining, reversal and it == 0)
             u_old = u
             u, R = self._line_search(u, state, R, dx, free)
@@ -183,3 +185,15 @@ class NewtonSolver:
             return best[1], best[2]
         ut = u + dx  # no decrease along dx: take the full step rather than stall
         return ut, self._residual(ut, state)
+
+
+def _diverging(history: list[float], ratio: float) -> bool:
+    """The last residual exceeds ``ratio`` x the smallest one after the predictor iteration.
+
+    ``history[0]`` is the residual before the first correction and ``history[1]`` the one
+    after the predictor (the prescribed increment imposed), which is large by construction;
+    from then on a rise by ``ratio`` means Newton has left its basin.
+    """
+    if ratio <= 0 or len(history) < 3:
+        return False
+    return history[-1] > ratio * min(history[1:])

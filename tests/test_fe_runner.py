@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from verify.cases import load_case
-from verify.fe_runner import slip_onset, solve_case
+from verify.fe_runner import SLIP_ONSET_FRACTION, slip_onset, solve_case
 
 
 def test_slip_onset_renumbers_and_interpolates():
@@ -19,6 +19,13 @@ def test_slip_onset_renumbers_and_interpolates():
     assert set(onset) == {3, 2}  # k = 0 -> j = 3, k = 1 -> j = 2; k = 2 only slips unloading
     assert onset[2] == pytest.approx(0.15)
     assert onset[3] == pytest.approx(0.2 + 0.1 * 0.5 / 0.6)
+
+
+def test_the_onset_the_solver_locates_is_the_one_the_comparison_reads():
+    """fem re-takes the step passing this slip fraction short; verify interpolates it."""
+    from fem.settings import SolverSettings
+
+    assert SolverSettings().onset_fraction == SLIP_ONSET_FRACTION
 
 
 def test_solve_case_on_a_tiny_stack(tmp_path):

@@ -49,3 +49,36 @@ def test_no_unconverged_curve_is_returned():
     settings = SolverSettings(max_iterations=2, max_cuts=2, initial_increment=0.3)
     with pytest.raises(ConvergenceError, match=r"step .* w = "):
         solve_cycle(_stack(n=2), settings, 0.6)
+
+
+def _onset_bracket(r, fraction=0.5):
+    """(w before, w at) the first loading step with an interface slipping over ``fraction``."""
+    hit = np.flatnonzero((r.slip_fraction.max(axis=1) >= fraction) & (r.phase == "load"))
+    return r.w[hit[0] - 1], r.w[hit[0]]
+
+
+def test_first_slip_is_located_to_the_onset_resolution():
+    """The step that passes the first slip is re-taken shorter until it spans <= 5 um."""
+    stack = _stack()
+    run = dict(initial_increment=0.1, max_increment=0.2)
+    fine = solve_cycle(stack, SolverSettings(**run, onset_resolution=0.005), 0.6, unload=False)
+    coarse = solve_cycle(stack, SolverSettings(**run, onset_resolution=0.0), 0.6, unload=False)
+    lo, hi = _onset_bracket(fine)
+    lo_c, hi_c = _onset_bracket(coarse)
+    assert hi - lo <= 0.005 + 1e-12
+    assert hi_c - lo_c > 0.04  # without it, the bracket is a grown increment
+    assert lo_c <= lo < hi <= hi_c + 1e-12
+    assert fine.metadata["onset_refinements"] >= 3
+    assert coarse.metadata["onset_refinements"] == 0
+    # the located onset does not change the curve: same load at the end
+    assert fine.F[-1] == pytest.approx(coarse.F[-1], rel=1e-4)
+
+
+def test_a_runaway_residual_gives_the_attempt_up():
+    from fem.solver import _diverging
+
+    failing = [1e-9, 3.0, 2e-2, 3.0, 1e7]  # measured on n = 20 at a 0.5 mm increment
+    assert _diverging(failing, 1e3)
+    assert not _diverging(failing[:4], 1e3)  # a rise by 150x is still Newton's business
+    assert not _diverging([1e-9, 3.0, 2e-2, 5e-3, 1e-6], 1e3)
+    assert not _diverging(failing, 0.0)  # disabled

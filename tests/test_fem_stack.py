@@ -132,3 +132,28 @@ def test_assembled_jacobian_matches_directional_finite_differences():
         fd /= 2 * eps
         err = np.linalg.norm(Jv.array - fd) / np.linalg.norm(fd)
         assert err < 1e-5, err
+
+
+def _slipped_stiffness(spec, loading=None, w=0.8, dw=0.1):
+    """dF/dw over the last ``dw`` of a load to ``w``: the tangent of the slipped stack."""
+    stack = build_stack(spec, Resolution(element_length=1.0))
+    path = LoadPath(stack, SolverSettings(max_increment=0.1), loading=loading or Loading())
+    path.pressurise()
+    path.advance(w - dw, "load")
+    F0 = path.F
+    path.advance(w, "load")
+    slipped = path.records[-1]["slip_fraction"]
+    return (path.F - F0) / dw, slipped
+
+
+def test_slipped_stack_under_vacuum_keeps_the_stiffness_of_free_layers():
+    """Every interface slipping (mu p = 1.4e-3 MPa, supports at the ends so nothing clamps):
+    the tangent is that of n free layers, not less (the prototype fell below it) and not more
+    than the geometric stiffening of w/L = 0.02 (measured 1.0143 here, 1.0066 at mu = 0)."""
+    s = Specimen(n_layers=4, span=L, overhang=0.0, pressure=0.068, friction=0.02)
+    k, slipped = _slipped_stiffness(s)
+    assert np.all(slipped > 0.95)
+    assert 1.0 <= k / _k_free(s) <= 1.03
+    # pairs carrying the whole vacuum (the prototype's law) stiffen it: measured 1.064
+    k_bare, _ = _slipped_stiffness(s, Loading(interfaces_in_bag=False))
+    assert k_bare / _k_free(s) > 1.04

@@ -18,7 +18,7 @@ from .compare import FECurve
 
 # [solver] keys that describe the path, not fem.SolverSettings
 PATH_KEYS = ("w_max", "unload", "field_deflections")
-SLIP_ONSET_FRACTION = 0.5  # an interface has slipped once half its span length slips
+SLIP_ONSET_FRACTION = 0.5  # slipped once half its span slips (= fem onset_fraction)
 
 
 def slip_onset(w: np.ndarray, loading: np.ndarray, slip_fraction: np.ndarray) -> dict[int, float]:
