@@ -60,6 +60,7 @@ def main() -> None:
     parser.add_argument("--max-iterations", type=int, default=SolverSettings.max_iterations)
     parser.add_argument("--easy-iterations", type=int, default=SolverSettings.easy_iterations)
     parser.add_argument("--stall-iterations", type=int, default=SolverSettings.stall_iterations)
+    parser.add_argument("--grow-factor", type=float, default=SolverSettings.grow_factor)
     args = parser.parse_args()
     resolution = Resolution(element_length=args.element_length)
     settings = SolverSettings(
@@ -68,6 +69,7 @@ def main() -> None:
         max_iterations=args.max_iterations,
         easy_iterations=args.easy_iterations,
         stall_iterations=args.stall_iterations,
+        grow_factor=args.grow_factor,
     )
     head = (
         f"{'n':>3} {'dofs':>7} {'steps':>5} {'its':>5} {'all':>5} {'med':>4} {'max':>4} "
@@ -80,8 +82,10 @@ def main() -> None:
         flush=True,
     )
     print(head, flush=True)
+    rows = []
     for n in args.n:
         c = run_case(n, args.w_max, resolution, settings)
+        rows.append(c)
         print(
             f"{c['n']:3d} {c['dofs']:7d} {c['steps']:5d} {c['its_total']:5d} {c['its_all']:5d} "
             f"{c['its_median']:4.1f} {c['its_max']:4d} {c['cuts']:4d} {c['s_per_it']:6.3f} "
@@ -90,6 +94,22 @@ def main() -> None:
             f"{c['F_max']:8.4f} {c['w_residual']:6.3f} {c['dissipation']:7.3f}",
             flush=True,
         )
+    if len(rows) >= 2:
+        print(scaling(rows), flush=True)
+
+
+def scaling(rows: list[dict]) -> str:
+    """Observed exponents a in cost ~ n^a (least squares in log-log): per curve, per
+    iteration, of the DOFs and of the iteration count."""
+    n = np.log([r["n"] for r in rows])
+
+    def rate(key: str) -> float:
+        return float(np.polyfit(n, np.log([r[key] for r in rows]), 1)[0])
+
+    return (
+        f"cost ~ n^a: curve {rate('curve_s'):.2f}, per iteration {rate('s_per_it'):.2f}, "
+        f"dofs {rate('dofs'):.2f}, iterations {rate('its_all'):.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -143,15 +143,7 @@ class LoadPath:
                     f"unloading: the load did not return to zero by w = {self.w}"
                 )
             w_prev, F_prev = self.w, self.F
-            saved = (
-                self.u,
-                self.R,
-                self.state,
-                self.w,
-                dict(self._energy),
-                self._fp,
-                len(self.records),
-            )
+            saved = self._snapshot()
             self.advance(self.w - self.increment, "unload")
             if self.F >= -tol:
                 continue
@@ -166,15 +158,7 @@ class LoadPath:
                     return
                 if self.F > 0:
                     hi, F_hi = self.w, self.F
-                    saved = (
-                        self.u,
-                        self.R,
-                        self.state,
-                        self.w,
-                        dict(self._energy),
-                        self._fp,
-                        len(self.records),
-                    )
+                    saved = self._snapshot()
                 else:
                     lo, F_lo = self.w, self.F
             return
@@ -236,6 +220,10 @@ class LoadPath:
             self.progress(
                 Step(len(self.records) - 1, phase, w, r["F"], iterations, cuts, self.increment)
             )
+
+    def _snapshot(self) -> tuple:
+        """What ``_restore`` needs to return to the current accepted step."""
+        return (self.u, self.R, self.state, self.w, dict(self._energy), self._fp, len(self.records))
 
     def _restore(self, saved) -> None:
         self.u, self.R, self.state, self.w, energy, self._fp, n = saved
