@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .io import atomic_write_text
+from .overview import html_overview, markdown_overview
 from .studies import AXIS, Study
 
 
@@ -92,6 +93,13 @@ STUDY_COLUMNS = (
     ("curve err. clamped", "clamped_curve_error"),
     ("simply supp.", "simply_supported_curve_error"),
 )
+OVERVIEW_INTRO = (
+    "Every case, FE against the models: pre-slip stiffness and first slip relative to the "
+    "clamped model (48 E_bar I / L^3, Eqs. 8 and 12), load at w_max and loop energy of FE, "
+    "clamped and simply supported (SS) model, the largest excess of the FE over the clamped "
+    "model past the first slip, and the FE cost (table: overview.csv)."
+)
+
 STUDIES_INTRO = (
     "Cases that differ in one specimen parameter only: load at w_max [N], hysteresis energy of "
     "the load-unload loop [N mm] and RMS curve error (relative to the model's peak), FE against "
@@ -140,6 +148,7 @@ def markdown(
     title: str,
     notes: list[str],
     studies: Sequence[Study] = (),
+    overview: Sequence[dict[str, Any]] = (),
 ) -> str:
     ok = verdict(records)
     n_pass = sum(r["status"] == "pass" for r in records)
@@ -152,6 +161,8 @@ def markdown(
     findings = _findings(records)
     if findings or notes:
         out += ["## Findings", ""] + [f"- {f}" for f in notes + findings] + [""]
+    if overview:
+        out += ["## Overview", "", OVERVIEW_INTRO, ""] + markdown_overview(overview) + [""]
     out += markdown_studies(studies, out_dir)
     out += ["## Cases", "", "| case | study | status | time [s] |", "|---|---|---|---|"]
     for r in records:
@@ -211,6 +222,7 @@ def html_page(
     title: str,
     notes: list[str],
     studies: Sequence[Study] = (),
+    overview: Sequence[dict[str, Any]] = (),
 ) -> str:
     ok = verdict(records)
     e = html.escape
@@ -230,6 +242,8 @@ def html_page(
         parts.append("<h2>Findings</h2><ul>")
         parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
         parts.append("</ul>")
+    if overview:
+        parts += ["<h2>Overview</h2>", f"<p>{e(OVERVIEW_INTRO)}</p>"] + html_overview(overview)
     parts += html_studies(studies)
     for r in records:
         parts.append(
@@ -263,11 +277,12 @@ def write_report(
     title: str,
     notes: list[str],
     studies: Sequence[Study] = (),
+    overview: Sequence[dict[str, Any]] = (),
 ) -> bool:
     """Write summary.md and index.html into ``out``; return the verdict.
 
     ``studies`` (``verify.studies.write_studies``) adds the cross-case section after the findings.
     """
-    atomic_write_text(out / "summary.md", markdown(records, out, title, notes, studies))
-    atomic_write_text(out / "index.html", html_page(records, out, title, notes, studies))
+    atomic_write_text(out / "summary.md", markdown(records, out, title, notes, studies, overview))
+    atomic_write_text(out / "index.html", html_page(records, out, title, notes, studies, overview))
     return verdict(records)

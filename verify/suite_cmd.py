@@ -10,9 +10,10 @@ from typing import Any
 from .cases import CASES_DIR, SUITES, Case, load_suite
 from .fe_store import RECORD, has_fe, load_fe, save_fe
 from .findings import analytic_findings
+from .overview import overview_rows, write_overview
 from .provenance import provenance
 from .report import read_records, write_report
-from .studies import write_studies
+from .studies import fe_curves, write_studies
 from .suite import fe_dir, run_cases
 
 REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
@@ -117,8 +118,11 @@ def run(args: argparse.Namespace) -> int:
         return 0
     records = read_records(args.out, names)
     title = f"layerjam verification: {args.suite} suite"
-    studies = write_studies(args.out, records, sweeps_of(cases), fe_dirs(cases, args))
-    ok = write_report(args.out, records, title, analytic_findings(), studies)
+    dirs = fe_dirs(cases, args)
+    studies = write_studies(args.out, records, sweeps_of(cases), dirs)
+    overview = overview_rows(records, fe_curves(records, dirs))
+    write_overview(args.out, overview)
+    ok = write_report(args.out, records, title, analytic_findings(), studies, overview)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
         f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r['status'] == 'pass' for r in records)}"

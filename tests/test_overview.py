@@ -1,0 +1,92 @@
+"""The report's overview table: one row per case, from the stored reference data (no FE)."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import analytic
+from verify.cases import load_case
+from verify.overview import COLUMNS, markdown_overview, overview_row
+
+ROOT = Path(__file__).resolve().parent.parent
+CASES = ["fig4b-n20", "fig5a-Lh0"]
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    import verify.suite_cmd as cmd
+    from verify.cli import main
+
+    tmp = tmp_path_factory.mktemp("overview")
+    out = tmp / "report"
+    solver = cmd._solver
+    cmd._solver = lambda: pytest.fail("must not solve")
+    try:
+        args = ["verify", "--suite", "paper", "--use-reference", "--out", str(out)]
+        main([*args, "--cache", str(tmp / "cache"), *sum((["--case", c] for c in CASES), [])])
+    except SystemExit:
+        pass  # a failing check exits 1; the report is written anyway
+    finally:
+        cmd._solver = solver
+    with open(out / "overview.csv") as f:
+        rows = {r["case"]: r for r in csv.DictReader(f)}
+    return out, rows
+
+
+def _stored_loading(name):
+    with open(ROOT / "reference" / name / "fe_curve.csv") as f:
+        data = [(float(r["w_mm"]), float(r["F_N"]), int(r["unloading"])) for r in csv.DictReader(f)]
+    w, F, unl = map(np.array, zip(*data, strict=True))
+    return w[unl == 0], F[unl == 0]
+
+
+def test_one_row_per_case_with_every_column(report):
+    out, rows = report
+    assert sorted(rows) == sorted(CASES)
+    assert all(list(r) == list(COLUMNS) for r in rows.values())
+    text = (out / "summary.md").read_text()
+    assert "## Overview" in text and text.index("## Overview") < text.index("## Studies")
+    assert "<h2>Overview</h2>" in (out / "index.html").read_text()
+
+
+def test_loads_are_the_stored_curve_and_the_models(report):
+    _, rows = report
+    spec = load_case(ROOT / "cases" / "fig4b-n20.toml").specimen
+    w, F = _stored_loading("fig4b-n20")
+    row = rows["fig4b-n20"]
+    assert float(row["fe_load_N"]) == pytest.approx(np.interp(8.0, w, F), rel=1e-12)
+    for hyp in ("clamped", "simply_supported"):
+        model = float(analytic.load_at(analytic.loading_curve(spec, hyp), 8.0))
+        assert float(row[f"{hyp}_load_N"]) == pytest.approx(model, rel=1e-12)
+
+
+def test_max_excess_over_clamped_is_computed_past_the_first_slip(report):
+    _, rows = report
+    spec = load_case(ROOT / "cases" / "fig5a-Lh0.toml").specimen
+    w, F = _stored_loading("fig5a-Lh0")
+    past = w > analytic.first_slip_deflection(spec)
+    model = analytic.load_at(analytic.loading_curve(spec, "clamped"), w[past])
+    expected = np.max(F[past] / model - 1)
+    assert float(rows["fig5a-Lh0"]["max_excess_over_clamped"]) == pytest.approx(expected)
+    assert expected < 0  # L_h = 0: the FE stays below the clamped model (it follows the SS one)
+
+
+def test_ratios_are_those_of_the_checks(report):
+    out, rows = report
+    record = json.loads((out / "cases" / "fig4b-n20" / "case.json").read_text())
+    pre = next(c for c in record["checks"] if c["metric"] == "pre_slip_stiffness")
+    assert float(rows["fig4b-n20"]["pre_slip_K_ratio"]) == pytest.approx(pre["fe"] / pre["model"])
+    assert rows["fig5a-Lh0"]["first_slip_F_ratio"] == "nan"  # the case has no such check
+
+
+def test_a_case_without_fe_has_empty_cells():
+    record = {"name": "x", "status": "error", "checks": [], "fe_meta": None}
+    row = overview_row(record, None)
+    assert row["status"] == "error" and np.isnan(row["fe_load_N"])
+    line = markdown_overview([row])[-1]
+    assert line.startswith("| x | error |") and "nan" not in line
