@@ -10,6 +10,7 @@ import numpy as np
 from analytic import (
     HYPOTHESES,
     ClosedFormError,
+    SlipSequence,
     Specimen,
     critical_loads,
     deflection_increments,
@@ -57,8 +58,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def events_table(spec: Specimen, hypothesis: str) -> str:
-    seq = slip_sequence(spec, hypothesis)  # type: ignore[arg-type]
+def events_table(seq: SlipSequence) -> str:
+    """The slip events of one hypothesis as a text table."""
     lines = [
         f"  {'i':>3}  {'interfaces (from top)':<22} {'F_i [N]':>11} {'w_i [mm]':>11} "
         f"{'load [N]':>11} {'defl. [mm]':>11} {'K phase [N/mm]':>15}"
@@ -106,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
     columns: dict[str, np.ndarray] = {"w_mm": grid}
     for hyp in HYPOTHESES:
         print(f"\n{LABELS[hyp]}:")
-        print(events_table(spec, hyp))
+        seq = slip_sequence(spec, hyp)
+        print(events_table(seq))
         energy = dissipated_energy(spec, args.w_max, hyp)
         cyc = load_unload_cycle(spec, args.w_max, hyp)
         print(
@@ -115,7 +117,6 @@ def run(args: argparse.Namespace) -> int:
         )
         curve = loading_curve(spec, hyp)
         columns[f"F_{hyp}_N"] = curve(grid)
-        seq = slip_sequence(spec, hyp)
         events = [
             {
                 "index": e.index,
