@@ -244,3 +244,38 @@ def test_verify_command_end_to_end(tmp_path, cases_dir, monkeypatch, capsys):
     assert main(["verify", *common, "--use-reference", "--out", str(tmp_path / "o2")]) == 0
     assert main(["verify", *common, "--case-index", "7"]) == 2
     assert "--case-index" in capsys.readouterr().err
+
+
+def test_a_change_of_the_fe_code_does_not_reuse_the_cache(tmp_path, cases_dir, monkeypatch):
+    """The cache key holds the case inputs and a hash of the fem/meshes sources."""
+    import verify.suite
+
+    cases = load_suite("quick", cases_dir)[:1]
+    calls = []
+
+    def solve(case, work, progress):
+        calls.append(case.name)
+        return model_fe(case)
+
+    out, cache = tmp_path / "out", tmp_path / "cache"
+    run_cases(cases, out, cache, solve, progress=lambda m: None)
+    run_cases(cases, out, cache, solve, progress=lambda m: None)
+    assert calls == ["a-n20"]  # same code: reused
+    monkeypatch.setattr(verify.suite, "fe_code_fingerprint", lambda: "0ther0de")
+    run_cases(cases, out, cache, solve, progress=lambda m: None)
+    assert calls == ["a-n20", "a-n20"]  # other FE code: solved again
+
+
+def test_the_fe_code_fingerprint_follows_the_sources(tmp_path, monkeypatch):
+    import verify.provenance as prov
+
+    for pkg in prov.FE_PACKAGES:
+        (tmp_path / pkg).mkdir()
+        (tmp_path / pkg / "a.py").write_text("x = 1\n")
+    (tmp_path / "verify").mkdir()
+    monkeypatch.setattr(prov, "_HERE", tmp_path / "verify")
+    before = prov.fe_code_fingerprint()
+    (tmp_path / "verify" / "b.py").write_text("y = 2\n")  # not an FE package: no change
+    assert prov.fe_code_fingerprint() == before
+    (tmp_path / "fem" / "a.py").write_text("x = 2\n")
+    assert prov.fe_code_fingerprint() != before

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime
+import hashlib
 import platform
 import subprocess
 from pathlib import Path
@@ -38,6 +39,23 @@ def code_revision() -> str:
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     return rev + ("-dirty" if dirty else "")
+
+
+FE_PACKAGES = ("fem", "meshes")
+
+
+def fe_code_fingerprint() -> str:
+    """Hash of the source of the packages that compute an FE result (``fem``, ``meshes``).
+
+    Part of the FE cache key: the case file states only its own settings, the rest are the
+    packages' defaults and algorithms, so a change there must not reuse an old solve.
+    """
+    h = hashlib.sha256()
+    for pkg in FE_PACKAGES:
+        for path in sorted((_HERE.parent / pkg).rglob("*.py")):
+            h.update(path.relative_to(_HERE.parent).as_posix().encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()[:8]
 
 
 def provenance(case: Case) -> dict[str, Any]:

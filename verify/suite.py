@@ -1,10 +1,10 @@
 """Run the cases of a suite: FE (cached by its inputs), comparison, per-case record and plot.
 
 A run survives being killed: every finished FE result sits in the cache under the hash of its
-inputs (``Case.key``) and is reused; a case that fails (no convergence, bad input) is recorded as
-an error and the others go on. Under MPI every rank takes every size-th case and solves it on
-its own communicator; rank 0 writes the report once all are done. A cluster job can run a single
-case (``case_index``) and a last job assemble the report from the records.
+inputs (``Case.key``) and of the FE code, and is reused; a case that fails (no convergence, bad
+input) is recorded as an error and the others go on. Under MPI every rank takes every size-th
+case and solves it on its own communicator; rank 0 writes the report once all are done. A
+cluster job can run a single case (``case_index``) and a last job assemble the report.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from .compare import CheckResult, FECurve, compare_case
 from .fe_store import has_fe, load_fe, save_fe
 from .io import write_json
 from .plots import Series, plot_curves
-from .provenance import provenance
+from .provenance import fe_code_fingerprint, provenance
 
 Solve = Callable[[Case, Path, Callable[[str], None]], FECurve]
 RECORD = "case.json"
@@ -46,8 +46,12 @@ def case_dir(out: Path, case: Case) -> Path:
 
 
 def fe_dir(cache: Path, case: Case) -> Path:
-    """Where a case's FE result is cached: by its inputs alone, so equal inputs share a solve."""
-    return cache / case.key()
+    """Where a case's FE result is cached: by its inputs and the FE code that solved them.
+
+    Equal inputs share a solve; a change of ``fem`` or ``meshes`` (their defaults included)
+    starts a new one instead of reusing a result the current code would not give.
+    """
+    return cache / f"{case.key()}-{fe_code_fingerprint()}"
 
 
 def run_case(
