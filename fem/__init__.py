@@ -11,9 +11,14 @@ F = 2 x reaction x b [N], comparable with the analytical model.
 Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
 
 - serial only (the interface assembly is numpy on one process);
-- deep in the slip regime of short stiff-ish stacks (n = 8, L = 40 mm, p = 6.8 kPa, at ~16 w0)
-  tens of pairs switch stick/slip per 1e-5 mm and the increments collapse (ConvergenceError);
-  the paper's specimens (L = 100 mm, 68 kPa) run 0 -> 8 mm -> unload for n = 4 ... 20;
+- deep in the slip regime (n = 8, L = 40 mm, p = 6.8 kPa at ~16 w0; n = 20 at 24 kPa past
+  5 mm) tens of pairs around the support switch stick/slip from one Newton iteration to the
+  next and the increments fall to ~1 um: the default k_T = 1e4 gets there in 6081 iterations
+  (n = 8), k_T = 3e3 in 564 (see ``SolverSettings.k_tangent``);
+- within a step a stick/slip front advances about one node per Newton iteration, so a step in
+  which a whole interface starts to slip (uniform shear in three-point bending) takes 10-25
+  iterations whatever its length: the median is 6-7 iterations per step on the paper's
+  specimens, and the LU of the thin strip (cost ~ n^2 per iteration) dominates;
 - the AL (Uzawa) option costs 3-5x the penalty iterations and converges slowly for soft k_T.
 """
 

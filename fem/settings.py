@@ -23,7 +23,11 @@ class SolverSettings:
 
     # interface law
     k_normal: float = 1.0e6  # normal penalty kN [N/mm^3]
-    k_tangent: float = 1.0e4  # tangential penalty kT [N/mm^3], softer than kN (see notes)
+    # tangential penalty kT [N/mm^3], softer than kN. Its elastic slip costs the pre-slip
+    # stiffness 0.19% at 3e3 against 1e4 (n = 20, 68 kPa), but deep in slip a softer kT keeps
+    # the stick/slip pairs from chattering: n = 8, L = 40 mm, 6.8 kPa to 16 w0 took 6081 Newton
+    # iterations at 1e4 and 564 at 3e3. Cases deep in slip set it (or use the AL variant).
+    k_tangent: float = 1.0e4
     augmented_lagrangian: bool = False  # Uzawa updates of the multipliers within each step
     al_tolerance: float = 1.0e-3  # relative change of the multipliers ending the AL loop
     al_max_updates: int = 20
