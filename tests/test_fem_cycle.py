@@ -82,3 +82,22 @@ def test_a_runaway_residual_gives_the_attempt_up():
     assert not _diverging(failing[:4], 1e3)  # a rise by 150x is still Newton's business
     assert not _diverging([1e-9, 3.0, 2e-2, 5e-3, 1e-6], 1e3)
     assert not _diverging(failing, 0.0)  # disabled
+
+
+@pytest.mark.slow
+def test_deep_slip_cycle_completes():
+    """n = 8, L = 40 mm, 6.8 kPa to 16 w0 and back (the case that once ended in a
+    ConvergenceError): with k_T = 3e3 it runs in ~560 Newton iterations (~1 min)."""
+    import analytic
+
+    s = Specimen(n_layers=8, span=40.0, overhang=10.0, pressure=0.0068, friction=0.55)
+    w_max = 16 * analytic.first_slip_deflection(s)
+    r = solve_cycle(_stack_of(s), SolverSettings(k_tangent=3000.0), w_max)
+    assert r.w.max() == pytest.approx(w_max)
+    assert abs(r.F[-1]) <= 1e-4 * r.F.max()
+    assert int(r.metadata["timings"]["iterations"]) < 2000
+    assert np.max(np.abs(r.energy_balance_error())) <= 5e-3 * r.work.max()
+
+
+def _stack_of(spec, element_length=1.0):
+    return build_stack(spec, Resolution(element_length=element_length))
