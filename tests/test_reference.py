@@ -43,19 +43,11 @@ KNOWN_DISAGREEMENTS = {
     # at 8 mm (w/L = 0.08); the paper calls the response "linear" up to 8 mm
     ("fig4b-n8", "load_at @ 8 mm vs clamped"): 0.0222,
     # Fig. 5a (n = 20, to 4 mm): with L_h >= 10 mm the FE exceeds the clamped "upper bound" by up
-    # to 1.5% near 4 mm (F(4 mm) = 7.918 N vs 7.803 N), so only 88-89% of the points after the
-    # first slip lie between the two models (the check asks 90%, with 1% slack on each bound)
-    ("fig5a-Lh10", "between_bounds vs clamped"): 0.8788,
-    ("fig5a-Lh20", "between_bounds vs clamped"): 0.8857,
-    ("fig5a-Lh40", "between_bounds vs clamped"): 0.8857,
-    # not a mechanical disagreement: the step bracketing the first slip spans w = 1.039..1.289 mm
-    # (the model's w0 = 1.263 mm lies inside); the interpolated onset 1.202 mm puts the load at
-    # 0.947 x 2F0. Fix: resolve the onset (step control near w0 or a bracket-aware metric).
-    ("fig4c-n20-p48", "first_slip_load vs clamped"): 0.0527,
-    # the same artefact at mu = 0.3: the bracketing step spans 0.659..1.039 mm, the model's
-    # w0 = 1.004 mm lies inside, the interpolated onset is 0.856 mm
-    ("fig4f-mu0.3", "first_slip_load vs clamped"): 0.156,
-    ("fig4f-mu0.3", "first_slip_deflection vs clamped"): 0.148,
+    # to 1.5% near 4 mm (F(4 mm) = 7.918 N vs 7.803 N), so the bounds (with 1% slack) hold on
+    # 89.5% of the deflection range past the first slip, not the 90% the check asks
+    ("fig5a-Lh10", "between_bounds vs clamped"): 0.895,
+    ("fig5a-Lh20", "between_bounds vs clamped"): 0.895,
+    ("fig5a-Lh40", "between_bounds vs clamped"): 0.895,
 }
 
 
@@ -86,3 +78,28 @@ def test_reference_provenance(case):
     assert prov["specimen"] == case.specimen.as_dict()
     assert prov["mesh"] == case.mesh and prov["solver"] == case.solver
     assert prov["software"]["dolfinx"] and prov["revision"]
+
+
+@pytest.mark.parametrize("case", STORED, ids=[c.name for c in STORED])
+def test_reference_slip_fields_at_w_max(case):
+    """The stored per-pair fields at w_max agree with the stored slip onsets: every interface
+    the FE recorded as slipped slips over at least half its span at w_max, the others not."""
+    import csv
+    import gzip
+    import json
+
+    import numpy as np
+
+    with gzip.open(REFERENCE / case.name / "slip_fields_wmax.csv.gz", "rt") as f:
+        rows = list(csv.DictReader(f))
+    n = case.specimen.n_layers
+    k = np.array([int(r["interface"]) for r in rows])
+    x = np.array([float(r["x"]) for r in rows])
+    slipping = np.array([int(r["status"]) == 1 for r in rows])
+    assert set(k) == set(range(n - 1))
+    onset = json.loads((REFERENCE / case.name / "fe_record.json").read_text())["slip_onset_mm"]
+    slipped = {n - 1 - int(j) for j in onset}  # model numbering (from the top) -> mesh
+    span = x <= 0.5 * case.specimen.span
+    share = {i: slipping[(k == i) & span].mean() for i in range(n - 1)}
+    assert {i for i, s in share.items() if s >= 0.5} == slipped
+    assert (REFERENCE / case.name / "slip_wmax.png").stat().st_size > 1000

@@ -222,12 +222,21 @@ def test_the_studies_show_the_papers_trends(paper_report):
     assert err["fig5a-Lh0"] > 0 and all(v < 0 for n, v in err.items() if n != "fig5a-Lh0")
 
 
-def test_a_sweep_without_fe_data_is_noted(paper_report):
+def test_a_sweep_without_fe_data_is_noted(paper_report, tmp_path):
+    """A member whose FE result is absent is left out of its sweep with a note."""
+    from verify.report import read_records
+    from verify.studies import write_studies
+
     out, studies = paper_report
-    pressure = studies["pressure"]
-    assert [r["case"] for r in pressure.rows] == ["fig4c-n20-p48", "fig4b-n20"]
-    if not (REFERENCE / "fig4c-n20-p24" / "fe_curve.csv").is_file():
-        assert any("fig4c-n20-p24" in n and "no FE data" in n for n in pressure.notes)
+    members = ["fig4c-n20-p24", "fig4c-n20-p48", "fig4b-n20"]
+    assert [r["case"] for r in studies["pressure"].rows] == members
+    cases = load_suite("paper")
+    records = read_records(out, [c.name for c in cases])
+    dirs = {c.name: REFERENCE / c.name for c in cases if c.name != "fig4c-n20-p24"}
+    sweeps = {c.name: c.sweep for c in cases if c.sweep}
+    pressure = {s.sweep.name: s for s in write_studies(tmp_path, records, sweeps, dirs)}["pressure"]
+    assert [r["case"] for r in pressure.rows] == members[1:]
+    assert any("fig4c-n20-p24" in n and "no FE data" in n for n in pressure.notes)
 
 
 def test_fewer_than_two_cases_with_fe_skip_the_sweep(tmp_path):

@@ -279,3 +279,24 @@ def test_the_fe_code_fingerprint_follows_the_sources(tmp_path, monkeypatch):
     assert prov.fe_code_fingerprint() == before
     (tmp_path / "fem" / "a.py").write_text("x = 2\n")
     assert prov.fe_code_fingerprint() != before
+
+
+def test_slip_fields_of_the_peak_step_are_kept_rounded(tmp_path):
+    import gzip
+
+    from verify.fe_store import SLIP_FIELDS, SLIP_IMAGE, peak_step, save_slip_fields
+
+    src, dest = tmp_path / "fe", tmp_path / "ref"
+    src.mkdir()
+    dest.mkdir()
+    steps = {"phase": ["vacuum", "load", "load", "unload"], "w_mm": [0.0, 1.0, 2.0, 1.5]}
+    (src / "run.json").write_text(json.dumps({"steps": steps}))
+    assert peak_step({"steps": steps}) == 2
+    (src / "fields_step0001.csv").write_text("interface,x,slip,status\n0,0.5,1e-3,1\n")
+    (src / "fields_step0002.csv").write_text("interface,x,slip,status\n0,0.5,0.123456789012,1\n")
+    (src / "slip_step0002.png").write_bytes(b"png")
+    written = save_slip_fields(src, dest)
+    assert [p.name for p in written] == [SLIP_FIELDS, SLIP_IMAGE]
+    with gzip.open(dest / SLIP_FIELDS, "rt") as f:
+        assert f.read() == "interface,x,slip,status\n0,0.5,0.123457,1\n"
+    assert (dest / SLIP_IMAGE).read_bytes() == b"png"

@@ -121,16 +121,22 @@ def _slip_order(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float,
     return matches / len(fe_order), 1.0
 
 
+BOUNDS_SAMPLES = 400  # deflections at which between_bounds compares
+
+
 def _between_bounds(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
-    """Fraction of loading points after the first slip with F_ss <= F_FE <= F_clamped (+-1%)."""
+    """Share of the deflection range past the first slip, (1.05 w0, w_max], in which
+    F_ss <= F_FE <= F_clamped (+-1%): on an even grid of ``BOUNDS_SAMPLES`` deflections with
+    the FE curve interpolated, so it does not depend on where the FE steps fell."""
     wl, fl = fe.loading
     w0 = analytic.first_slip_deflection(spec)
-    sel = wl > 1.05 * w0
-    if not sel.any():
+    if wl.max() <= 1.05 * w0:
         raise ValueError("no FE point after the first slip")
-    lo = analytic.loading_curve(spec, "simply_supported")(wl[sel])
-    hi = analytic.loading_curve(spec, "clamped")(wl[sel])
-    inside = (fl[sel] >= 0.99 * lo) & (fl[sel] <= 1.01 * hi)
+    w = np.linspace(1.05 * w0, wl.max(), BOUNDS_SAMPLES + 1)[1:]
+    f = np.interp(w, wl, fl)
+    lo = analytic.loading_curve(spec, "simply_supported")(w)
+    hi = analytic.loading_curve(spec, "clamped")(w)
+    inside = (f >= 0.99 * lo) & (f <= 1.01 * hi)
     return float(inside.mean()), 1.0
 
 
@@ -142,7 +148,7 @@ METRICS: dict[str, Metric] = {
     "curve_error": Metric(_curve_error, "-", doc="RMS(F_FE - F_model)/max F_model, loading"),
     "energy": Metric(_energy, "N mm", doc="hysteresis loop area vs the Masing model"),
     "slip_order": Metric(_slip_order, "-", doc="fraction of FE slips in the model's order"),
-    "between_bounds": Metric(_between_bounds, "-", doc="fraction of F_ss <= F_FE <= F_cl"),
+    "between_bounds": Metric(_between_bounds, "-", doc="share of w with F_ss <= F_FE <= F_cl"),
 }
 
 

@@ -18,6 +18,8 @@ from .io import write_csv, write_json
 
 CURVE = "fe_curve.csv"
 RECORD = "fe_record.json"
+SLIP_FIELDS = "slip_fields_wmax.csv.gz"  # per-interface fields at w_max (pandas reads .gz)
+SLIP_IMAGE = "slip_wmax.png"
 
 
 def save_fe(curve: FECurve, folder: str | Path, provenance: dict[str, Any] | None = None) -> Path:
@@ -50,3 +52,53 @@ def load_fe(folder: str | Path) -> FECurve:
     record = json.loads((folder / RECORD).read_text())
     onset = {int(k): float(v) for k, v in record.get("slip_onset_mm", {}).items()}
     return FECurve(w, force, unloading, onset, record.get("meta", {}))
+
+
+def peak_step(run: dict[str, Any]) -> int:
+    """Index of the loading step at the largest deflection in a ``fem`` run.json."""
+    steps = run["steps"]
+    w, phase = np.asarray(steps["w_mm"], dtype=float), np.asarray(steps["phase"])
+    loading = np.flatnonzero(phase == "load")
+    return int(loading[np.argmax(w[loading])])
+
+
+def save_slip_fields(fe_output: str | Path, folder: str | Path, digits: int = 6) -> list[Path]:
+    """Keep the interface fields and the slip image of an FE run at w_max, for reference.
+
+    ``fe_output`` is the folder ``fem.write_result`` wrote (run.json, fields_stepNNNN.csv,
+    slip_stepNNNN.png). The fields are rounded to ``digits`` significant digits and gzipped:
+    per pair, its interface, x and the slip, traction ratio, pressure and stick/slip status.
+    """
+    import gzip
+    import shutil
+
+    src, folder = Path(fe_output), Path(folder)
+    i = peak_step(json.loads((src / "run.json").read_text()))
+    fields, image = src / f"fields_step{i:04d}.csv", src / f"slip_step{i:04d}.png"
+    written = []
+    if fields.is_file():
+        with open(fields, newline="") as f:
+            rows = list(csv.reader(f))
+        text = "\n".join(
+            ",".join(rows[0]) if k == 0 else ",".join(_round(v, digits) for v in row)
+            for k, row in enumerate(rows)
+        )
+        path = folder / SLIP_FIELDS
+        tmp = path.with_name(f".{path.name}.tmp")
+        with gzip.open(tmp, "wt", compresslevel=9) as g:
+            g.write(text + "\n")
+        tmp.replace(path)
+        written.append(path)
+    if image.is_file():
+        tmp = folder / f".{SLIP_IMAGE}.tmp"
+        shutil.copyfile(image, tmp)
+        tmp.replace(folder / SLIP_IMAGE)
+        written.append(folder / SLIP_IMAGE)
+    return written
+
+
+def _round(value: str, digits: int) -> str:
+    try:
+        return format(float(value), f".{digits}g")
+    except ValueError:
+        return value

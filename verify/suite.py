@@ -89,7 +89,7 @@ def run_case(
     outcome = CaseOutcome(case, status, results, "", time.perf_counter() - t0, cached)
     _write_record(outcome, out, fe, "")
     plot_case(case, fe, case_dir(out, case) / "curve.png")
-    copy_images(work, case_dir(out, case))
+    copy_images(reference / case.name if reference is not None else work, case_dir(out, case))
     progress(f"[{case.name}] {status} ({outcome.seconds:.1f} s)")
     return outcome
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from .cases import CASES_DIR, SUITES, Case, load_suite
-from .fe_store import RECORD, has_fe, load_fe, save_fe
+from .fe_store import RECORD, has_fe, load_fe, save_fe, save_slip_fields
 from .findings import analytic_findings
 from .overview import overview_rows, write_overview
 from .provenance import provenance
@@ -153,4 +153,7 @@ def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
     recorded = record.get("provenance", {})
     # the solve's own provenance (revision, versions at solve time) when it has one
     prov = recorded if "revision" in recorded else {**provenance(case), "recorded": "at store time"}
-    return save_fe(fe, reference / case.name, provenance=prov)
+    stored = save_fe(fe, reference / case.name, provenance=prov)
+    if (work / "fe" / "run.json").is_file():
+        save_slip_fields(work / "fe", stored)
+    return stored

@@ -1,0 +1,33 @@
+"""Comparison metrics on synthetic FE curves built from the analytical model itself."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import analytic
+from verify.cases import Check
+from verify.compare import METRICS, FECurve
+
+SPEC = analytic.preset("paper-n20")
+
+
+def _fe(w: np.ndarray, factor) -> FECurve:
+    F = analytic.load_at(analytic.loading_curve(SPEC, "clamped"), w) * factor(w)
+    return FECurve(w, F, np.zeros(w.size, dtype=bool), {}, {})
+
+
+@pytest.mark.parametrize("steps", ["even", "clustered"])
+def test_between_bounds_is_the_share_of_the_deflection_range(steps):
+    """FE rising above the clamped model from w = 6 mm (+1% at 6.5 mm, the check's slack):
+    outside on (6.5, 8] of (1.05 w0, 8] mm, whatever the FE steps (even, or crowded near the
+    first slip as when the solver locates it)."""
+    w0 = analytic.first_slip_deflection(SPEC)
+    if steps == "even":
+        w = np.linspace(0.0, 8.0, 41)
+    else:
+        w = np.unique(np.concatenate([np.linspace(0, 8, 17), w0 + np.linspace(-0.05, 0.05, 60)]))
+    fe = _fe(w, lambda x: 1.0 + 0.02 * np.maximum(x - 6.0, 0.0))
+    share, _ = METRICS["between_bounds"].compute(fe, SPEC, "clamped", Check("between_bounds"))
+    expected = (6.5 - 1.05 * w0) / (8.0 - 1.05 * w0)
+    assert share == pytest.approx(expected, abs=0.01)
