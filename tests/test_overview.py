@@ -81,7 +81,7 @@ def test_ratios_are_those_of_the_checks(report):
     record = json.loads((out / "cases" / "fig4b-n20" / "case.json").read_text())
     pre = next(c for c in record["checks"] if c["metric"] == "pre_slip_stiffness")
     assert float(rows["fig4b-n20"]["pre_slip_K_ratio"]) == pytest.approx(pre["fe"] / pre["model"])
-    assert rows["fig5a-Lh0"]["first_slip_F_ratio"] == "nan"  # the case has no such check
+    assert rows["fig5a-Lh0"]["first_slip_w_ratio"] == "nan"  # the case has no such check
 
 
 def test_a_case_without_fe_has_empty_cells():
