@@ -303,9 +303,13 @@ def write_studies(
     records: Sequence[dict[str, Any]],
     sweeps: Mapping[str, str],
     fe_dirs: Mapping[str, Path],
+    curves: Mapping[str, FECurve] | None = None,
 ) -> list[Study]:
-    """Every sweep of the records, written into ``out/studies/<sweep name>/``."""
-    curves = fe_curves(records, fe_dirs)
+    """Every sweep of the records, written into ``out/studies/<sweep name>/``.
+
+    ``curves`` (``fe_curves(records, fe_dirs)``) when the caller has them already.
+    """
+    curves = fe_curves(records, fe_dirs) if curves is None else curves
     return [
         write_study(out / "studies" / sweep.name, sweep, curves)
         for sweep in sweep_groups(records, sweeps)

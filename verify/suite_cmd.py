@@ -118,9 +118,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     records = read_records(args.out, names)
     title = f"layerjam verification: {args.suite} suite"
-    dirs = fe_dirs(cases, args)
-    studies = write_studies(args.out, records, sweeps_of(cases), dirs)
-    overview = overview_rows(records, fe_curves(records, dirs))
+    curves = fe_curves(records, fe_dirs(cases, args))
+    studies = write_studies(args.out, records, sweeps_of(cases), {}, curves)
+    overview = overview_rows(records, curves)
     write_overview(args.out, overview)
     ok = write_report(args.out, records, title, analytic_findings(), studies, overview)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
