@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from .compare import FECurve
-from .io import write_csv, write_json
+from .io import atomic_write_bytes, write_csv, write_json
 
 CURVE = "fe_curve.csv"
 RECORD = "fe_record.json"
@@ -70,7 +70,6 @@ def save_slip_fields(fe_output: str | Path, folder: str | Path, digits: int = 6)
     per pair, its interface, x and the slip, traction ratio, pressure and stick/slip status.
     """
     import gzip
-    import shutil
 
     src, folder = Path(fe_output), Path(folder)
     i = peak_step(json.loads((src / "run.json").read_text()))
@@ -79,21 +78,14 @@ def save_slip_fields(fe_output: str | Path, folder: str | Path, digits: int = 6)
     if fields.is_file():
         with open(fields, newline="") as f:
             rows = list(csv.reader(f))
-        text = "\n".join(
-            ",".join(rows[0]) if k == 0 else ",".join(_round(v, digits) for v in row)
+        text = "".join(
+            ",".join(row if k == 0 else [_round(v, digits) for v in row]) + "\n"
             for k, row in enumerate(rows)
         )
-        path = folder / SLIP_FIELDS
-        tmp = path.with_name(f".{path.name}.tmp")
-        with gzip.open(tmp, "wt", compresslevel=9) as g:
-            g.write(text + "\n")
-        tmp.replace(path)
-        written.append(path)
+        data = gzip.compress(text.encode(), compresslevel=9, mtime=0)  # reproducible bytes
+        written.append(atomic_write_bytes(folder / SLIP_FIELDS, data))
     if image.is_file():
-        tmp = folder / f".{SLIP_IMAGE}.tmp"
-        shutil.copyfile(image, tmp)
-        tmp.replace(folder / SLIP_IMAGE)
-        written.append(folder / SLIP_IMAGE)
+        written.append(atomic_write_bytes(folder / SLIP_IMAGE, image.read_bytes()))
     return written
 
 
