@@ -6,6 +6,9 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 MPLBACKEND=Agg
+# one BLAS thread per process: the scale-out is over cases (MPI ranks); a second thread gains
+# 6% on one LU and costs more when two ranks share the two cores
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 PY=${LAYERJAM_VENV:-.venv}/bin/python
 what=${1:-help}; shift || true
 case "$what" in

@@ -331,6 +331,36 @@ class PenaltyCoulomb:
         }
 
 
+@dataclass(frozen=True)
+class TangentPattern:
+    """The CSR pattern of the interfaces' tangent and where each local entry adds into it.
+
+    Built once per stack (the pairs never change): per Newton iteration the tangent is then one
+    ``np.bincount`` into ``data`` order instead of a COO -> CSR conversion (a fifth of the
+    Jacobian's time at n = 20).
+    """
+
+    indptr: np.ndarray  # (n_dofs + 1,) int32
+    indices: np.ndarray  # (nnz,) int32
+    slot: np.ndarray  # (m * 144,) position in the CSR data of each local entry
+
+    @classmethod
+    def of(cls, pairs: NodePairs, n_dofs: int) -> TangentPattern:
+        dofs = pairs.local_dofs()
+        rows = np.broadcast_to(dofs[:, :, None], (dofs.shape[0], 12, 12)).ravel()
+        cols = np.broadcast_to(dofs[:, None, :], (dofs.shape[0], 12, 12)).ravel()
+        key = rows.astype(np.int64) * n_dofs + cols
+        unique, slot = np.unique(key, return_inverse=True)
+        urows = unique // n_dofs
+        indptr = np.zeros(n_dofs + 1, dtype=np.int32)
+        np.cumsum(np.bincount(urows, minlength=n_dofs), out=indptr[1:])
+        return cls(indptr, (unique % n_dofs).astype(np.int32), slot.astype(np.int64))
+
+    def values(self, tangent: np.ndarray) -> np.ndarray:
+        """CSR data of the summed tangent from the (m, 12, 12) local tangents."""
+        return np.bincount(self.slot, weights=tangent.ravel(), minlength=self.indices.size)
+
+
 def assemble(pairs: NodePairs, response: InterfaceResponse, n_dofs: int):
     """Global residual vector and (COO) tangent of the interfaces, unrolled dof numbering."""
     import scipy.sparse as sp

@@ -74,6 +74,8 @@ class LoadPath:
         self.onset_refinements = 0  # attempts re-taken shorter to locate it
         self._resume: float | None = None  # the increment to go on with once it is located
         self._direction = 1.0  # sign of the last accepted deflection increment
+        self._ceiling: float | None = None  # the last increment that failed (cut)
+        self._easy_streak = 0  # easy steps accepted since that failure
 
     # --- the path ------------------------------------------------------------------------
     def pressurise(self) -> None:
@@ -98,6 +100,8 @@ class LoadPath:
         s = self.settings
         while abs(w_target - self.w) > 1e-12 * max(1.0, abs(w_target)):
             direction = np.sign(w_target - self.w)
+            if direction != self._direction:
+                self._ceiling = None  # a reversal starts a new regime (elastic unloading)
             cuts = 0
             while True:
                 dw = min(self.increment, abs(w_target - self.w))
@@ -113,6 +117,7 @@ class LoadPath:
                     break
                 cuts += 1
                 self.increment = dw / 2.0
+                self._ceiling, self._easy_streak = dw, 0
                 if cuts > s.max_cuts or self.increment < s.min_increment:
                     raise ConvergenceError(
                         f"{phase} step {len(self.records)}: no convergence from w = "
@@ -126,7 +131,10 @@ class LoadPath:
                 if self.onset_located:
                     self.increment, self._resume = self._resume, None
             elif rep.iterations <= s.easy_iterations and cuts == 0:
-                self.increment = min(dw * s.grow_factor, s.max_increment)
+                self._easy_streak += 1
+                self.increment, self._ceiling = grown_increment(
+                    dw, s, self._ceiling, self._easy_streak
+                )
             else:
                 self.increment = dw
 
@@ -308,6 +316,24 @@ class LoadPath:
             stack=self.problem.stack,
             pair_nodes=(self.problem.pairs.lower.copy(), self.problem.pairs.upper.copy()),
         )
+
+
+def grown_increment(
+    dw: float, settings: SolverSettings, ceiling: float | None, easy_streak: int
+) -> tuple[float, float | None]:
+    """The increment after an easy step of length ``dw``, and the ceiling that still holds.
+
+    The increment grows by ``grow_factor`` up to ``max_increment``. While ``ceiling`` (the
+    last increment that failed) is less than ``retry_after`` easy steps old, it grows to at
+    most ``ceiling_fraction`` x ceiling (never shrinking): growing straight back to an
+    increment that failed fails again, and such attempts took a fifth of the Newton
+    iterations of a 20-layer cycle (31 of 114 solves; with the ceiling 15).
+    """
+    s = settings
+    grown = min(dw * s.grow_factor, s.max_increment)
+    if ceiling is None or easy_streak > s.retry_after:
+        return grown, None
+    return min(grown, max(dw, s.ceiling_fraction * ceiling)), ceiling
 
 
 def solve_cycle(

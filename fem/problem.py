@@ -25,7 +25,13 @@ from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
 from fem import bulk
-from fem.interface import InterfaceState, PenaltyCoulomb, assemble, pairs_from_lines
+from fem.interface import (
+    InterfaceState,
+    PenaltyCoulomb,
+    TangentPattern,
+    assemble,
+    pairs_from_lines,
+)
 from fem.settings import DEFAULT_SETTINGS, SolverSettings
 from meshes import tags
 
@@ -102,6 +108,7 @@ class StackProblem:
             background_pressure=self.pressure_value if loading.interfaces_in_bag else 0.0,
         )
         self._A = self._create_matrix()
+        self._tangent_pattern = TangentPattern.of(self.pairs, self.n_dofs)
         self.sym_dofs, self.support_dof, self.load_dof = self._bc_dofs()
         self.bc_dofs = np.concatenate([self.sym_dofs, [self.support_dof, self.load_dof]]).astype(
             np.int32
@@ -172,14 +179,12 @@ class StackProblem:
         fem_petsc.assemble_matrix(A, self._J)
         A.assemble(PETSc.Mat.AssemblyType.FLUSH)
         response = self.law.evaluate(u, state, limit_sticks=limit_sticks)
-        _, K = assemble(self.pairs, response, self.n_dofs)
-        if K is not None and K.nnz:
-            K = K.tocsr()
-            K.sum_duplicates()
+        pattern = self._tangent_pattern
+        if pattern.indices.size:
             A.setValuesCSR(
-                K.indptr.astype(np.int32),
-                K.indices.astype(np.int32),
-                K.data,
+                pattern.indptr,
+                pattern.indices,
+                pattern.values(response.tangent),
                 addv=PETSc.InsertMode.ADD_VALUES,
             )
         A.assemble()

@@ -56,6 +56,10 @@ class SolverSettings:
     max_increment: float = 0.5  # [mm]
     grow_factor: float = 2.0  # increment growth after an easy step
     easy_iterations: int = 10  # a step that converges in at most this many iterations is easy
+    # after a failed attempt (cut), the next ``retry_after`` easy steps grow the increment to
+    # at most ``ceiling_fraction`` x the increment that failed (0 forgets failures at once)
+    retry_after: int = 4
+    ceiling_fraction: float = 0.75
     max_cuts: int = 12  # bisections allowed within one step
     quadrature_degree: int = 4
     # slip onset: the first loading step in which an interface slips over ``onset_fraction``

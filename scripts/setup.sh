@@ -5,7 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-DEB_PKGS="python3-dolfinx python3-gmsh python3-venv python3-pip python3-dev openmpi-bin"
+# libopenblas0-pthread replaces Debian's reference BLAS (alternatives): MUMPS' LU, 55-70% of an
+# FE solve, runs 2.1x faster with it (n = 20: 0.34 -> 0.16 s per factorisation).
+DEB_PKGS="python3-dolfinx python3-gmsh python3-venv python3-pip python3-dev openmpi-bin libopenblas0-pthread"
 VENV=${LAYERJAM_VENV:-.venv}
 SYS_PY=/usr/bin/python3
 

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from fem.interface import InterfaceState, PenaltyCoulomb, assemble, pairs_from_lines
+from fem.interface import (
+    InterfaceState,
+    PenaltyCoulomb,
+    TangentPattern,
+    assemble,
+    pairs_from_lines,
+)
 
 
 def _two_interfaces(m_edges: int = 3, length: float = 1.5, h: float = 0.1):
@@ -75,6 +81,21 @@ def test_tangent_matches_finite_differences(mix):
     # the law is piecewise smooth; keep FD steps within one branch (checked: status unchanged)
     scale = np.abs(K).max()
     assert np.abs(K - fd).max() <= 1e-6 * scale, np.abs(K - fd).max() / scale
+
+
+@pytest.mark.parametrize("mix", ["stick", "slip", "open"])
+def test_tangent_pattern_sums_like_coo(mix):
+    """The precomputed CSR scatter gives the same matrix as the COO sum of the local tangents."""
+    law, state, u, n_dofs = _random_case(2, mix)
+    resp = law.evaluate(u, state)
+    _, K = assemble(law.pairs, resp, n_dofs)
+    pattern = TangentPattern.of(law.pairs, n_dofs)
+    assert pattern.indptr[-1] == pattern.indices.size
+    import scipy.sparse as sp
+
+    csr = sp.csr_matrix((pattern.values(resp.tangent), pattern.indices, pattern.indptr), K.shape)
+    assert csr.has_sorted_indices  # rows' columns ascending, as PETSc likes them
+    np.testing.assert_allclose(csr.toarray(), K.toarray(), rtol=0, atol=1e-12 * abs(K).max())
 
 
 def test_frame_rotation_terms_matter():

@@ -21,7 +21,21 @@ def software_versions() -> dict[str, str]:
             versions[mod] = str(__import__(mod).__version__)
         except Exception:  # noqa: BLE001 - absent or without a version: say so
             versions[mod] = "unavailable"
+    versions["blas"] = blas_library()
     return versions
+
+
+def blas_library() -> str:
+    """The BLAS this process loaded (its dense kernels set the speed of the LU factorisation).
+
+    Debian's reference BLAS (``blas/libblas.so.3``) makes MUMPS 2x slower than OpenBLAS.
+    """
+    try:
+        maps = Path("/proc/self/maps").read_text().splitlines()
+    except OSError:
+        return "unknown"
+    libs = sorted({line.split()[-1] for line in maps if "blas" in line.rsplit("/", 1)[-1]})
+    return ", ".join("/".join(Path(p).parts[-2:]) for p in libs) or "unknown"
 
 
 def code_revision() -> str:
