@@ -19,6 +19,7 @@ from analytic.specimen import Specimen
 from fem.path import solve_cycle
 from fem.settings import SolverSettings
 from meshes import Resolution, build_stack
+from verify.provenance import blas_library
 
 
 def run_case(n: int, w_max: float, resolution: Resolution, settings: SolverSettings) -> dict:
@@ -78,7 +79,8 @@ def main() -> None:
     )
     print(
         f"0 -> {args.w_max} mm -> unload, element length {args.element_length} mm, "
-        f"max {args.max_iterations} its/attempt, grow if <= {args.easy_iterations} its",
+        f"max {args.max_iterations} its/attempt, grow if <= {args.easy_iterations} its, "
+        f"BLAS {blas_library()}",
         flush=True,
     )
     print(head, flush=True)

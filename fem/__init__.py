@@ -17,8 +17,13 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   (n = 8), k_T = 3e3 in 564 (see ``SolverSettings.k_tangent``);
 - within a step a stick/slip front advances about one node per Newton iteration, so a step in
   which a whole interface starts to slip (uniform shear in three-point bending) takes 10-25
-  iterations whatever its length: the median is 6-7 iterations per step on the paper's
-  specimens, and the LU of the thin strip (cost ~ n^2 per iteration) dominates;
+  iterations whatever its length: the median is 6-8 iterations per step on the paper's
+  specimens, and the LU of the thin strip (MUMPS with OpenBLAS, ~60% of the time, cost
+  ~ n^1.2 per iteration) dominates; tried and not kept (measured on n = 20): a critical-point
+  line search on R.dx (0 -> 2.5 mm: 342 iterations against 209), the Coulomb limit lagged to
+  the last step (Tresca per step) and the slip tangent without its normal-pressure coupling
+  (each unfinished after 7x the baseline's time); a softer k_N (1e5) saves 8% of
+  the iterations in fewer, harder steps (median 8), a stiffer one (1e7) costs 2.4x;
 - the AL (Uzawa) option costs 3-5x the penalty iterations and converges slowly for soft k_T.
 """
 

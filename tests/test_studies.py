@@ -137,7 +137,7 @@ REFERENCE = Path(__file__).resolve().parent.parent / "reference"
 def paper_report(tmp_path_factory):
     """The paper suite's records against the stored FE, its studies and its report."""
     from verify.findings import analytic_findings
-    from verify.report import read_records, write_report
+    from verify.report import ReportContent, read_records, write_report
     from verify.studies import write_studies
     from verify.suite import run_cases
 
@@ -147,7 +147,7 @@ def paper_report(tmp_path_factory):
     records = read_records(out, [c.name for c in cases])
     sweeps = {c.name: c.sweep for c in cases if c.sweep}
     studies = write_studies(out, records, sweeps, {c.name: REFERENCE / c.name for c in cases})
-    write_report(out, records, "paper", analytic_findings(), studies)
+    write_report(out, ReportContent(records, "paper", analytic_findings(), studies))
     return out, {s.sweep.name: s for s in studies}
 
 
@@ -273,7 +273,7 @@ def test_report_has_a_studies_section_with_its_images(paper_report):
 
 
 def test_a_suite_without_sweeps_has_no_studies_section(tmp_path):
-    from verify.report import read_records, write_report
+    from verify.report import ReportContent, read_records, write_report
     from verify.studies import write_studies
     from verify.suite_cmd import sweeps_of
 
@@ -281,7 +281,7 @@ def test_a_suite_without_sweeps_has_no_studies_section(tmp_path):
     records = read_records(tmp_path, [c.name for c in cases])  # all missing
     studies = write_studies(tmp_path, records, sweeps_of(cases), {})
     assert studies == []
-    write_report(tmp_path, records, "quick", [], studies)
+    write_report(tmp_path, ReportContent(records, "quick", studies=studies))
     assert "Studies" not in (tmp_path / "summary.md").read_text()
     assert "Studies" not in (tmp_path / "index.html").read_text()
 

@@ -15,7 +15,7 @@ import analytic
 from verify.cases import CaseError, load_case, load_suite
 from verify.compare import FECurve, compare_case
 from verify.fe_store import has_fe, load_fe, save_fe
-from verify.report import read_records, write_report
+from verify.report import ReportContent, read_records, write_report
 from verify.suite import assigned, run_cases
 
 CASE = """
@@ -188,7 +188,7 @@ def test_run_resumes_from_cache_and_survives_a_failure(tmp_path, cases_dir):
     assert outcomes[0].cached
     records = read_records(out, [c.name for c in cases] + ["never-run"])
     assert [r["status"] for r in records] == ["pass", "error", "missing"]
-    ok = write_report(out, records, "test", ["a note"])
+    ok = write_report(out, ReportContent(records, "test", ["a note"]))
     assert not ok
     md = (out / "summary.md").read_text()
     assert "Verdict: FAIL" in md and "a note" in md and "ERROR" in md and "MISSING" in md
@@ -202,7 +202,7 @@ def test_verdict_passes_when_all_pass(tmp_path, cases_dir):
     cases = load_suite("quick", cases_dir)
     out = tmp_path / "out"
     run_cases(cases, out, tmp_path / "c", lambda c, w, p: model_fe(c), progress=lambda m: None)
-    assert write_report(out, read_records(out, [c.name for c in cases]), "t", [])
+    assert write_report(out, ReportContent(read_records(out, [c.name for c in cases]), "t"))
     assert "Verdict: PASS" in (out / "summary.md").read_text()
 
 

@@ -11,12 +11,24 @@ import base64
 import html
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from .io import atomic_write_text
 from .overview import html_overview, markdown_overview
 from .studies import AXIS, Study
+
+
+@dataclass(frozen=True)
+class ReportContent:
+    """What a report says: the per-case records, findings and the cross-case sections."""
+
+    records: list[dict[str, Any]]
+    title: str
+    notes: Sequence[str] = ()  # findings stated before the per-case ones
+    studies: Sequence[Study] = ()  # ``verify.studies.write_studies``
+    overview: Sequence[dict[str, Any]] = ()  # ``verify.overview.overview_rows``
 
 
 def read_records(out: Path, names: list[str] | None = None) -> list[dict[str, Any]]:
@@ -142,14 +154,9 @@ def markdown_studies(studies: Sequence[Study], out: Path) -> list[str]:
     return lines
 
 
-def markdown(
-    records: list[dict[str, Any]],
-    out_dir: Path,
-    title: str,
-    notes: list[str],
-    studies: Sequence[Study] = (),
-    overview: Sequence[dict[str, Any]] = (),
-) -> str:
+def markdown(content: ReportContent, out_dir: Path) -> str:
+    records, title, notes = content.records, content.title, list(content.notes)
+    studies, overview = content.studies, content.overview
     ok = verdict(records)
     n_pass = sum(r["status"] == "pass" for r in records)
     out = [
@@ -216,14 +223,9 @@ def html_studies(studies: Sequence[Study]) -> list[str]:
     return parts
 
 
-def html_page(
-    records: list[dict[str, Any]],
-    out: Path,
-    title: str,
-    notes: list[str],
-    studies: Sequence[Study] = (),
-    overview: Sequence[dict[str, Any]] = (),
-) -> str:
+def html_page(content: ReportContent, out: Path) -> str:
+    records, title, notes = content.records, content.title, list(content.notes)
+    studies, overview = content.studies, content.overview
     ok = verdict(records)
     e = html.escape
     parts = [
@@ -271,18 +273,8 @@ def html_page(
     return "\n".join(parts)
 
 
-def write_report(
-    out: Path,
-    records: list[dict[str, Any]],
-    title: str,
-    notes: list[str],
-    studies: Sequence[Study] = (),
-    overview: Sequence[dict[str, Any]] = (),
-) -> bool:
-    """Write summary.md and index.html into ``out``; return the verdict.
-
-    ``studies`` (``verify.studies.write_studies``) adds the cross-case section after the findings.
-    """
-    atomic_write_text(out / "summary.md", markdown(records, out, title, notes, studies, overview))
-    atomic_write_text(out / "index.html", html_page(records, out, title, notes, studies, overview))
-    return verdict(records)
+def write_report(out: Path, content: ReportContent) -> bool:
+    """Write summary.md and index.html into ``out``; return the verdict."""
+    atomic_write_text(out / "summary.md", markdown(content, out))
+    atomic_write_text(out / "index.html", html_page(content, out))
+    return verdict(content.records)

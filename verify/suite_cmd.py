@@ -12,7 +12,7 @@ from .fe_store import RECORD, has_fe, load_fe, save_fe, save_slip_fields
 from .findings import analytic_findings
 from .overview import overview_rows, write_overview
 from .provenance import provenance
-from .report import read_records, write_report
+from .report import ReportContent, read_records, write_report
 from .studies import fe_curves, write_studies
 from .suite import fe_dir, run_cases
 
@@ -122,7 +122,8 @@ def run(args: argparse.Namespace) -> int:
     studies = write_studies(args.out, records, sweeps_of(cases), {}, curves)
     overview = overview_rows(records, curves)
     write_overview(args.out, overview)
-    ok = write_report(args.out, records, title, analytic_findings(), studies, overview)
+    content = ReportContent(records, title, analytic_findings(), studies, overview)
+    ok = write_report(args.out, content)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
         f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r['status'] == 'pass' for r in records)}"
