@@ -57,8 +57,10 @@ class SolverSettings:
     grow_factor: float = 2.0  # increment growth after an easy step
     easy_iterations: int = 10  # a step that converges in at most this many iterations is easy
     # after a failed attempt (cut), the next ``retry_after`` easy steps grow the increment to
-    # at most ``ceiling_fraction`` x the increment that failed (0 forgets failures at once)
-    retry_after: int = 4
+    # at most ``ceiling_fraction`` x the increment that failed (0: off, failures forgotten at
+    # once). Off by default: with 4, n = 20 (0 -> 8 mm -> 0) took 7.5% fewer iterations, but
+    # the paper suite 10% more (p = 24 kPa +39%, the other 14 cases +1.5%)
+    retry_after: int = 0
     ceiling_fraction: float = 0.75
     max_cuts: int = 12  # bisections allowed within one step
     quadrature_degree: int = 4

@@ -31,6 +31,7 @@ def test_the_ceiling_is_forgotten_after_retry_after_easy_steps():
     assert ceiling is None and inc == pytest.approx(0.5)
 
 
-def test_retry_after_zero_is_the_old_rule():
+def test_retry_after_zero_is_the_old_rule_and_the_default():
     old = S.with_(retry_after=0)
     assert grown_increment(0.25, old, 0.5, 1) == (pytest.approx(0.5), None)
+    assert SolverSettings().retry_after == 0
