@@ -325,10 +325,10 @@ def grown_increment(
 
     The increment grows by ``grow_factor`` up to ``max_increment``. While ``ceiling`` (the
     last increment that failed) is less than ``retry_after`` easy steps old, it grows to at
-    most ``ceiling_fraction`` x ceiling (never shrinking): growing straight back to an
-    increment that failed fails again: such attempts took a fifth of the Newton iterations of
-    a 20-layer cycle (31 of 114 solves; 15 with ``retry_after = 4``), but the steps kept
-    shorter cost about as much on the paper suite (see ``SolverSettings.retry_after``).
+    most ``ceiling_fraction`` x ceiling, never shrinking. Growing straight back to an
+    increment that failed mostly fails again (31 of the 114 solves of a 20-layer cycle, a
+    fifth of its Newton iterations; 15 with ``retry_after = 4``), but the shorter steps cost
+    as much on the paper suite: off by default (``SolverSettings.retry_after``).
     """
     s = settings
     grown = min(dw * s.grow_factor, s.max_increment)
