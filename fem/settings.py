@@ -32,7 +32,11 @@ class SolverSettings:
     al_tolerance: float = 1.0e-3  # relative change of the multipliers ending the AL loop
     al_max_updates: int = 20
     # Newton
-    rtol: float = 1.0e-8  # residual tolerance relative to the force scale of the problem
+    # residual tolerance relative to the force scale of the problem. Measured on n = 20, 2 mm,
+    # 0 -> 8 mm -> 0: 1e-6 gives the same curve (F_max to 2e-10, dissipation to 4e-9) in 4%
+    # fewer iterations (median 6 -> 5); 1e-5 moves F_max by 2e-6 and costs 40% more
+    # iterations (steps that fail from inexact starts)
+    rtol: float = 1.0e-8
     utol: float = 1.0e-10  # [mm] a correction this small with |R| < 100 rtol: converged
     max_iterations: int = 25
     # give an attempt up early (and cut the increment) if after ``stall_iterations`` the
