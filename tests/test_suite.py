@@ -300,3 +300,15 @@ def test_slip_fields_of_the_peak_step_are_kept_rounded(tmp_path):
     with gzip.open(dest / SLIP_FIELDS, "rt") as f:
         assert f.read() == "interface,x,slip,status\n0,0.5,0.123457,1\n"
     assert (dest / SLIP_IMAGE).read_bytes() == b"png"
+
+
+def test_provenance_names_the_blas_in_use():
+    """The FE's speed depends on it (reference BLAS: LU 2x slower): every record says which."""
+    import numpy as np
+
+    from verify.provenance import blas_library, software_versions
+
+    np.dot(np.ones((64, 64)), np.ones((64, 64)))  # numpy's BLAS is loaded
+    blas = blas_library()
+    assert blas != "unknown" and "blas" in blas
+    assert software_versions()["blas"] == blas

@@ -34,7 +34,8 @@ def blas_library() -> str:
         maps = Path("/proc/self/maps").read_text().splitlines()
     except OSError:
         return "unknown"
-    libs = sorted({line.split()[-1] for line in maps if "blas" in line.rsplit("/", 1)[-1]})
+    names = {line.split()[-1] for line in maps if "/" in line}
+    libs = sorted(p for p in names if p.rsplit("/", 1)[-1].startswith("lib") and "blas" in p)
     return ", ".join("/".join(Path(p).parts[-2:]) for p in libs) or "unknown"
 
 
