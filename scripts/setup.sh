@@ -5,9 +5,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# libopenblas0-pthread replaces Debian's reference BLAS (alternatives): MUMPS' LU, 55-70% of an
-# FE solve, runs 2.1x faster with it (n = 20: 0.34 -> 0.16 s per factorisation).
-DEB_PKGS="python3-dolfinx python3-gmsh python3-venv python3-pip python3-dev openmpi-bin libopenblas0-pthread"
+DEB_PKGS="python3-dolfinx python3-gmsh python3-venv python3-pip python3-dev openmpi-bin"
+# For speed only: libopenblas0-pthread replaces Debian's reference BLAS (alternatives): MUMPS'
+# LU, 55-70% of an FE solve, runs 2.1x faster with it (n = 20: 0.34 -> 0.16 s per
+# factorisation). If it cannot be installed, the set-up warns and goes on.
+FAST_PKGS="libopenblas0-pthread"
 VENV=${LAYERJAM_VENV:-.venv}
 SYS_PY=/usr/bin/python3
 
@@ -15,11 +17,20 @@ missing=""
 for p in $DEB_PKGS; do
   dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
 done
+SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
 if [ -n "$missing" ]; then
   echo "[setup] installing Debian packages:$missing"
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
   $SUDO apt-get update -q
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q $missing
+fi
+fast_missing=""
+for p in $FAST_PKGS; do
+  dpkg -s "$p" >/dev/null 2>&1 || fast_missing="$fast_missing $p"
+done
+if [ -n "$fast_missing" ]; then
+  echo "[setup] installing Debian packages for speed:$fast_missing"
+  { $SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q $fast_missing; } \
+    || echo "[setup] warning: could not install$fast_missing; the FE solves run ~2x slower"
 fi
 
 if [ ! -x "$VENV/bin/python" ]; then
