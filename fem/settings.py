@@ -63,7 +63,7 @@ class SolverSettings:
     # after a failed attempt (cut), the next ``retry_after`` easy steps grow the increment to
     # at most ``ceiling_fraction`` x the increment that failed (0: off, failures forgotten at
     # once). Off by default: with 4, n = 20 (0 -> 8 mm -> 0) took 7.5% fewer iterations, but
-    # the paper suite 10% more (p = 24 kPa +39%, the other 14 cases +1.5%)
+    # the paper suite 7.4% more (p = 24 kPa +24%, the other 14 cases +1.7%)
     retry_after: int = 0
     ceiling_fraction: float = 0.75
     max_cuts: int = 12  # bisections allowed within one step
