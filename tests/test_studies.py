@@ -138,7 +138,7 @@ def paper_report(tmp_path_factory):
     """The paper suite's records against the stored FE, its studies and its report."""
     from verify.findings import analytic_findings
     from verify.report import ReportContent, read_records, write_report
-    from verify.studies import write_studies
+    from verify.studies import fe_curves, write_studies
     from verify.suite import run_cases
 
     out = tmp_path_factory.mktemp("paper")
@@ -146,7 +146,8 @@ def paper_report(tmp_path_factory):
     run_cases(cases, out, out / "cache", None, progress=lambda m: None, reference=REFERENCE)  # type: ignore[arg-type]
     records = read_records(out, [c.name for c in cases])
     sweeps = {c.name: c.sweep for c in cases if c.sweep}
-    studies = write_studies(out, records, sweeps, {c.name: REFERENCE / c.name for c in cases})
+    curves = fe_curves(records, {c.name: REFERENCE / c.name for c in cases})
+    studies = write_studies(out, records, sweeps, curves)
     write_report(out, ReportContent(records, "paper", analytic_findings(), studies))
     return out, {s.sweep.name: s for s in studies}
 
@@ -225,7 +226,7 @@ def test_the_studies_show_the_papers_trends(paper_report):
 def test_a_sweep_without_fe_data_is_noted(paper_report, tmp_path):
     """A member whose FE result is absent is left out of its sweep with a note."""
     from verify.report import read_records
-    from verify.studies import write_studies
+    from verify.studies import fe_curves, write_studies
 
     out, studies = paper_report
     members = ["fig4c-n20-p24", "fig4c-n20-p48", "fig4b-n20"]
@@ -234,7 +235,9 @@ def test_a_sweep_without_fe_data_is_noted(paper_report, tmp_path):
     records = read_records(out, [c.name for c in cases])
     dirs = {c.name: REFERENCE / c.name for c in cases if c.name != "fig4c-n20-p24"}
     sweeps = {c.name: c.sweep for c in cases if c.sweep}
-    pressure = {s.sweep.name: s for s in write_studies(tmp_path, records, sweeps, dirs)}["pressure"]
+    curves = fe_curves(records, dirs)
+    studies = write_studies(tmp_path, records, sweeps, curves)
+    pressure = {s.sweep.name: s for s in studies}["pressure"]
     assert [r["case"] for r in pressure.rows] == members[1:]
     assert any("fig4c-n20-p24" in n and "no FE data" in n for n in pressure.notes)
 

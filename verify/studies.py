@@ -302,14 +302,12 @@ def write_studies(
     out: Path,
     records: Sequence[dict[str, Any]],
     sweeps: Mapping[str, str],
-    fe_dirs: Mapping[str, Path],
-    curves: Mapping[str, FECurve] | None = None,
+    curves: Mapping[str, FECurve],
 ) -> list[Study]:
     """Every sweep of the records, written into ``out/studies/<sweep name>/``.
 
-    ``curves`` (``fe_curves(records, fe_dirs)``) when the caller has them already.
+    ``curves``: the cases' FE curves (``fe_curves``); a member without one is left out.
     """
-    curves = fe_curves(records, fe_dirs) if curves is None else curves
     return [
         write_study(out / "studies" / sweep.name, sweep, curves)
         for sweep in sweep_groups(records, sweeps)

@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     records = read_records(args.out, names)
     title = f"layerjam verification: {args.suite} suite"
     curves = fe_curves(records, fe_dirs(cases, args))
-    studies = write_studies(args.out, records, sweeps_of(cases), {}, curves)
+    studies = write_studies(args.out, records, sweeps_of(cases), curves)
     overview = overview_rows(records, curves)
     write_overview(args.out, overview)
     content = ReportContent(records, title, analytic_findings(), studies, overview)
