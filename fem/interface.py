@@ -57,6 +57,26 @@ def _frame_map(lower_share: float) -> np.ndarray:
 
 _B_D = _frame_map(0.5)
 
+# Both maps are node blocks times the 2x2 identity: B_G = kron(c_G, I), B_D = kron(c_D, I) with
+# per-node coefficients c. Products B^T X B' of a 2x2 X are then kron(c c'^T, X), which the
+# tangent builds by broadcasting instead of batched matrix products.
+_C_G = np.array([0.0, 0.0, -1.0, 1.0, 0.0, 0.0])
+
+
+def _frame_coefficients(lower_share: float) -> np.ndarray:
+    a = lower_share
+    return np.array([-a, -(1 - a), 0.0, 0.0, a, 1 - a])
+
+
+def _add_kron(K: np.ndarray, c: np.ndarray, X: np.ndarray) -> None:
+    """K += kron(c, X_i) for (m, 12, 12) K, a (6, 6) node-coefficient matrix and (m, 2, 2) X.
+
+    Only the non-zero node blocks of c are touched (8 of 36 for B_G^T X B_D).
+    """
+    blocks = K.reshape(-1, 6, 2, 6, 2)
+    for i, j in zip(*np.nonzero(c), strict=True):
+        blocks[:, i, :, j, :] += c[i, j] * X
+
 
 @dataclass(frozen=True)
 class NodePairs:
@@ -264,9 +284,12 @@ class PenaltyCoulomb:
 
         dpN = np.where(contact, -kN, 0.0)[:, None] * gradN
         dtT = np.where(stick[:, None], kT * gradT, (mu * sgn)[:, None] * dpN)
-        K = -gradN[:, :, None] * dpN[:, None, :] + gradT[:, :, None] * dtT[:, None, :]
+        # material part -gradN (x) dpN + gradT (x) dtT, as one (12 x 2)(2 x 12) product per pair
+        K = np.stack([-gradN, gradT], axis=2) @ np.stack([dpN, dtT], axis=1)
 
-        # geometric terms: second derivatives of g_N, g_T through the rotating frame
+        # geometric terms: second derivatives of g_N, g_T through the rotating frame,
+        # H = B_G^T X B_D + (B_G^T X B_D)^T + B_D^T Y B_D with X = d(n or t)/dd, Y = d2 g/dd2,
+        # weighted by the tractions: -p_X H_N + t_T H_T
         nn = n[:, :, None] * n[:, None, :]
         tn = t[:, :, None] * n[:, None, :]
         sym = tn + tn.transpose(0, 2, 1)
@@ -276,12 +299,13 @@ class PenaltyCoulomb:
         mixT = nn * inv[:, None, None]  # d t / d d
         ddN = (gT[:, None, None] * sym - gN[:, None, None] * nn) * inv2[:, None, None]
         ddT = (-gT[:, None, None] * nn - gN[:, None, None] * sym) * inv2[:, None, None]
-        BG = _B_G
-        HN = BG.T @ mixN @ BD
-        HN = HN + HN.transpose(0, 2, 1) + BD.T @ ddN @ BD
-        HT = BG.T @ mixT @ BD
-        HT = HT + HT.transpose(0, 2, 1) + BD.T @ ddT @ BD
-        K += -pX[:, None, None] * HN + tT[:, None, None] * HT
+        a, b = -pX[:, None, None], tT[:, None, None]
+        cD = _frame_coefficients(self.frame_lower_share)
+        C = np.outer(_C_G, cD)
+        X = a * mixN + b * mixT
+        _add_kron(K, C, X)
+        _add_kron(K, C.T, X.transpose(0, 2, 1))
+        _add_kron(K, np.outer(cD, cD), a * ddN + b * ddT)
         K *= w[:, None, None]
         return InterfaceResponse(gN, gT, pN, tT, contact, stick, residual, K)
 
@@ -366,8 +390,7 @@ def assemble(pairs: NodePairs, response: InterfaceResponse, n_dofs: int):
     import scipy.sparse as sp
 
     dofs = pairs.local_dofs()
-    r = np.zeros(n_dofs)
-    np.add.at(r, dofs.ravel(), response.residual.ravel())
+    r = np.bincount(dofs.ravel(), weights=response.residual.ravel(), minlength=n_dofs)
     if response.tangent.size == 0:
         return r, None
     rows = np.broadcast_to(dofs[:, :, None], response.tangent.shape).ravel()

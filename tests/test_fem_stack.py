@@ -134,6 +134,65 @@ def test_assembled_jacobian_matches_directional_finite_differences():
         assert err < 1e-5, err
 
 
+def test_jacobian_equals_the_assembled_derivative_of_the_whole_residual():
+    """The vacuum's tangent, assembled once (it does not depend on u), is the one of the form.
+
+    At a deformed state (rotations ~0.01), the Jacobian equals the UFL derivative of bulk +
+    follower pressure assembled there, plus the interfaces' tangent, to round-off.
+    """
+    import scipy.sparse as sp
+    import ufl
+    from dolfinx import fem
+    from dolfinx.fem import petsc as fem_petsc
+
+    from fem import bulk
+    from fem.interface import assemble
+    from fem.problem import StackProblem
+
+    s = _spec(2)
+    P = StackProblem(build_stack(s, Resolution(element_length=2.0)), SolverSettings())
+    x = P.coords
+    u = np.column_stack([0.01 * x[:, 1] * np.cos(x[:, 0] / 10), -0.01 * x[:, 0] ** 2 / 10])
+    u = u.ravel()
+    state = P.law.initial_state()
+
+    def csr(A):
+        indptr, indices, data = A.getValuesCSR()
+        return sp.csr_matrix((data, indices, indptr), A.getSize())
+
+    J = csr(P.jacobian(u, state))
+    P.set_displacement(u)
+    v, du = ufl.TestFunction(P.V), ufl.TrialFunction(P.V)
+    md = {"quadrature_degree": P.settings.quadrature_degree}
+    dx = ufl.Measure("dx", domain=P.stack.mesh, metadata=md)
+    ds = ufl.Measure("ds", domain=P.stack.mesh, subdomain_data=P._vacuum_facets(Loading()))
+    whole = bulk.internal_work(P.u, v, s.youngs_modulus, s.poisson_ratio, dx)
+    whole += bulk.follower_pressure_work(P.u, v, P.p, ds(1, metadata=md))
+    A = fem_petsc.assemble_matrix(fem.form(ufl.derivative(whole, P.u, du)))
+    A.assemble()
+    _, K_int = assemble(P.pairs, P.law.evaluate(u, state), P.n_dofs)
+    expected = csr(A) + K_int.tocsr()
+    tol = 1e-12 * abs(expected).max()
+    # the vacuum's share is far above the tolerance: leaving it out would fail
+    assert abs(csr(A) - csr(_bulk_only(P, dx, s))).max() > 1e3 * tol
+    diff = abs(J - expected).max()
+    assert diff <= tol, diff / tol
+
+
+def _bulk_only(P, dx, s):
+    import ufl
+    from dolfinx import fem
+    from dolfinx.fem import petsc as fem_petsc
+
+    from fem import bulk
+
+    v, du = ufl.TestFunction(P.V), ufl.TrialFunction(P.V)
+    form = bulk.internal_work(P.u, v, s.youngs_modulus, s.poisson_ratio, dx)
+    A = fem_petsc.assemble_matrix(fem.form(ufl.derivative(form, P.u, du)))
+    A.assemble()
+    return A
+
+
 def _slipped_stiffness(spec, loading=None, w=0.8, dw=0.1):
     """dF/dw over the last ``dw`` of a load to ``w``: the tangent of the slipped stack."""
     stack = build_stack(spec, Resolution(element_length=1.0))
