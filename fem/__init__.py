@@ -17,13 +17,28 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   (n = 8), k_T = 3e3 in 564 (see ``SolverSettings.k_tangent``);
 - within a step a stick/slip front advances about one node per Newton iteration, so a step in
   which a whole interface starts to slip (uniform shear in three-point bending) takes 10-25
-  iterations whatever its length: the median is 6-8 iterations per step on the paper's
-  specimens, and the LU of the thin strip (MUMPS with OpenBLAS, ~60% of the time, cost
+  iterations whatever its length: the median is 6-7 iterations per step on the paper's
+  specimens, and the LU of the thin strip (MUMPS with OpenBLAS, ~70% of the time, cost
   ~ n^1.2 per iteration) dominates; tried and not kept (measured on n = 20): a critical-point
   line search on R.dx (0 -> 2.5 mm: 342 iterations against 209), the Coulomb limit lagged to
   the last step (Tresca per step) and the slip tangent without its normal-pressure coupling
   (each unfinished after 7x the baseline's time); a softer k_N (1e5) saves 8% of
-  the iterations in fewer, harder steps (median 8), a stiffer one (1e7) costs 2.4x;
+  the iterations in fewer, harder steps (median 8), a stiffer one (1e7) costs 2.4x; growing the
+  increment only after steps of <= 6 iterations (default 10): 827 against 800 iterations, the
+  same median; giving an attempt up after 8 / 12 iterations above 1e-5 (``stall_iterations``):
+  1408 / 911 against 787;
+- the active set, not the Newton loop around it, sets the count: resolving the stick/slip set
+  of each linearised problem exactly before the line search (an inner primal-dual active-set
+  loop, prototype on n = 20, 2 mm, 0 -> 3 mm) cuts the Newton iterations of converged steps to
+  a median of 3 but needs 8.9 inner linear solves per step against 8.8 Newton iterations of the
+  plain method, and the inner loop cycles in 14 of 48 attempts (a fallback to the plain
+  direction then made it slower still). What would pay is a cheaper inner solve: a MUMPS
+  back-solve costs 1/15 of a refactorisation here (1/65 per column in blocks of 50), so
+  low-rank (Woodbury) updates of the factorisation for the flipped pairs;
+- the NCP (Alart-Curnier) form with a tunable constant c, suggested for this, changes nothing
+  with a penalty law: the traction equation is local and explicit, and condensed pair by pair
+  it picks the return mapping's branch for any c > 0, so Newton's iterates do not change (c
+  matters with Lagrange multipliers, where the tractions are global unknowns);
 - the AL (Uzawa) option costs 3-5x the penalty iterations and converges slowly for soft k_T.
 """
 

@@ -40,7 +40,9 @@ class SolverSettings:
     utol: float = 1.0e-10  # [mm] a correction this small with |R| < 100 rtol: converged
     max_iterations: int = 25
     # give an attempt up early (and cut the increment) if after ``stall_iterations`` the
-    # residual is still above ``stall_residual`` (relative); 0 disables
+    # residual is still above ``stall_residual`` (relative); 0 disables. Off: n = 20, 2 mm,
+    # 0 -> 8 mm -> 0 took 1408 / 911 iterations with 8 / 12 against 787 (the late iterations
+    # of a hard step converge more often than a cut saves)
     stall_iterations: int = 0
     stall_residual: float = 1.0e-5
     # give an attempt up as diverging once its residual exceeds ``divergence_ratio`` times the
