@@ -32,9 +32,11 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   loop, prototype on n = 20, 2 mm, 0 -> 3 mm) cuts the Newton iterations of converged steps to
   a median of 3 but needs 8.9 inner linear solves per step against 8.8 Newton iterations of the
   plain method, and the inner loop cycles in 14 of 48 attempts (a fallback to the plain
-  direction then made it slower still). What would pay is a cheaper inner solve: a MUMPS
+  direction then made it slower still). Only a cheaper inner solve could pay: a MUMPS
   back-solve costs 1/15 of a refactorisation here (1/65 per column in blocks of 50), so
-  low-rank (Woodbury) updates of the factorisation for the flipped pairs;
+  low-rank (Woodbury) updates of the factorisation for the flipped pairs; at the ~100 pairs
+  that flip within a hard Newton iteration that is ~0.1 s of back-solves against a 0.1 s
+  iteration (n = 20, 2 mm): at most ~20% to gain, not the 2x that the targets ask;
 - the NCP (Alart-Curnier) form with a tunable constant c, suggested for this, changes nothing
   with a penalty law: the traction equation is local and explicit, and condensed pair by pair
   it picks the return mapping's branch for any c > 0, so Newton's iterates do not change (c
