@@ -28,7 +28,9 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   same median; giving an attempt up after 8 / 12 iterations above 1e-5 (``stall_iterations``):
   1408 / 911 against 787; putting on the slip branch, in the predictor's tangent, the pairs
   whose traction ratio extrapolated from the last two steps reaches the limit (~19 pairs per
-  step): 1135 against 848 iterations (initial increment 0.05 mm), more cuts;
+  step): 1135 against 848 iterations (initial increment 0.05 mm), more cuts; a non-monotone
+  line search (sufficient decrease against the largest of the last 3 residuals): 1047 against
+  787 iterations;
 - the active set, not the Newton loop around it, sets the count: resolving the stick/slip set
   of each linearised problem exactly before the line search (an inner primal-dual active-set
   loop, prototype on n = 20, 2 mm, 0 -> 3 mm) cuts the Newton iterations of converged steps to
