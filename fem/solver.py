@@ -5,7 +5,10 @@ the correction that brings them the rest of the way to their targets, so the fir
 a step is the linear predictor of the prescribed increment (the loaded node moves together with
 its neighbourhood instead of alone through a thin layer). Convergence: the residual on the free
 dofs below ``rtol`` times the force scale of the problem (vacuum forces and reactions), with all
-prescribed values reached. LU factorisation by MUMPS.
+prescribed values reached. LU factorisation by MUMPS (default options; measured on n = 20,
+1 mm, 0.16 s per factorisation: block low-rank (ICNTL 35 = 2, CNTL 7 = 1e-12 or 1e-9), ICNTL 14
+and ICNTL 6 = 0 change nothing, no scaling (ICNTL 8 = 0) saves 8% but the penalty-stiff matrix is
+what the scaling is for; a back-solve costs 1/15 of a factorisation).
 """
 
 from __future__ import annotations
