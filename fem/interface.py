@@ -38,34 +38,24 @@ from dataclasses import dataclass, field
 import numpy as np
 
 # Local ordering of the 12 dofs of a pair: nodes [low(i-1), up(i-1), low(i), up(i), low(i+1),
-# up(i+1)], each (x, y). B_G maps them to the gap g of pair i, B_D to the frame chord d_i.
-_B_G = np.zeros((2, 12))
-_B_G[:, 6:8] = np.eye(2)  # up(i)
-_B_G[:, 4:6] = -np.eye(2)  # low(i)
-
-
-def _frame_map(lower_share: float) -> np.ndarray:
-    """d = xbar(i+1) - xbar(i-1) with xbar = a x_low + (1 - a) x_up: its 2x12 map."""
-    a = lower_share
-    B = np.zeros((2, 12))
-    B[:, 8:10] = a * np.eye(2)
-    B[:, 10:12] = (1 - a) * np.eye(2)
-    B[:, 0:2] = -a * np.eye(2)
-    B[:, 2:4] = -(1 - a) * np.eye(2)
-    return B
-
-
-_B_D = _frame_map(0.5)
-
-# Both maps are node blocks times the 2x2 identity: B_G = kron(c_G, I), B_D = kron(c_D, I) with
-# per-node coefficients c. Products B^T X B' of a 2x2 X are then kron(c c'^T, X), which the
-# tangent builds by broadcasting instead of batched matrix products.
-_C_G = np.array([0.0, 0.0, -1.0, 1.0, 0.0, 0.0])
+# up(i+1)], each (x, y). B_G maps them to the gap g of pair i, B_D to the frame chord d_i. Both
+# are per-node coefficients c times the 2x2 identity, B = kron(c, I); products B^T X B' of a
+# 2x2 X are then kron(c c'^T, X), which the tangent builds block by block (``_add_kron``).
+_C_G = np.array([0.0, 0.0, -1.0, 1.0, 0.0, 0.0])  # g = up(i) - low(i)
 
 
 def _frame_coefficients(lower_share: float) -> np.ndarray:
+    """d = xbar(i+1) - xbar(i-1) with xbar = a x_low + (1 - a) x_up: per-node coefficients."""
     a = lower_share
     return np.array([-a, -(1 - a), 0.0, 0.0, a, 1 - a])
+
+
+def _frame_map(lower_share: float) -> np.ndarray:
+    """The 2x12 map of the local dofs to the frame chord d."""
+    return np.kron(_frame_coefficients(lower_share)[None, :], np.eye(2))
+
+
+_B_G = np.kron(_C_G[None, :], np.eye(2))
 
 
 def _add_kron(K: np.ndarray, c: np.ndarray, X: np.ndarray) -> None:
@@ -299,13 +289,13 @@ class PenaltyCoulomb:
         mixT = nn * inv[:, None, None]  # d t / d d
         ddN = (gT[:, None, None] * sym - gN[:, None, None] * nn) * inv2[:, None, None]
         ddT = (-gT[:, None, None] * nn - gN[:, None, None] * sym) * inv2[:, None, None]
-        a, b = -pX[:, None, None], tT[:, None, None]
+        sN, sT = -pX[:, None, None], tT[:, None, None]
         cD = _frame_coefficients(self.frame_lower_share)
         C = np.outer(_C_G, cD)
-        X = a * mixN + b * mixT
+        X = sN * mixN + sT * mixT
         _add_kron(K, C, X)
         _add_kron(K, C.T, X.transpose(0, 2, 1))
-        _add_kron(K, np.outer(cD, cD), a * ddN + b * ddT)
+        _add_kron(K, np.outer(cD, cD), sN * ddN + sT * ddT)
         K *= w[:, None, None]
         return InterfaceResponse(gN, gT, pN, tT, contact, stick, residual, K)
 
