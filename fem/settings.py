@@ -50,7 +50,9 @@ class SolverSettings:
     # (residuals rising to 1e7) otherwise spends all ``max_iterations`` before its cut
     divergence_ratio: float = 1.0e3
     # linear solves: MUMPS LU; with reuse_factorization the LU of the first iteration of a
-    # step preconditions GMRES for the later ones (refactored if GMRES needs > krylov_max_its)
+    # step preconditions GMRES for the later ones (refactored if GMRES needs > krylov_max_its).
+    # Off: the stick/slip set changes in most iterations; refactoring whenever it changed and
+    # reusing otherwise refactored 708 of 800 iterations and was 9% slower (n = 20, 2 mm)
     reuse_factorization: bool = False
     krylov_max_its: int = 30
     krylov_rtol: float = 1.0e-10
