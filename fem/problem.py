@@ -92,10 +92,9 @@ class StackProblem:
         self._R = fem.form(internal + pressure_form)
         self._J = fem.form(ufl.derivative(internal, self.u, du))
         # the follower pressure's tangent p cof(grad du) N . v does not depend on u (the 2D
-        # cofactor is linear in F): assembled once and added as CSR values, a third of the
-        # Jacobian's time at n = 20 saved (the pressure is fixed for the problem's life); a
-        # dead load has none
-        self._Jp = (
+        # cofactor is linear in F): assembled once (the pressure is fixed for the problem's
+        # life) into the Jacobian's constant part; a dead load has none
+        vacuum_tangent = (
             _constant_tangent(ufl.derivative(pressure_form, self.u, du))
             if loading.follower
             else None
@@ -117,8 +116,8 @@ class StackProblem:
             background_pressure=self.pressure_value if loading.interfaces_in_bag else 0.0,
         )
         self._A = self._create_matrix()
-        self._A0: PETSc.Mat | None = None  # the Jacobian's constant part, in A's final pattern
         self._tangent_pattern = TangentPattern.of(self.pairs, self.n_dofs)
+        self._A0 = self._constant_part(vacuum_tangent)
         self.sym_dofs, self.support_dof, self.load_dof = self._bc_dofs()
         self.bc_dofs = np.concatenate([self.sym_dofs, [self.support_dof, self.load_dof]]).astype(
             np.int32
@@ -155,6 +154,28 @@ class StackProblem:
         A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
         return A
 
+    def _constant_part(self, vacuum_tangent) -> PETSc.Mat:
+        """The Jacobian's u-independent part (the vacuum's tangent) in the Jacobian's pattern.
+
+        Each Jacobian starts from a copy of its values (instead of zeroing the matrix and
+        re-inserting the 605k vacuum entries: 48 -> 38 ms at n = 20, 1 mm). The pattern is
+        fixed by one assembly of everything the Jacobian touches: bulk and interface pairs.
+        """
+        A = self._A
+        A.zeroEntries()
+        fem_petsc.assemble_matrix(A, self._J)
+        A.assemble(PETSc.Mat.AssemblyType.FLUSH)
+        pattern = self._tangent_pattern
+        if pattern.indices.size:
+            zeros = np.zeros(pattern.indices.size)
+            A.setValuesCSR(pattern.indptr, pattern.indices, zeros, PETSc.InsertMode.ADD_VALUES)
+        A.assemble()
+        A0 = A.duplicate(copy=False)
+        if vacuum_tangent is not None:
+            A0.setValuesCSR(*vacuum_tangent, addv=PETSc.InsertMode.ADD_VALUES)
+        A0.assemble()
+        return A0
+
     def _bc_dofs(self) -> tuple[np.ndarray, int, int]:
         x = self.coords
         h = self.specimen.thickness
@@ -185,14 +206,9 @@ class StackProblem:
         """dR/du, no boundary conditions (the solver imposes them)."""
         self.set_displacement(u)
         A = self._A
-        if self._A0 is not None:  # start from the constant part: a copy of values
-            self._A0.copy(A, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
-        else:
-            A.zeroEntries()
+        self._A0.copy(A, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
         fem_petsc.assemble_matrix(A, self._J)
         A.assemble(PETSc.Mat.AssemblyType.FLUSH)
-        if self._A0 is None and self._Jp is not None:
-            A.setValuesCSR(*self._Jp, addv=PETSc.InsertMode.ADD_VALUES)
         response = self.law.evaluate(u, state, limit_sticks=limit_sticks)
         pattern = self._tangent_pattern
         if pattern.indices.size:
@@ -203,13 +219,6 @@ class StackProblem:
                 addv=PETSc.InsertMode.ADD_VALUES,
             )
         A.assemble()
-        if self._A0 is None and self._Jp is not None:
-            # A's final pattern is now fixed: keep the constant vacuum tangent in a matrix of
-            # that pattern, copied in at the next Jacobians (9 of 48 ms saved at n = 20, 1 mm)
-            A0 = A.duplicate(copy=False)
-            A0.setValuesCSR(*self._Jp, addv=PETSc.InsertMode.ADD_VALUES)
-            A0.assemble()
-            self._A0 = A0
         return A
 
     def pressure_forces(self, u: np.ndarray) -> np.ndarray:

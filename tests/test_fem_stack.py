@@ -137,8 +137,8 @@ def test_assembled_jacobian_matches_directional_finite_differences():
 def test_jacobian_equals_the_assembled_derivative_of_the_whole_residual():
     """The vacuum's tangent, assembled once (it does not depend on u), is the one of the form.
 
-    At a deformed state (rotations ~0.01), the Jacobian (a second call, built from the stored
-    constant part) equals the UFL derivative of bulk + follower pressure assembled there, plus
+    At a deformed state (rotations ~0.01), the Jacobian (built from the stored constant part)
+    equals the UFL derivative of bulk + follower pressure assembled there, plus
     the interfaces' tangent, to round-off.
     """
     import scipy.sparse as sp
@@ -161,7 +161,7 @@ def test_jacobian_equals_the_assembled_derivative_of_the_whole_residual():
         indptr, indices, data = A.getValuesCSR()
         return sp.csr_matrix((data, indices, indptr), A.getSize())
 
-    P.jacobian(np.zeros(P.n_dofs), state)  # the first call keeps the constant part: use it
+    P.jacobian(np.zeros(P.n_dofs), state)  # as in Newton, not the first Jacobian built
     J = csr(P.jacobian(u, state))
     P.set_displacement(u)
     v, du = ufl.TestFunction(P.V), ufl.TrialFunction(P.V)
