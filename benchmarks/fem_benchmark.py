@@ -2,7 +2,9 @@
 per curve, share of the linear solve (0 -> w_max -> unload). Prints figures, asserts nothing.
 
 Columns: its = iterations of the accepted attempts, all = including attempts discarded by
-increment cuts, med/max = per accepted step; s/it and the shares are over all iterations.
+increment cuts, med/max = per accepted step; s/it and the shares are over all iterations;
+slip = interfaces that slipped over half their length while loading (the slip events the path
+resolves).
 
     .venv/bin/python benchmarks/fem_benchmark.py              # n = 4, 8, 12, 16, 20, w_max = 8
     .venv/bin/python benchmarks/fem_benchmark.py --n 4 8 --w-max 2
@@ -47,10 +49,18 @@ def run_case(n: int, w_max: float, resolution: Resolution, settings: SolverSetti
         "linear_share": t["linear_solve"] / wall,
         "jacobian_share": t["jacobian"] / wall,
         "residual_share": t["residual"] / wall,
+        "slipped": slipped_interfaces(r.slip_fraction, r.phase),
         "F_max": float(r.F.max()),
         "w_residual": float(r.w[-1]),
         "dissipation": float(r.dissipation[-1]),
     }
+
+
+def slipped_interfaces(slip_fraction: np.ndarray, phase: np.ndarray, share: float = 0.5) -> int:
+    """How many interfaces slipped over ``share`` of their length while loading: the slip
+    events a path has to resolve (the analytical model has one per interface that slips)."""
+    loading = slip_fraction[phase == "load"]
+    return int(np.count_nonzero(loading.max(axis=0, initial=0.0) >= share))
 
 
 def main() -> None:
@@ -75,7 +85,7 @@ def main() -> None:
     head = (
         f"{'n':>3} {'dofs':>7} {'steps':>5} {'its':>5} {'all':>5} {'med':>4} {'max':>4} "
         f"{'cuts':>4} {'s/it':>6} {'curve s':>8} {'LU %':>5} {'J %':>4} {'R %':>4} {'F_max N':>8} "
-        f"{'w_res':>6} {'D Nmm':>7}"
+        f"{'w_res':>6} {'D Nmm':>7} {'slip':>4}"
     )
     print(
         f"0 -> {args.w_max} mm -> unload, element length {args.element_length} mm, "
@@ -93,16 +103,24 @@ def main() -> None:
             f"{c['its_median']:4.1f} {c['its_max']:4d} {c['cuts']:4d} {c['s_per_it']:6.3f} "
             f"{c['curve_s']:8.1f} {100 * c['linear_share']:5.1f} "
             f"{100 * c['jacobian_share']:4.1f} {100 * c['residual_share']:4.1f} "
-            f"{c['F_max']:8.4f} {c['w_residual']:6.3f} {c['dissipation']:7.3f}",
+            f"{c['F_max']:8.4f} {c['w_residual']:6.3f} {c['dissipation']:7.3f} {c['slipped']:4d}",
             flush=True,
         )
     if len(rows) >= 2:
         print(scaling(rows), flush=True)
+    slipping = [r for r in rows if r["slipped"] > 0]
+    if 2 <= len(slipping) < len(rows):
+        print(
+            f"among the stacks that slip (n = {', '.join(str(r['n']) for r in slipping)}): "
+            + scaling(slipping, events=True),
+            flush=True,
+        )
 
 
-def scaling(rows: list[dict]) -> str:
+def scaling(rows: list[dict], events: bool = False) -> str:
     """Observed exponents a in cost ~ n^a (least squares in log-log): per curve, per
-    iteration, of the DOFs and of the iteration count."""
+    iteration, of the DOFs and of the iteration count (and, with ``events``, of the number of
+    interfaces that slip)."""
     n = np.log([r["n"] for r in rows])
 
     def rate(key: str) -> float:
@@ -111,6 +129,7 @@ def scaling(rows: list[dict]) -> str:
     return (
         f"cost ~ n^a: curve {rate('curve_s'):.2f}, per iteration {rate('s_per_it'):.2f}, "
         f"dofs {rate('dofs'):.2f}, iterations {rate('its_all'):.2f}"
+        + (f", slipped interfaces {rate('slipped'):.2f}" if events else "")
     )
 
 

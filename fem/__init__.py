@@ -30,7 +30,14 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   whose traction ratio extrapolated from the last two steps reaches the limit (~19 pairs per
   step): 1135 against 848 iterations (initial increment 0.05 mm), more cuts; a non-monotone
   line search (sufficient decrease against the largest of the last 3 residuals): 1047 against
-  787 iterations;
+  787 iterations; a secant predictor (start each step from u_n + r (u_n - u_n-1), r the ratio
+  of the increments, capped at 1 or 2) lowers the median to 4-5.5 but fails more steps from
+  its extrapolated stick/slip state: 1141-1177 against 800 iterations, 43-67 cuts against 29,
+  and no better used only after easy steps (1044) or with a retry from u_n before a cut (1166);
+  a maximum increment of 0.25 mm instead of 0.5 (the 0.5 mm attempts mostly fail): 764
+  against 800 iterations, median still 6; no grading at the load point and the support: the
+  same iterations (850 against 829 at 1 mm), so the stick/slip fronts crossing the refined
+  zones are not what costs;
 - the active set, not the Newton loop around it, sets the count: resolving the stick/slip set
   of each linearised problem exactly before the line search (an inner primal-dual active-set
   loop, prototype on n = 20, 2 mm, 0 -> 3 mm) cuts the Newton iterations of converged steps to
@@ -45,6 +52,11 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   with a penalty law: the traction equation is local and explicit, and condensed pair by pair
   it picks the return mapping's branch for any c > 0, so Newton's iterates do not change (c
   matters with Lagrange multipliers, where the tractions are global unknowns);
+- the count follows the slip events the path resolves: by 8 mm 7, 11 and 17 interfaces of the
+  12-, 16- and 20-layer paper stacks have slipped over half their length (n^1.7; the analytical
+  model has 7, 11, 15), the iterations grow as n^1.15 (444, 651, 800 at 2 mm), so a cost linear
+  in n would need the iterations per slip to fall as 1/n; with the LU's n^1.2 per iteration the
+  cycle costs n^2.4 (``benchmarks/fem_benchmark.py`` prints both fits);
 - the AL (Uzawa) option costs 3-5x the penalty iterations and converges slowly for soft k_T.
 """
 
