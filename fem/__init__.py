@@ -37,7 +37,11 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   a maximum increment of 0.25 mm instead of 0.5 (the 0.5 mm attempts mostly fail): 764
   against 800 iterations, median still 6; no grading at the load point and the support: the
   same iterations (850 against 829 at 1 mm), so the stick/slip fronts crossing the refined
-  zones are not what costs;
+  zones are not what costs; an increment control aiming at a number of iterations per step
+  (dw <- dw sqrt(N_target / N), within x0.5-x2, in place of doubling after easy steps) buys the
+  median: N_target = 6 gives a median of 5 in 917 iterations (9 cuts), 6 with a 1 mm ceiling
+  869 (7 cuts), 10 gives 805 and a median of 6, against 800 (29 cuts): the total, not the
+  median, is what costs, so doubling stays;
 - the active set, not the Newton loop around it, sets the count: resolving the stick/slip set
   of each linearised problem exactly before the line search (an inner primal-dual active-set
   loop, prototype on n = 20, 2 mm, 0 -> 3 mm) cuts the Newton iterations of converged steps to
