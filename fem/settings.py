@@ -28,9 +28,10 @@ class SolverSettings:
     # the stick/slip pairs from chattering: n = 8, L = 40 mm, 6.8 kPa to 16 w0 took 6081 Newton
     # iterations at 1e4 and 564 at 3e3. Cases deep in slip set it (or use the AL variant).
     # At 68 kPa the gain is small: n = 20, 2 mm, 0 -> 8 mm -> 0 took 724 iterations at 3e3
-    # (loop energy -0.1%) and 1785 at 1e3 against 800 at 1e4. For scale: the paper's Abaqus model caps the elastic slip at
-    # 5e-5 (its model's length unit, not stated); in mm that is kT = mu p / 5e-5 = 750 N/mm^3
-    # at the limit, so 1e4 (elastic slip 3.7e-6 mm at mu p = 0.037 MPa) is the stricter.
+    # (loop energy -0.1%) and 1785 at 1e3 against 800 at 1e4. For scale: the paper's Abaqus
+    # model caps the elastic slip at 5e-5 (its model's length unit, not stated); in mm that is
+    # kT = mu p / 5e-5 = 750 N/mm^3 at the limit, so 1e4 (elastic slip 3.7e-6 mm at
+    # mu p = 0.037 MPa) is the stricter.
     k_tangent: float = 1.0e4
     augmented_lagrangian: bool = False  # Uzawa updates of the multipliers within each step
     al_tolerance: float = 1.0e-3  # relative change of the multipliers ending the AL loop
