@@ -8,7 +8,12 @@ dofs below ``rtol`` times the force scale of the problem (vacuum forces and reac
 prescribed values reached. LU factorisation by MUMPS (default options; measured on n = 20,
 1 mm, 0.16 s per factorisation: block low-rank (ICNTL 35 = 2, CNTL 7 = 1e-12 or 1e-9), ICNTL 14
 and ICNTL 6 = 0 change nothing, no scaling (ICNTL 8 = 0) saves 8% but the penalty-stiff matrix is
-what the scaling is for; a back-solve costs 1/15 of a factorisation).
+what the scaling is for; a back-solve costs 1/15 of a factorisation). The symbolic analysis is
+done once per run (the pattern is fixed), so the 0.15 s is the numeric factorisation. Orderings
+(ICNTL 7: AMD, AMF, QAMD, PORD; Debian's MUMPS has no METIS, and its automatic choice is PORD):
+0.158-0.167 s per refactorisation and solve; UMFPACK 0.19 s, SuperLU 1.15 s, PETSc's LU with
+nested dissection 0.82 s, KLU 1.33 s; two OpenBLAS threads for one case: no gain (83.2 against
+83.8 s for the n = 20, 2 mm cycle).
 """
 
 from __future__ import annotations
