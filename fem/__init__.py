@@ -41,7 +41,11 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   (dw <- dw sqrt(N_target / N), within x0.5-x2, in place of doubling after easy steps) buys the
   median: N_target = 6 gives a median of 5 in 917 iterations (9 cuts), 6 with a 1 mm ceiling
   869 (7 cuts), 10 gives 805 and a median of 6, against 800 (29 cuts): the total, not the
-  median, is what costs, so doubling stays;
+  median, is what costs, so doubling stays; the attempts that fail (29 cuts, 233 of the 800
+  iterations) mostly open a few pairs by 1e-8 - 1e-6 mm in an iterate (the vacuum presses them
+  to -6.8e-8 mm), whose zero normal tangent then frees the layers (|dx| up to 24 mm): keeping
+  pairs open by less than 1e-6 mm in the tangent's contact turns those 3-iteration divergences
+  into 25-iteration crawls that fail all the same (slower; converged states have no open pair);
 - the active set, not the Newton loop around it, sets the count: resolving the stick/slip set
   of each linearised problem exactly before the line search (an inner primal-dual active-set
   loop, prototype on n = 20, 2 mm, 0 -> 3 mm) cuts the Newton iterations of converged steps to
