@@ -62,9 +62,10 @@ Known limits (measured, see the tests and benchmarks/fem_benchmark.py):
   matters with Lagrange multipliers, where the tractions are global unknowns);
 - the count follows the slip events the path resolves: by 8 mm 7, 11 and 17 interfaces of the
   12-, 16- and 20-layer paper stacks have slipped over half their length (n^1.7; the analytical
-  model has 7, 11, 15), the iterations grow as n^1.15 (444, 651, 800 at 2 mm), so a cost linear
-  in n would need the iterations per slip to fall as 1/n; with the LU's n^1.2 per iteration the
-  cycle costs n^2.4 (``benchmarks/fem_benchmark.py`` prints both fits);
+  model has 7, 11, 15), the iterations grow as n^1.15 (444, 651, 800 at 2 mm): the iterations
+  per slip fall as n^-0.6 (63, 59, 47); with the LU's n^1.2 per iteration a cost linear in n
+  would need them to fall as n^-1.9. The cycle costs n^2.4 (``benchmarks/fem_benchmark.py``
+  prints both fits);
 - the AL (Uzawa) option costs 3-5x the penalty iterations and converges slowly for soft k_T.
 """
 
