@@ -7,13 +7,18 @@ slip = interfaces that slipped over half their length while loading (the slip ev
 resolves).
 
     .venv/bin/python benchmarks/fem_benchmark.py              # n = 4, 8, 12, 16, 20, w_max = 8
-    .venv/bin/python benchmarks/fem_benchmark.py --n 4 8 --w-max 2
+    .venv/bin/python benchmarks/fem_benchmark.py --n 4 8 --w-max 2 --csv bench.csv
+
+``--csv`` writes the rows (all columns; mm, N, s) as each stack finishes, so a killed
+run keeps the stacks it completed.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -72,6 +77,7 @@ def main() -> None:
     parser.add_argument("--easy-iterations", type=int, default=SolverSettings.easy_iterations)
     parser.add_argument("--stall-iterations", type=int, default=SolverSettings.stall_iterations)
     parser.add_argument("--grow-factor", type=float, default=SolverSettings.grow_factor)
+    parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     args = parser.parse_args()
     resolution = Resolution(element_length=args.element_length)
     settings = SolverSettings(
@@ -98,6 +104,8 @@ def main() -> None:
     for n in args.n:
         c = run_case(n, args.w_max, resolution, settings)
         rows.append(c)
+        if args.csv is not None:
+            write_rows(args.csv, rows)
         print(
             f"{c['n']:3d} {c['dofs']:7d} {c['steps']:5d} {c['its_total']:5d} {c['its_all']:5d} "
             f"{c['its_median']:4.1f} {c['its_max']:4d} {c['cuts']:4d} {c['s_per_it']:6.3f} "
@@ -115,6 +123,16 @@ def main() -> None:
             + scaling(slipping, events=True),
             flush=True,
         )
+
+
+def write_rows(path: Path, rows: list[dict]) -> None:
+    """All rows so far to ``path`` (written to a temporary file, then moved into place)."""
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    tmp.replace(path)
 
 
 def scaling(rows: list[dict], events: bool = False) -> str:

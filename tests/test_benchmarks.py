@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import importlib.util
 import subprocess
 import sys
@@ -53,10 +54,11 @@ def test_scaling_fits_the_exponents_of_power_laws():
     assert "slipped" not in bench.scaling(rows)
 
 
-def test_the_fe_benchmark_runs_and_prints_a_row_per_stack():
+def test_the_fe_benchmark_runs_and_prints_a_row_per_stack(tmp_path):
+    table = tmp_path / "bench.csv"
     run = subprocess.run(
         [sys.executable, str(BENCHMARKS / "fem_benchmark.py"), "--n", "2", "--w-max", "0.5"]
-        + ["--element-length", "5"],
+        + ["--element-length", "5", "--csv", str(table)],
         capture_output=True,
         text=True,
         timeout=300,
@@ -67,3 +69,8 @@ def test_the_fe_benchmark_runs_and_prints_a_row_per_stack():
     assert len(rows) == 1
     assert int(rows[0][-1]) == 0  # two layers, 0.5 mm: no slip
     assert float(rows[0][13]) > 0  # F_max
+    with table.open() as f:
+        records = list(csv.DictReader(f))
+    assert len(records) == 1
+    assert int(records[0]["n"]) == 2 and int(records[0]["slipped"]) == 0
+    assert abs(float(records[0]["F_max"]) - float(rows[0][13])) <= 5e-5  # printed to 1e-4
