@@ -16,7 +16,6 @@ run keeps the stacks it completed.
 from __future__ import annotations
 
 import argparse
-import csv
 import time
 from pathlib import Path
 
@@ -26,6 +25,7 @@ from analytic.specimen import Specimen
 from fem.path import solve_cycle
 from fem.settings import SolverSettings
 from meshes import Resolution, build_stack
+from verify.io import write_csv
 from verify.provenance import blas_library
 
 
@@ -105,7 +105,7 @@ def main() -> None:
         c = run_case(n, args.w_max, resolution, settings)
         rows.append(c)
         if args.csv is not None:
-            write_rows(args.csv, rows)
+            write_csv(args.csv, rows=rows)  # atomic: all the stacks so far
         print(
             f"{c['n']:3d} {c['dofs']:7d} {c['steps']:5d} {c['its_total']:5d} {c['its_all']:5d} "
             f"{c['its_median']:4.1f} {c['its_max']:4d} {c['cuts']:4d} {c['s_per_it']:6.3f} "
@@ -123,16 +123,6 @@ def main() -> None:
             + scaling(slipping, events=True),
             flush=True,
         )
-
-
-def write_rows(path: Path, rows: list[dict]) -> None:
-    """All rows so far to ``path`` (written to a temporary file, then moved into place)."""
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    tmp.replace(path)
 
 
 def scaling(rows: list[dict], events: bool = False) -> str:
