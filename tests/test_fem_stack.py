@@ -143,8 +143,6 @@ def test_jacobian_equals_the_assembled_derivative_of_the_whole_residual():
     """
     import scipy.sparse as sp
     import ufl
-    from dolfinx import fem
-    from dolfinx.fem import petsc as fem_petsc
 
     from fem import bulk
     from fem.interface import assemble
@@ -164,33 +162,29 @@ def test_jacobian_equals_the_assembled_derivative_of_the_whole_residual():
     P.jacobian(np.zeros(P.n_dofs), state)  # as in Newton, not the first Jacobian built
     J = csr(P.jacobian(u, state))
     P.set_displacement(u)
-    v, du = ufl.TestFunction(P.V), ufl.TrialFunction(P.V)
+    v = ufl.TestFunction(P.V)
     md = {"quadrature_degree": P.settings.quadrature_degree}
     dx = ufl.Measure("dx", domain=P.stack.mesh, metadata=md)
     ds = ufl.Measure("ds", domain=P.stack.mesh, subdomain_data=P._vacuum_facets(Loading()))
-    whole = bulk.internal_work(P.u, v, s.youngs_modulus, s.poisson_ratio, dx)
-    whole += bulk.follower_pressure_work(P.u, v, P.p, ds(1, metadata=md))
-    A = fem_petsc.assemble_matrix(fem.form(ufl.derivative(whole, P.u, du)))
-    A.assemble()
+    internal = bulk.internal_work(P.u, v, s.youngs_modulus, s.poisson_ratio, dx)
+    whole = internal + bulk.follower_pressure_work(P.u, v, P.p, ds(1, metadata=md))
+    A = csr(_assembled_derivative(P, whole))
     _, K_int = assemble(P.pairs, P.law.evaluate(u, state), P.n_dofs)
-    expected = csr(A) + K_int.tocsr()
+    expected = A + K_int.tocsr()
     tol = 1e-12 * abs(expected).max()
     # the vacuum's share is far above the tolerance: leaving it out would fail
-    assert abs(csr(A) - csr(_bulk_only(P, dx, s))).max() > 1e3 * tol
+    assert abs(A - csr(_assembled_derivative(P, internal))).max() > 1e3 * tol
     diff = abs(J - expected).max()
     assert diff <= tol, diff / tol
 
 
-def _bulk_only(P, dx, s):
+def _assembled_derivative(P, form):
+    """The PETSc matrix of d(form)/du at the problem's current displacement."""
     import ufl
     from dolfinx import fem
     from dolfinx.fem import petsc as fem_petsc
 
-    from fem import bulk
-
-    v, du = ufl.TestFunction(P.V), ufl.TrialFunction(P.V)
-    form = bulk.internal_work(P.u, v, s.youngs_modulus, s.poisson_ratio, dx)
-    A = fem_petsc.assemble_matrix(fem.form(ufl.derivative(form, P.u, du)))
+    A = fem_petsc.assemble_matrix(fem.form(ufl.derivative(form, P.u, ufl.TrialFunction(P.V))))
     A.assemble()
     return A
 
