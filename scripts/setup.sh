@@ -18,9 +18,11 @@ for p in $DEB_PKGS; do
   dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
 done
 SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+updated=""
 if [ -n "$missing" ]; then
   echo "[setup] installing Debian packages:$missing"
   $SUDO apt-get update -q
+  updated=1
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q $missing
 fi
 fast_missing=""
@@ -29,7 +31,7 @@ for p in $FAST_PKGS; do
 done
 if [ -n "$fast_missing" ]; then
   echo "[setup] installing Debian packages for speed:$fast_missing"
-  { $SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q $fast_missing; } \
+  { { [ -n "$updated" ] || $SUDO apt-get update -q; } && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q $fast_missing; } \
     || echo "[setup] warning: could not install$fast_missing; the FE solves run ~2x slower"
 fi
 
