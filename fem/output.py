@@ -20,32 +20,13 @@ from __future__ import annotations
 import csv
 import json
 import os
-import platform
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from fem.result import FEResult
-
-
-def software_versions() -> dict[str, str]:
-    import dolfinx
-    import gmsh
-    import scipy
-    import ufl
-    from petsc4py import PETSc
-
-    return {
-        "python": platform.python_version(),
-        "dolfinx": dolfinx.__version__,
-        "ufl": ufl.__version__,
-        "petsc": ".".join(str(v) for v in PETSc.Sys.getVersion()),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "gmsh": gmsh.__version__,
-        "platform": platform.platform(),
-    }
+from fem.versions import software_versions
 
 
 def write_curve_csv(result: FEResult, path: str | os.PathLike) -> None:

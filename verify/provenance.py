@@ -2,41 +2,28 @@
 
 from __future__ import annotations
 
+import ast
 import datetime
 import hashlib
-import platform
 import subprocess
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from .cases import Case
 
 _HERE = Path(__file__).resolve().parent
+ROOT = _HERE.parent  # the checkout: analytic/, meshes/, fem/, verify/
 
 
-def software_versions() -> dict[str, str]:
-    versions: dict[str, str] = {"python": platform.python_version()}
-    for mod in ("numpy", "scipy", "dolfinx", "gmsh", "petsc4py", "ufl", "basix"):
-        try:
-            versions[mod] = str(__import__(mod).__version__)
-        except Exception:  # noqa: BLE001 - absent or without a version: say so
-            versions[mod] = "unavailable"
-    versions["blas"] = blas_library()
-    return versions
+def __getattr__(name: str) -> Any:
+    """``software_versions`` and ``blas_library`` of ``fem.versions``, imported on first use
+    (importing ``fem`` is not needed for the rest of this module)."""
+    if name in ("software_versions", "blas_library"):
+        import fem.versions
 
-
-def blas_library() -> str:
-    """The BLAS this process loaded (its dense kernels set the speed of the LU factorisation).
-
-    Debian's reference BLAS (``blas/libblas.so.3``) makes MUMPS 2x slower than OpenBLAS.
-    """
-    try:
-        maps = Path("/proc/self/maps").read_text().splitlines()
-    except OSError:
-        return "unknown"
-    names = {line.split()[-1] for line in maps if "/" in line}
-    libs = sorted(p for p in names if p.rsplit("/", 1)[-1].startswith("lib") and "blas" in p)
-    return ", ".join("/".join(Path(p).parts[-2:]) for p in libs) or "unknown"
+        return getattr(fem.versions, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def code_revision() -> str:
@@ -49,32 +36,62 @@ def code_revision() -> str:
             ["git", "status", "--porcelain", "--", "analytic", "meshes", "fem", "verify"],
             capture_output=True,
             text=True,
-            cwd=_HERE.parent,
+            cwd=ROOT,
         ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     return rev + ("-dirty" if dirty else "")
 
 
-FE_PACKAGES = ("fem", "meshes")
+# What computes a cached FE result: the FE packages and the bridge that turns their result
+# into the stored curve (slip onsets, meta). Folders or files, relative to ``ROOT``.
+FE_SOURCES = ("fem", "meshes", "verify/fe_runner.py")
 
 
-def fe_code_fingerprint() -> str:
-    """Hash of the source of the packages that compute an FE result (``fem``, ``meshes``).
+def fe_code_fingerprint(root: Path = ROOT, sources: Sequence[str] = FE_SOURCES) -> str:
+    """Hash of the code that computes an FE result, without its docstrings and comments.
 
     Part of the FE cache key: the case file states only its own settings, the rest are the
-    packages' defaults and algorithms, so a change there must not reuse an old solve.
+    packages' defaults and algorithms, so a change there must not reuse an old solve, while a
+    docstring, a comment or a reformatting keeps the key. ``sources``: folders (every ``*.py``
+    below them) or files, relative to ``root``; each module counts with its relative path.
     """
     h = hashlib.sha256()
-    for pkg in FE_PACKAGES:
-        for path in sorted((_HERE.parent / pkg).rglob("*.py")):
-            h.update(path.relative_to(_HERE.parent).as_posix().encode())
-            h.update(path.read_bytes())
+    for source in sources:
+        top = root / source
+        paths = [top] if top.is_file() else sorted(top.rglob("*.py"))
+        for path in paths:
+            h.update(path.relative_to(root).as_posix().encode() + b"\0")
+            h.update(code_text(path.read_bytes()).encode() + b"\0")
     return h.hexdigest()[:8]
+
+
+def code_text(source: bytes) -> str:
+    """A module's code as ``ast.dump`` of its syntax tree with every string statement removed.
+
+    Comments and layout are not in the tree; docstrings (of module, classes and functions) and
+    other bare string statements are dropped. A file that does not parse counts as its bytes.
+    """
+    try:
+        tree = ast.parse(source)
+    except (SyntaxError, ValueError):
+        return source.hex()
+    return ast.dump(_StripStrings().visit(tree))
+
+
+class _StripStrings(ast.NodeTransformer):
+    """Removes expression statements that are string constants (docstrings and the like)."""
+
+    def visit_Expr(self, node: ast.Expr) -> ast.AST | None:
+        if isinstance(node.value, ast.Constant) and isinstance(node.value.value, str):
+            return None
+        return self.generic_visit(node)
 
 
 def provenance(case: Case) -> dict[str, Any]:
     """Parameters, resolution, solver settings, software versions and code revision."""
+    from fem.versions import software_versions
+
     return {
         "case": case.name,
         "study": case.study,

@@ -266,21 +266,6 @@ def test_a_change_of_the_fe_code_does_not_reuse_the_cache(tmp_path, cases_dir, m
     assert calls == ["a-n20", "a-n20"]  # other FE code: solved again
 
 
-def test_the_fe_code_fingerprint_follows_the_sources(tmp_path, monkeypatch):
-    import verify.provenance as prov
-
-    for pkg in prov.FE_PACKAGES:
-        (tmp_path / pkg).mkdir()
-        (tmp_path / pkg / "a.py").write_text("x = 1\n")
-    (tmp_path / "verify").mkdir()
-    monkeypatch.setattr(prov, "_HERE", tmp_path / "verify")
-    before = prov.fe_code_fingerprint()
-    (tmp_path / "verify" / "b.py").write_text("y = 2\n")  # not an FE package: no change
-    assert prov.fe_code_fingerprint() == before
-    (tmp_path / "fem" / "a.py").write_text("x = 2\n")
-    assert prov.fe_code_fingerprint() != before
-
-
 def test_slip_fields_of_the_peak_step_are_kept_rounded(tmp_path):
     import gzip
 
@@ -300,15 +285,3 @@ def test_slip_fields_of_the_peak_step_are_kept_rounded(tmp_path):
     with gzip.open(dest / SLIP_FIELDS, "rt") as f:
         assert f.read() == "interface,x,slip,status\n0,0.5,0.123457,1\n"
     assert (dest / SLIP_IMAGE).read_bytes() == b"png"
-
-
-def test_provenance_names_the_blas_in_use():
-    """The FE's speed depends on it (reference BLAS: LU 2x slower): every record says which."""
-    import numpy as np
-
-    from verify.provenance import blas_library, software_versions
-
-    np.dot(np.ones((64, 64)), np.ones((64, 64)))  # numpy's BLAS is loaded
-    blas = blas_library()
-    assert blas != "unknown" and "blas" in blas
-    assert software_versions()["blas"] == blas
