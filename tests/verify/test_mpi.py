@@ -60,7 +60,7 @@ def test_two_ranks_share_the_suite(tmp_path, mpi_env):
         capture_output=True,
         text=True,
         timeout=300,
-        cwd=Path(__file__).resolve().parent.parent,
+        cwd=Path(__file__).resolve().parents[2],
     )
     assert run.returncode == 0, run.stdout + run.stderr
     assert "[0] [rank 0] case 1/1: tiny-0 " in run.stdout

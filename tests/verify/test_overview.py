@@ -13,7 +13,7 @@ import analytic
 from verify.cases import load_case
 from verify.overview import COLUMNS, markdown_overview, overview_row
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 CASES = ["fig4b-n20", "fig5a-Lh0"]
 
 

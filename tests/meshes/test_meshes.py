@@ -30,7 +30,7 @@ from meshes.interfaces import facet_nodes, interface_dof_pairs, interface_pairs,
 from meshes.io import cache_key, cached_stack, read_stack, write_mesh
 from meshes.summary import mesh_summary
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 PYTHON = sys.executable
 SPAN = 8.0
 COARSE = Resolution(element_length=1.0, refinement_radius=1.5)

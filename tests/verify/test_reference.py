@@ -15,7 +15,7 @@ from verify.cases import load_suite
 from verify.compare import compare_case
 from verify.fe_store import has_fe, load_fe
 
-REFERENCE = Path(__file__).resolve().parent.parent / "reference"
+REFERENCE = Path(__file__).resolve().parents[2] / "reference"
 CASES = load_suite("paper")
 STORED = [c for c in CASES if has_fe(REFERENCE / c.name)]
 

@@ -11,7 +11,7 @@ import pytest
 
 from verify.cases import CaseError, load_case, load_suite
 
-CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
+CASES_DIR = Path(__file__).resolve().parents[2] / "cases"
 
 CASE = """
 [case]
@@ -130,7 +130,7 @@ def test_paper_sweeps():
 
 # --- tables and plots from the stored reference data -----------------------------------------
 
-REFERENCE = Path(__file__).resolve().parent.parent / "reference"
+REFERENCE = Path(__file__).resolve().parents[2] / "reference"
 
 
 @pytest.fixture(scope="module")
