@@ -18,6 +18,9 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 
+DEFAULT_W_MAX = 8.0  # [mm] the peak deflection of the paper's Fig. 4 load-unload cycles
+
+
 class SpecimenError(ValueError):
     """A specimen parameter is out of its physical range; the message names the parameter."""
 
