@@ -3,10 +3,11 @@
 Files written by ``write_result(result, folder)``:
 
 - ``curve.csv``: one row per converged step (pandas reads it): step, phase, w [mm], F [N]
-  (total load, 2 x reaction x b), iterations, cuts, energies [N mm] and the share of each
-  interface's pairs between the supports that slip in the step;
-- ``run.json``: parameters, mesh, solver settings, per-step iterations and cuts, wall time,
-  timings, software versions;
+  (total load, 2 x reaction x b), iterations, cuts, the relative residual the step was accepted
+  at and the rule that accepted it ("rtol" or "stalled"), energies [N mm] and the share of
+  each interface's pairs between the supports that slip in the step;
+- ``run.json``: parameters, mesh, solver settings, per-step iterations, cuts, residual and
+  rule, wall time, timings, software versions;
 - ``fields_step{i:04d}.csv``: per-pair interface fields along x at the kept steps: slip
   (tangential gap), plastic slip, t_T / (mu p_N), p_N, normal gap, status (0 stick, 1 slip,
   2 open);
@@ -38,6 +39,8 @@ def write_curve_csv(result: FEResult, path: str | os.PathLike) -> None:
         "F_N",
         "iterations",
         "cuts",
+        "residual",
+        "rule",
         "work_Nmm",
         "pressure_work_Nmm",
         "strain_energy_Nmm",
@@ -56,6 +59,8 @@ def write_curve_csv(result: FEResult, path: str | os.PathLike) -> None:
                     repr(float(result.F[i])),
                     int(result.iterations[i]),
                     int(result.cuts[i]),
+                    repr(float(result.residual[i])),
+                    result.rule[i],
                     *(
                         repr(float(a[i]))
                         for a in (
@@ -98,6 +103,8 @@ def run_record(result: FEResult) -> dict[str, Any]:
         "F_N": result.F.tolist(),
         "iterations": result.iterations.tolist(),
         "cuts": result.cuts.tolist(),
+        "residual": result.residual.tolist(),
+        "rule": list(map(str, result.rule)),
     }
     it = result.iterations[1:]
     record["summary"] = {

@@ -13,15 +13,18 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from fem.interface import InterfaceState
+from analytic.specimen import DEFAULT_W_MAX
+from fem.configuration import Configuration
+from fem.contact import ContactLawFactory
 from fem.problem import DEFAULT_LOADING, Loading, StackProblem
 from fem.result import FEResult
-from fem.settings import DEFAULT_SETTINGS, ConvergenceError, SolverSettings
-from fem.solver import NewtonSolver
+from fem.settings import DEFAULT_SETTINGS, ConvergenceError, PathSettings, SolverSettings
+from fem.solver import NewtonReport, NewtonSolver
 
 
 @dataclass(frozen=True)
@@ -42,47 +45,51 @@ class LoadPath:
 
     def __init__(
         self,
-        stack,
+        stack: Any,
         settings: SolverSettings = DEFAULT_SETTINGS,
         loading: Loading = DEFAULT_LOADING,
         friction: float | None = None,
         pressure: float | None = None,
         progress: Callable[[Step], None] | None = None,
+        law: ContactLawFactory | None = None,
+        configuration: Configuration | None = None,
     ) -> None:
         self.t0 = time.perf_counter()
-        self.settings = settings
-        self.problem = StackProblem(stack, settings, loading, friction, pressure)
-        self.solver = NewtonSolver(self.problem, settings)
+        self.settings: PathSettings = settings.path
+        self.all_settings = settings
+        self.problem = StackProblem(
+            stack, settings, loading, friction, pressure, law=law, configuration=configuration
+        )
+        self.solver = NewtonSolver(self.problem, settings.newton)
         self.progress = progress
-        self.scale = 2.0 * stack.specimen.width  # half model per unit width -> whole specimen
         P = self.problem
+        self.boundary = P.boundary
+        self.scale = P.configuration.force_scale
         self.u = np.zeros(P.n_dofs)
         self.state = P.law.initial_state()
         self.R = np.zeros(P.n_dofs)
         self.u_load0 = 0.0
         self.w = 0.0
-        self.records: list[dict] = []
+        self.records: list[dict[str, Any]] = []
         self.fields: dict[int, dict[str, np.ndarray]] = {}
         self.displacements: dict[int, np.ndarray] = {}
         self._energy = dict(work=0.0, pressure_work=0.0, dissipation=0.0)
         self._fp = np.zeros(P.n_dofs)
-        x = P.pairs.X[:, 0]
-        self._span_mask = x <= 0.5 * stack.specimen.span
+        self._span_mask = P.configuration.span_mask(P.pairs.X[:, 0])
         self._n_interfaces = stack.specimen.n_layers - 1
-        self.increment = settings.initial_increment
+        self.increment = self.settings.initial_increment
         self.onset_located = False  # a loading step has passed the first slip
         self.onset_refinements = 0  # attempts re-taken shorter to locate it
         self._resume: float | None = None  # the increment to go on with once it is located
         self._direction = 1.0  # sign of the last accepted deflection increment
-        self._ceiling: float | None = None  # the last increment that failed (cut)
-        self._easy_streak = 0  # easy steps accepted since that failure
+        self._trial_state = self.state
 
     # --- the path ------------------------------------------------------------------------
     def pressurise(self) -> None:
         """Apply the vacuum with the load point free; the reference state of the test."""
         P = self.problem
-        bcs = np.concatenate([P.sym_dofs, [P.support_dof]]).astype(np.int32)
-        rep = self.solver.solve(self.u, self.state, bcs, np.zeros(bcs.size))
+        held = self.boundary.held
+        rep = self.solver.solve(self.u, self.state, held, np.zeros(held.size))
         if not rep.converged:
             raise ConvergenceError(
                 f"vacuum step: no convergence in {rep.iterations} iterations "
@@ -90,18 +97,16 @@ class LoadPath:
             )
         self.u, self.R = rep.u, rep.R
         self.state, _ = P.law.update(self.u, self.state)
-        self.u_load0 = float(self.u[P.load_dof])
+        self.u_load0 = float(self.u[self.boundary.driven])
         self._fp = P.pressure_forces(self.u)
         self._energy0 = (P.strain_energy(self.u), P.law.stored_energy(self.u, self.state))
-        self._record("vacuum", rep.iterations, 0)
+        self._record("vacuum", rep, 0)
 
     def advance(self, w_target: float, phase: str) -> None:
         """Move the load point to deflection ``w_target`` in adaptive increments."""
         s = self.settings
         while abs(w_target - self.w) > 1e-12 * max(1.0, abs(w_target)):
-            direction = np.sign(w_target - self.w)
-            if direction != self._direction:
-                self._ceiling = None  # a reversal starts a new regime (elastic unloading)
+            direction = float(np.sign(w_target - self.w))
             cuts = 0
             while True:
                 dw = min(self.increment, abs(w_target - self.w))
@@ -117,24 +122,20 @@ class LoadPath:
                     break
                 cuts += 1
                 self.increment = dw / 2.0
-                self._ceiling, self._easy_streak = dw, 0
                 if cuts > s.max_cuts or self.increment < s.min_increment:
                     raise ConvergenceError(
                         f"{phase} step {len(self.records)}: no convergence from w = "
                         f"{self.w:.6g} mm towards w = {w_try:.6g} mm after {cuts} cuts "
                         f"(last increment {dw:.3g} mm, residuals {_fmt(rep.residuals[-3:])})"
                     )
-            self._accept(rep, w_try, phase, rep.iterations, cuts)
+            self._accept(rep, w_try, phase, cuts)
             self._direction = direction
             if self._resume is not None:  # bisecting towards the first slip
                 self.increment = dw
                 if self.onset_located:
                     self.increment, self._resume = self._resume, None
             elif rep.iterations <= s.easy_iterations and cuts == 0:
-                self._easy_streak += 1
-                self.increment, self._ceiling = grown_increment(
-                    dw, s, self._ceiling, self._easy_streak
-                )
+                self.increment = grown_increment(dw, s)
             else:
                 self.increment = dw
 
@@ -172,68 +173,44 @@ class LoadPath:
             return
 
     # --- internals -----------------------------------------------------------------------
-    def _passes_onset(self, rep, dw: float) -> bool:
+    def _passes_onset(self, rep: NewtonReport, dw: float) -> bool:
         """This attempt is longer than ``onset_resolution`` and contains the first slip."""
         s = self.settings
         if s.onset_resolution <= 0 or dw <= s.onset_resolution or self.onset_located:
             return False
         return bool(np.max(self._slip_fractions(rep.u, self.state)) >= s.onset_fraction)
 
-    def _attempt(self, w_try: float, reversal: bool = False):
-        P = self.problem
-        bc_values = np.zeros(P.bc_dofs.size)
-        bc_values[-1] = self.u_load0 - w_try
-        rep = self.solver.solve(self.u, self.state, P.bc_dofs, bc_values, reversal)
+    def _attempt(self, w_try: float, reversal: bool = False) -> NewtonReport:
+        B = self.boundary
+        values = B.values(self.u_load0 - w_try)
+        rep = self.solver.solve(self.u, self.state, B.all(), values, reversal)
         self._trial_state = self.state
-        if rep.converged and self.settings.augmented_lagrangian:
-            rep = self._augment(rep, bc_values)
         return rep
 
-    def _augment(self, rep, bc_values: np.ndarray):
-        """Uzawa loop: multipliers <- tractions, re-solve, until they stop changing.
-
-        At its fixed point the penalty gaps vanish (g_N = 0 in contact, no elastic slip in
-        stick), so the converged step does not depend on k_N, k_T.
-        """
-        P, s = self.problem, self.settings
-        state = self.state
-        its = rep.iterations
-        for _ in range(s.al_max_updates):
-            state, change = P.law.augment(rep.u, state)
-            if change <= s.al_tolerance:
-                break
-            rep = self.solver.solve(rep.u, state, P.bc_dofs, bc_values)
-            its += rep.iterations
-            if not rep.converged:
-                break
-        else:
-            rep = replace(rep, converged=False)
-        self._trial_state = state
-        return replace(rep, iterations=its)
-
-    def _accept(self, rep, w: float, phase: str, iterations: int, cuts: int) -> None:
+    def _accept(self, rep: NewtonReport, w: float, phase: str, cuts: int) -> None:
         P = self.problem
         du = rep.u - self.u
         fp = P.pressure_forces(rep.u)
         e = self._energy
-        e["work"] += 0.5 * (self.R[P.load_dof] + rep.R[P.load_dof]) * du[P.load_dof]
+        i = self.boundary.driven
+        e["work"] += 0.5 * (self.R[i] + rep.R[i]) * du[i]
         e["pressure_work"] -= 0.5 * float(np.dot(self._fp + fp, du))
         new_state, diss = P.law.update(rep.u, self._trial_state)
         e["dissipation"] += diss
         self.u, self.R, self._fp, self.w = rep.u, rep.R, fp, w
         old_state, self.state = self.state, new_state
-        self._record(phase, iterations, cuts, old_state)
+        self._record(phase, rep, cuts, old_state)
         if self.progress is not None:
             r = self.records[-1]
             self.progress(
-                Step(len(self.records) - 1, phase, w, r["F"], iterations, cuts, self.increment)
+                Step(len(self.records) - 1, phase, w, r["F"], rep.iterations, cuts, self.increment)
             )
 
-    def _snapshot(self) -> tuple:
+    def _snapshot(self) -> tuple[Any, ...]:
         """What ``_restore`` needs to return to the current accepted step."""
         return (self.u, self.R, self.state, self.w, dict(self._energy), self._fp, len(self.records))
 
-    def _restore(self, saved) -> None:
+    def _restore(self, saved: tuple[Any, ...]) -> None:
         self.u, self.R, self.state, self.w, energy, self._fp, n = saved
         self._energy = dict(energy)
         del self.records[n:]
@@ -244,9 +221,9 @@ class LoadPath:
     @property
     def F(self) -> float:
         """Total load [N] at the current state (2 b x reaction of the half model)."""
-        return -self.scale * float(self.R[self.problem.load_dof])
+        return -self.scale * float(self.R[self.boundary.driven])
 
-    def _record(self, phase: str, iterations: int, cuts: int, state: InterfaceState | None = None):
+    def _record(self, phase: str, rep: NewtonReport, cuts: int, state: Any = None) -> None:
         P = self.problem
         # the stick/slip status of the step: evaluated with the history *before* it
         frac = self._slip_fractions(self.u, state if state is not None else self.state)
@@ -259,8 +236,10 @@ class LoadPath:
                 w=self.w,
                 F=self.F,
                 phase=phase,
-                iterations=iterations,
+                iterations=rep.iterations,
                 cuts=cuts,
+                residual=rep.residuals[-1],
+                rule=rep.rule,
                 strain_energy=U_bulk,
                 interface_energy=U_int,
                 slip_fraction=frac,
@@ -268,7 +247,7 @@ class LoadPath:
             )
         )
 
-    def _slip_fractions(self, u: np.ndarray, state: InterfaceState) -> np.ndarray:
+    def _slip_fractions(self, u: np.ndarray, state: Any) -> np.ndarray:
         """Per interface, the share of its pairs between load point and support that slip."""
         P = self.problem
         resp = P.law.evaluate(u, state, tangent=False)
@@ -285,11 +264,11 @@ class LoadPath:
         self.fields[i] = self.problem.law.fields(self.u, self.state)
         self.displacements[i] = self.u.copy()
 
-    def result(self, metadata: dict | None = None) -> FEResult:
+    def result(self, metadata: dict[str, Any] | None = None) -> FEResult:
         recs = self.records  # the first row is the vacuum step (w = 0, F = 0)
         c = self.scale
 
-        def col(key, dtype=float):
+        def col(key: str, dtype: Any = float) -> np.ndarray:
             return np.array([r[key] for r in recs], dtype=dtype)
 
         meta = dict(metadata or {})
@@ -304,6 +283,8 @@ class LoadPath:
             phase=col("phase", object).astype(str),
             iterations=col("iterations", int),
             cuts=col("cuts", int),
+            residual=col("residual"),
+            rule=col("rule", object).astype(str),
             work=c * col("work"),
             pressure_work=c * col("pressure_work"),
             strain_energy=c * col("strain_energy"),
@@ -318,34 +299,21 @@ class LoadPath:
         )
 
 
-def grown_increment(
-    dw: float, settings: SolverSettings, ceiling: float | None, easy_streak: int
-) -> tuple[float, float | None]:
-    """The increment after an easy step of length ``dw``, and the ceiling that still holds.
-
-    The increment grows by ``grow_factor`` up to ``max_increment``. While ``ceiling`` (the
-    last increment that failed) is less than ``retry_after`` easy steps old, it grows to at
-    most ``ceiling_fraction`` x ceiling, never shrinking. Growing straight back to an
-    increment that failed mostly fails again (31 of the 114 solves of a 20-layer cycle, a
-    fifth of its Newton iterations; 15 with ``retry_after = 4``), but the shorter steps cost
-    as much on the paper suite: off by default (``SolverSettings.retry_after``).
-    """
-    s = settings
-    grown = min(dw * s.grow_factor, s.max_increment)
-    if ceiling is None or easy_streak > s.retry_after:
-        return grown, None
-    return min(grown, max(dw, s.ceiling_fraction * ceiling)), ceiling
+def grown_increment(dw: float, settings: PathSettings) -> float:
+    """The increment after an easy step of length ``dw``: x ``grow_factor``, capped."""
+    return min(dw * settings.grow_factor, settings.max_increment)
 
 
 def solve_cycle(
-    stack,
+    stack: Any,
     settings: SolverSettings = DEFAULT_SETTINGS,
-    w_max: float = 8.0,
+    w_max: float = DEFAULT_W_MAX,
     progress: Callable[[Step], None] | None = None,
     field_deflections: Sequence[float] = (),
     unload: bool = True,
     friction: float | None = None,
     pressure: float | None = None,
+    loading: Loading = DEFAULT_LOADING,
 ) -> FEResult:
     """Vacuum, load to ``w_max`` [mm], unload to zero load: the paper's test on one stack.
 
@@ -353,7 +321,9 @@ def solve_cycle(
     at ``w_max`` and at the end of unloading. ``friction``/``pressure`` override the
     specimen's values. Raises ``ConvergenceError`` if a step cannot be converged.
     """
-    path = LoadPath(stack, settings, friction=friction, pressure=pressure, progress=progress)
+    path = LoadPath(
+        stack, settings, loading, friction=friction, pressure=pressure, progress=progress
+    )
     path.pressurise()
     for w in sorted(float(x) for x in field_deflections if 0 < x < w_max):
         path.advance(w, "load")
@@ -368,5 +338,5 @@ def solve_cycle(
     )
 
 
-def _fmt(values) -> str:
+def _fmt(values: Sequence[float]) -> str:
     return ", ".join(f"{v:.2e}" for v in values)

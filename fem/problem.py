@@ -1,19 +1,16 @@
-"""The discrete system of one stack: bulk forms, interface law and boundary conditions.
+"""The discrete system of one stack: bulk forms, contact law and test configuration.
 
 ``StackProblem`` turns a ``meshes.StackMesh`` into numpy/PETSc objects: the residual R(u) and
 the Jacobian dR/du at a displacement (unrolled dof vector, serial), with the interfaces'
 contributions added in numpy. Boundary conditions are not applied here: they are dofs with
-prescribed values that the Newton solver imposes (``bc_dofs``). Forces are per unit width
-(plane strain), for the half model.
-
-Boundary conditions (paper, Section 4): u_x = 0 on the symmetry edge x = 0 of every layer;
-u_y = 0 at the bottom layer's node at the support (L/2, 0); u_y prescribed at the top layer's
-node at the load point (0, n h).
+prescribed values (``boundary``, from the test configuration) that the Newton solver imposes.
+Forces are per unit width (plane strain) of the model the configuration describes.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import dolfinx
 import dolfinx.cpp
@@ -25,48 +22,56 @@ from dolfinx.fem import petsc as fem_petsc
 from petsc4py import PETSc
 
 from fem import bulk
-from fem.interface import (
-    InterfaceState,
-    PenaltyCoulomb,
-    TangentPattern,
-    assemble,
-    pairs_from_lines,
-)
+from fem.configuration import Configuration, ThreePointBending
+from fem.contact import ContactLaw, ContactLawFactory
+from fem.interface import NodePairs, TangentPattern, assemble_residual, pairs_from_lines
+from fem.laws import contact_law_factory
 from fem.settings import DEFAULT_SETTINGS, SolverSettings
 from meshes import tags
 
 
 @dataclass(frozen=True)
 class Loading:
-    """How the vacuum is applied (the physical model uses the defaults)."""
+    """The vacuum model: where the bag pressure acts and whether it follows the faces.
+
+    The physical model is the default: a follower pressure (deformed normal and area) on every
+    outer face and on both sides of every interface (each layer in the bag; the contact law
+    then transmits p_N - p), which leaves the bending stiffness of a body unchanged. The dead
+    load (``follower=False``: fixed direction and reference area) is kept for comparison
+    studies of other codes' vacuum models (docs/formulation.md).
+    """
 
     pressure_faces: tuple[int, ...] = (tags.TOP, tags.BOTTOM, tags.FREE_END)
-    follower: bool = True  # False: fixed-direction pressure on the reference faces (tests only)
-    # Each layer in the bag: the vacuum also acts on both sides of every interface (follower,
-    # exact deformed area), and the interface law transmits only p_N - p. In the continuum
-    # this is an identity; with node pairs it removes an O(p x slip) error (the exposed strips
-    # at the staggered free ends) that otherwise stiffens a slipped stack (see the tests).
+    follower: bool = True
     interfaces_in_bag: bool = True
 
 
 DEFAULT_LOADING = Loading()
+CSR = tuple[np.ndarray, np.ndarray, np.ndarray]  # (indptr, indices, data)
 
 
 class StackProblem:
-    """Residual and Jacobian of a layer stack in three-point bending (half model, serial)."""
+    """Residual and Jacobian of a layer stack under a test configuration (serial).
+
+    ``law`` builds the interface formulation (default: the one ``settings.contact.law``
+    names), ``configuration`` the test fixture (default: the paper's three-point bending).
+    """
 
     def __init__(
         self,
-        stack,
+        stack: Any,
         settings: SolverSettings = DEFAULT_SETTINGS,
         loading: Loading = DEFAULT_LOADING,
         friction: float | None = None,
         pressure: float | None = None,
+        law: ContactLawFactory | None = None,
+        configuration: Configuration | None = None,
     ) -> None:
         self.stack = stack
         self.settings = settings
         spec = stack.specimen
         self.specimen = spec
+        self.configuration = configuration or ThreePointBending(spec)
         self.friction = spec.friction if friction is None else friction
         self.pressure_value = spec.pressure if pressure is None else pressure
         mesh = stack.mesh
@@ -108,20 +113,13 @@ class StackProblem:
         coords = self.V.tabulate_dof_coordinates()
         self.coords = coords[:, :2]
         self.pairs = self._node_pairs(coords, degree)
-        self.law = PenaltyCoulomb(
-            self.pairs,
-            self.friction,
-            settings.k_normal,
-            settings.k_tangent,
-            background_pressure=self.pressure_value if loading.interfaces_in_bag else 0.0,
-        )
+        factory = law or contact_law_factory(settings.contact.law)
+        background = self.pressure_value if loading.interfaces_in_bag else 0.0
+        self.law: ContactLaw = factory(self.pairs, self.friction, background, settings.contact)
         self._A = self._create_matrix()
         self._tangent_pattern = TangentPattern.of(self.pairs, self.n_dofs)
         self._A0 = self._constant_part(vacuum_tangent)
-        self.sym_dofs, self.support_dof, self.load_dof = self._bc_dofs()
-        self.bc_dofs = np.concatenate([self.sym_dofs, [self.support_dof, self.load_dof]]).astype(
-            np.int32
-        )
+        self.boundary = self.configuration.boundary_dofs(self.V, self.coords, stack.facet_tags)
 
     # --- setup ---------------------------------------------------------------------------
     def _vacuum_facets(self, loading: Loading) -> dolfinx.mesh.MeshTags:
@@ -136,9 +134,10 @@ class StackProblem:
             self.stack.mesh, 1, facets, np.ones(facets.size, dtype=np.int32)
         )
 
-    def _node_pairs(self, coords: np.ndarray, degree: int):
+    def _node_pairs(self, coords: np.ndarray, degree: int) -> NodePairs:
         ft = self.stack.facet_tags
-        lower, upper = [], []
+        lower: list[np.ndarray] = []
+        upper: list[np.ndarray] = []
         for k in range(self.specimen.n_layers - 1):
             for side, tag in ((lower, tags.interface_lower(k)), (upper, tags.interface_upper(k))):
                 side.append(fem.locate_dofs_topological(self.V, 1, ft.find(tag)))
@@ -154,12 +153,12 @@ class StackProblem:
         A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
         return A
 
-    def _constant_part(self, vacuum_tangent) -> PETSc.Mat:
+    def _constant_part(self, vacuum_tangent: CSR | None) -> PETSc.Mat:
         """The Jacobian's u-independent part (the vacuum's tangent) in the Jacobian's pattern.
 
-        Each Jacobian starts from a copy of its values (instead of zeroing the matrix and
-        re-inserting the 605k vacuum entries: 48 -> 38 ms at n = 20, 1 mm). The pattern is
-        fixed by one assembly of everything the Jacobian touches: bulk and interface pairs.
+        Each Jacobian starts from a copy of its values, so the vacuum's entries are not
+        re-inserted per iteration. The pattern is fixed by one assembly of everything the
+        Jacobian touches: bulk and interface pairs.
         """
         A = self._A
         A.zeroEntries()
@@ -176,33 +175,23 @@ class StackProblem:
         A0.assemble()
         return A0
 
-    def _bc_dofs(self) -> tuple[np.ndarray, int, int]:
-        x = self.coords
-        h = self.specimen.thickness
-        ft = self.stack.facet_tags
-        sym = fem.locate_dofs_topological(self.V, 1, ft.find(tags.SYMMETRY))
-        support = _nearest_node(x, self.stack.support_point, tol=1e-6 * h)
-        load = _nearest_node(x, self.stack.load_point, tol=1e-6 * h)
-        return 2 * np.asarray(sym, dtype=np.int64), 2 * support + 1, 2 * load + 1
-
     # --- evaluation ----------------------------------------------------------------------
     def set_displacement(self, u: np.ndarray) -> None:
         self.u.x.array[:] = u
         self.u.x.scatter_forward()
 
-    def residual(self, u: np.ndarray, state: InterfaceState) -> np.ndarray:
+    def residual(self, u: np.ndarray, state: Any) -> np.ndarray:
         """R(u) = internal - external forces, all dofs, no boundary conditions [N/mm]."""
         self.set_displacement(u)
         with self._b.localForm() as b:
             b.set(0.0)
         fem_petsc.assemble_vector(self._b, self._R)
         self._b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        r_int, _ = assemble(self.pairs, self.law.evaluate(u, state, tangent=False), self.n_dofs)
+        local = self.law.evaluate(u, state, tangent=False).residual
+        r_int = assemble_residual(self.pairs, local, self.n_dofs)
         return self._b.array[: self.n_dofs].copy() + r_int
 
-    def jacobian(
-        self, u: np.ndarray, state: InterfaceState, limit_sticks: bool = False
-    ) -> PETSc.Mat:
+    def jacobian(self, u: np.ndarray, state: Any, limit_sticks: bool = False) -> PETSc.Mat:
         """dR/du, no boundary conditions (the solver imposes them)."""
         self.set_displacement(u)
         A = self._A
@@ -234,7 +223,7 @@ class StackProblem:
         self.set_displacement(u)
         return float(fem.assemble_scalar(self._W))
 
-    def force_scale(self) -> float:
+    def residual_scale(self) -> float:
         """A force norm to measure residuals against: |vacuum forces| at u = 0, floored."""
         fp = np.linalg.norm(self.pressure_forces(np.zeros(self.n_dofs)))
         spec = self.specimen
@@ -242,18 +231,10 @@ class StackProblem:
         return max(float(fp), floor)
 
 
-def _constant_tangent(form) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _constant_tangent(form: Any) -> CSR:
     """(indptr, indices, data) of a bilinear form that does not depend on the solution."""
     M = fem_petsc.assemble_matrix(fem.form(form))
     M.assemble()
     indptr, indices, data = M.getValuesCSR()
     M.destroy()
     return indptr, indices, data.copy()
-
-
-def _nearest_node(x: np.ndarray, point: tuple[float, float], tol: float) -> int:
-    dist = np.linalg.norm(x - np.asarray(point)[None, :], axis=1)
-    i = int(np.argmin(dist))
-    if dist[i] > tol:
-        raise ValueError(f"no node at {point} (nearest at distance {dist[i]:.3g} mm)")
-    return i

@@ -26,6 +26,8 @@ class FEResult:
     phase: np.ndarray  # "load" / "unload" per step
     iterations: np.ndarray  # Newton iterations of the accepted attempt
     cuts: np.ndarray  # increment bisections before the step was accepted
+    residual: np.ndarray  # |R_free| / force scale the step was accepted at
+    rule: np.ndarray  # what accepted it: "rtol" or "stalled" (``fem.solver.NewtonSolver.solve``)
     work: np.ndarray
     pressure_work: np.ndarray
     strain_energy: np.ndarray

@@ -1,11 +1,16 @@
 """Solver settings: one frozen description of every numerical choice of the FE model.
 
-Units: mm, N, MPa. Penalties are tractions per unit gap (N/mm^3 = MPa/mm).
+Three groups, each field documented once: the interface law (``ContactSettings``), Newton's
+method (``NewtonSettings``) and the displacement-controlled load path (``PathSettings``).
+Case files and the command line give them as one flat table (``SolverSettings.from_flat``);
+field names are unique across the groups. Units: mm, N, MPa; penalties are tractions per unit
+gap (N/mm^3 = MPa/mm). Why each default is what it is: ``docs/solver.md``.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
 
@@ -17,78 +22,149 @@ class ConvergenceError(RuntimeError):
     """
 
 
-@dataclass(frozen=True)
-class SolverSettings:
-    """Numerical settings of the layer-stack FE model (mm, N, MPa)."""
+class SettingsError(ValueError):
+    """A solver setting is out of its range; the message names the setting."""
 
-    # interface law
-    k_normal: float = 1.0e6  # normal penalty kN [N/mm^3]
-    # tangential penalty kT [N/mm^3], softer than kN. Its elastic slip costs the pre-slip
-    # stiffness 0.19% at 3e3 against 1e4 (n = 20, 68 kPa), but deep in slip a softer kT keeps
-    # the stick/slip pairs from chattering: n = 8, L = 40 mm, 6.8 kPa to 16 w0 took 6081 Newton
-    # iterations at 1e4 and 564 at 3e3. Cases deep in slip set it (or use the AL variant).
-    # At 68 kPa the gain is small: n = 20, 2 mm, 0 -> 8 mm -> 0 took 724 iterations at 3e3
-    # (loop energy -0.1%) and 1785 at 1e3 against 800 at 1e4. For scale: the paper's Abaqus
-    # model caps the elastic slip at 5e-5 (its model's length unit, not stated); in mm that is
-    # kT = mu p / 5e-5 = 750 N/mm^3 at the limit, so 1e4 (elastic slip 3.7e-6 mm at
-    # mu p = 0.037 MPa) is the stricter.
+
+@dataclass(frozen=True)
+class ContactSettings:
+    """The frictional interface law between adjacent layers."""
+
+    law: str = "penalty"  # a key of ``fem.laws.CONTACT_LAWS``
+    k_normal: float = 1.0e6  # normal penalty k_N [N/mm^3]: gap -6.8e-8 mm under 68 kPa
+    # tangential penalty k_T [N/mm^3]: elastic slip 3.7e-6 mm at the Coulomb limit of the
+    # paper's 68 kPa; deep-slip cases set 3e3 (docs/solver.md)
     k_tangent: float = 1.0e4
-    augmented_lagrangian: bool = False  # Uzawa updates of the multipliers within each step
-    al_tolerance: float = 1.0e-3  # relative change of the multipliers ending the AL loop
-    al_max_updates: int = 20
-    # Newton
-    # residual tolerance relative to the force scale of the problem. Measured on n = 20, 2 mm,
-    # 0 -> 8 mm -> 0: 1e-6 gives the same curve (F_max to 2e-10, dissipation to 4e-9) in 4%
-    # fewer iterations (median 6 -> 5); 1e-5 moves F_max by 2e-6 and costs 40% more
-    # iterations (steps that fail from inexact starts)
-    rtol: float = 1.0e-8
-    utol: float = 1.0e-10  # [mm] a correction this small with |R| < 100 rtol: converged
-    max_iterations: int = 25
-    # give an attempt up early (and cut the increment) if after ``stall_iterations`` the
-    # residual is still above ``stall_residual`` (relative); 0 disables. Off: n = 20, 2 mm,
-    # 0 -> 8 mm -> 0 took 1408 / 911 iterations with 8 / 12 against 787 (the late iterations
-    # of a hard step converge more often than a cut saves)
-    stall_iterations: int = 0
-    stall_residual: float = 1.0e-5
-    # give an attempt up as diverging once its residual exceeds ``divergence_ratio`` times the
-    # smallest residual it reached after the predictor (0 disables): a diverging attempt
-    # (residuals rising to 1e7) otherwise spends all ``max_iterations`` before its cut
+
+    def __post_init__(self) -> None:
+        _positive(self, "k_normal", "k_tangent")
+
+
+@dataclass(frozen=True)
+class NewtonSettings:
+    """Newton-Raphson with a backtracking line search on the residual norm."""
+
+    rtol: float = 1.0e-8  # residual tolerance relative to the problem's force scale
+    utol: float = 1.0e-10  # [mm] a correction this small with |R| < 100 rtol is converged too
+    max_iterations: int = 25  # per attempt, before the increment is cut
+    # an attempt whose residual exceeds this multiple of the smallest it reached after the
+    # predictor is cut at once (0: never)
     divergence_ratio: float = 1.0e3
-    # linear solves: MUMPS LU; with reuse_factorization the LU of the first iteration of a
-    # step preconditions GMRES for the later ones (refactored if GMRES needs > krylov_max_its).
-    # Off: the stick/slip set changes in most iterations; refactoring whenever it changed and
-    # reusing otherwise refactored 708 of 800 iterations and was 9% slower (n = 20, 2 mm)
-    reuse_factorization: bool = False
-    krylov_max_its: int = 30
-    krylov_rtol: float = 1.0e-10
     line_search: bool = True
     line_search_max_halvings: int = 8
-    # path (displacement control)
+
+    def __post_init__(self) -> None:
+        _positive(self, "rtol", "utol", "max_iterations")
+        _non_negative(self, "divergence_ratio", "line_search_max_halvings")
+
+
+@dataclass(frozen=True)
+class PathSettings:
+    """Adaptive increments of the prescribed deflection [mm]."""
+
     initial_increment: float = 0.05  # first deflection increment [mm]
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
     max_increment: float = 0.5  # [mm]
     grow_factor: float = 2.0  # increment growth after an easy step
-    easy_iterations: int = 10  # a step that converges in at most this many iterations is easy
-    # after a failed attempt (cut), the next ``retry_after`` easy steps grow the increment to
-    # at most ``ceiling_fraction`` x the increment that failed (0: off, failures forgotten at
-    # once). Off by default: with 4, n = 20 (0 -> 8 mm -> 0) took 7.5% fewer iterations, but
-    # the paper suite 7.4% more (p = 24 kPa +24%, the other 14 cases +1.7%)
-    retry_after: int = 0
-    ceiling_fraction: float = 0.75
+    easy_iterations: int = 10  # a step converged in at most this many iterations is easy
     max_cuts: int = 12  # bisections allowed within one step
-    quadrature_degree: int = 4
-    # slip onset: the first loading step in which an interface slips over ``onset_fraction``
-    # of its length between load point and support is re-taken with halved increments until
-    # it is at most ``onset_resolution`` [mm] long (0 disables), so the first slip is located
-    # to that resolution instead of to the width of a grown increment
+    # the first loading step in which an interface slips over ``onset_fraction`` of its length
+    # between load point and support is re-taken with halved increments until it is at most
+    # ``onset_resolution`` [mm] long (0: off), locating the first slip to that resolution
     onset_fraction: float = 0.5
     onset_resolution: float = 0.01
 
+    def __post_init__(self) -> None:
+        _positive(self, "initial_increment", "min_increment", "max_increment", "max_cuts")
+        _non_negative(self, "onset_resolution")
+        if not self.grow_factor >= 1.0:
+            raise SettingsError(f"grow_factor must be >= 1, got {self.grow_factor!r}")
+        if not 0.0 < self.onset_fraction <= 1.0:
+            raise SettingsError(f"onset_fraction must be in (0, 1], got {self.onset_fraction!r}")
+        if self.min_increment > self.max_increment:
+            raise SettingsError(
+                f"min_increment ({self.min_increment}) must not exceed max_increment "
+                f"({self.max_increment})"
+            )
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Numerical settings of the layer-stack FE model (mm, N, MPa)."""
+
+    contact: ContactSettings = field(default_factory=ContactSettings)
+    newton: NewtonSettings = field(default_factory=NewtonSettings)
+    path: PathSettings = field(default_factory=PathSettings)
+    quadrature_degree: int = 4  # of the bulk and vacuum forms (exact for the Q2 energy's terms)
+
+    def __post_init__(self) -> None:
+        _positive(self, "quadrature_degree")
+
+    @classmethod
+    def from_flat(cls, **values: Any) -> SolverSettings:
+        """Settings from one flat table (a case file's ``[solver]``, the command line)."""
+        return DEFAULT_SETTINGS.with_(**values)
+
     def with_(self, **changes: Any) -> SolverSettings:
-        return replace(self, **changes)
+        """A copy with the named fields (flat names, any group) changed."""
+        groups: dict[str, dict[str, Any]] = {name: {} for name in GROUPS}
+        top: dict[str, Any] = {}
+        for key, value in changes.items():
+            group = FIELD_GROUP.get(key)
+            if group is None:
+                raise SettingsError(f"unknown solver setting {key!r}; known: {sorted(FIELD_GROUP)}")
+            _check_type(key, value)
+            (top if group == "" else groups[group])[key] = value
+        new = {g: replace(getattr(self, g), **v) for g, v in groups.items() if v}
+        return replace(self, **new, **top)
+
+    def flat(self) -> dict[str, Any]:
+        """Every field under its flat name."""
+        out: dict[str, Any] = {}
+        for name in GROUPS:
+            out.update(asdict(getattr(self, name)))
+        out["quadrature_degree"] = self.quadrature_degree
+        return out
 
     def as_dict(self) -> dict[str, Any]:
+        """The grouped form, for records (JSON)."""
         return asdict(self)
+
+
+GROUPS = ("contact", "newton", "path")
+_GROUP_TYPES = {"contact": ContactSettings, "newton": NewtonSettings, "path": PathSettings}
+FIELD_GROUP: dict[str, str] = {
+    f.name: group for group, kind in _GROUP_TYPES.items() for f in fields(kind)
+} | {"quadrature_degree": ""}
+_FIELD_TYPE: dict[str, Any] = {
+    f.name: f.type for kind in _GROUP_TYPES.values() for f in fields(kind)
+} | {"quadrature_degree": "int"}
+
+
+def _check_type(key: str, value: Any) -> None:
+    kind = _FIELD_TYPE[key]
+    ok = {
+        "float": isinstance(value, int | float) and not isinstance(value, bool),
+        "int": isinstance(value, int) and not isinstance(value, bool),
+        "bool": isinstance(value, bool),
+        "str": isinstance(value, str),
+    }[kind]
+    if not ok:
+        raise SettingsError(f"solver setting {key} must be a {kind}, got {value!r}")
+
+
+def _positive(obj: Any, *names: str) -> None:
+    for name in names:
+        v = getattr(obj, name)
+        if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+            raise SettingsError(f"{name} must be a finite number > 0, got {v!r}")
+
+
+def _non_negative(obj: Any, *names: str) -> None:
+    for name in names:
+        v = getattr(obj, name)
+        if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
+            raise SettingsError(f"{name} must be a finite number >= 0, got {v!r}")
 
 
 DEFAULT_SETTINGS = SolverSettings()

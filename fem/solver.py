@@ -5,28 +5,21 @@ the correction that brings them the rest of the way to their targets, so the fir
 a step is the linear predictor of the prescribed increment (the loaded node moves together with
 its neighbourhood instead of alone through a thin layer). Convergence: the residual on the free
 dofs below ``rtol`` times the force scale of the problem (vacuum forces and reactions), with all
-prescribed values reached. LU factorisation by MUMPS (default options; measured on n = 20,
-1 mm, 0.16 s per factorisation: block low-rank (ICNTL 35 = 2, CNTL 7 = 1e-12 or 1e-9), ICNTL 14
-and ICNTL 6 = 0 change nothing, no scaling (ICNTL 8 = 0) saves 8% but the penalty-stiff matrix is
-what the scaling is for; a back-solve costs 1/15 of a factorisation). The symbolic analysis is
-done once per run (the pattern is fixed), so the 0.15 s is the numeric factorisation. Orderings
-(ICNTL 7: AMD, AMF, QAMD, PORD; Debian's MUMPS has no METIS, and its automatic choice is PORD):
-0.158-0.167 s per refactorisation and solve; UMFPACK 0.19 s, SuperLU 1.15 s, PETSc's LU with
-nested dissection 0.82 s, KLU 1.33 s; two OpenBLAS threads for one case: no gain (83.2 against
-83.8 s for the n = 20, 2 mm cycle).
+prescribed values reached. Each linear system is factorised by MUMPS (LU, default options; the
+symbolic analysis runs once, the pattern being fixed). Measured alternatives: docs/solver.md.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from petsc4py import PETSc
 
-from fem.interface import InterfaceState
 from fem.problem import StackProblem
-from fem.settings import SolverSettings
+from fem.settings import NewtonSettings
 
 
 @dataclass
@@ -37,8 +30,6 @@ class Timings:
     jacobian: float = 0.0
     linear_solve: float = 0.0
     iterations: int = 0
-    factorizations: int = 0
-    krylov: int = 0
 
     def as_dict(self) -> dict[str, float]:
         return {
@@ -46,16 +37,17 @@ class Timings:
             "jacobian": self.jacobian,
             "linear_solve": self.linear_solve,
             "iterations": self.iterations,
-            "factorizations": self.factorizations,
-            "krylov_iterations": self.krylov,
         }
 
 
 @dataclass(frozen=True)
 class NewtonReport:
+    """The outcome of one Newton solve; ``residuals`` are relative to the force scale."""
+
     converged: bool
     iterations: int
     residuals: tuple[float, ...]
+    rule: str  # what accepted the solution: "rtol", "stalled" (see ``solve``); "" if none
     u: np.ndarray = field(repr=False)
     R: np.ndarray = field(repr=False)  # residual at u (reactions at the prescribed dofs)
 
@@ -63,30 +55,22 @@ class NewtonReport:
 class NewtonSolver:
     """Newton-Raphson with line search on R(u) = 0 for fixed interface history."""
 
-    def __init__(self, problem: StackProblem, settings: SolverSettings) -> None:
+    def __init__(self, problem: StackProblem, settings: NewtonSettings) -> None:
         self.problem = problem
         self.settings = settings
         comm = problem.stack.mesh.comm
         self.ksp = PETSc.KSP().create(comm)
-        if settings.reuse_factorization:
-            self.ksp.setType("gmres")
-            self.ksp.setGMRESRestart(settings.krylov_max_its)
-            self.ksp.setTolerances(
-                rtol=settings.krylov_rtol, atol=0.0, max_it=settings.krylov_max_its
-            )
-        else:
-            self.ksp.setType("preonly")
+        self.ksp.setType("preonly")
         pc = self.ksp.getPC()
         pc.setType("lu")
         pc.setFactorSolverType("mumps")
-        self._fresh = True  # refactor at the next linear solve
         self._rhs = PETSc.Vec().createSeq(problem.n_dofs)
         self._dx = PETSc.Vec().createSeq(problem.n_dofs)
         self._xbc = PETSc.Vec().createSeq(problem.n_dofs)
         self.timings = Timings()
-        self.scale = problem.force_scale()
+        self.scale = problem.residual_scale()
 
-    def _residual(self, u: np.ndarray, state: InterfaceState) -> np.ndarray:
+    def _residual(self, u: np.ndarray, state: Any) -> np.ndarray:
         t = time.perf_counter()
         R = self.problem.residual(u, state)
         self.timings.residual += time.perf_counter() - t
@@ -95,12 +79,16 @@ class NewtonSolver:
     def solve(
         self,
         u0: np.ndarray,
-        state: InterfaceState,
+        state: Any,
         bc_dofs: np.ndarray,
         bc_values: np.ndarray,
         reversal: bool = False,
     ) -> NewtonReport:
         """Solve R(u) = 0 with u[bc_dofs] = bc_values, starting from u0 (not modified).
+
+        Accepted when the prescribed values are reached and either |R_free| <= rtol x scale
+        (rule "rtol") or, at the round-off floor of the stiff penalties, |R_free| <= 100 rtol x
+        scale with a correction below ``utol`` (rule "stalled").
 
         ``reversal``: the loading direction has just changed; the first tangent then lets the
         pairs at the Coulomb limit stick (elastic predictor) instead of slip on.
@@ -110,7 +98,6 @@ class NewtonSolver:
         free = np.ones(u.size, dtype=bool)
         free[bc_dofs] = False
         bc_dofs = np.asarray(bc_dofs, dtype=np.int32)
-        self._fresh = True  # a new step: factorise its first Jacobian
         R = self._residual(u, state)
         history: list[float] = []
         step_norm = np.inf
@@ -123,11 +110,9 @@ class NewtonSolver:
             # round-off floor of stiff penalties: a vanishing correction is convergence too
             stalled = res <= 100 * s.rtol * scale and step_norm <= s.utol
             if (done or stalled) and not np.any(remaining):
-                return NewtonReport(True, it, tuple(history), u, R)
+                return NewtonReport(True, it, tuple(history), "rtol" if done else "stalled", u, R)
             if it == s.max_iterations or not np.isfinite(res):
                 break
-            if 0 < s.stall_iterations <= it and res > s.stall_residual * scale:
-                break  # hopeless at this increment: let the path cut it
             if _diverging(history, s.divergence_ratio):
                 break  # the residual runs away: let the path cut the increment now
             dx = self._direction(u, state, R, bc_dofs, remaining, reversal and it == 0)
@@ -139,9 +124,17 @@ class NewtonSolver:
                 bc_values,
                 u[bc_dofs],
             )
-        return NewtonReport(False, len(history) - 1, tuple(history), u, R)
+        return NewtonReport(False, len(history) - 1, tuple(history), "", u, R)
 
-    def _direction(self, u, state, R, bc_dofs, remaining, limit_sticks=False) -> np.ndarray:
+    def _direction(
+        self,
+        u: np.ndarray,
+        state: Any,
+        R: np.ndarray,
+        bc_dofs: np.ndarray,
+        remaining: np.ndarray,
+        limit_sticks: bool = False,
+    ) -> np.ndarray:
         t = time.perf_counter()
         A = self.problem.jacobian(u, state, limit_sticks)
         self.timings.jacobian += time.perf_counter() - t
@@ -150,31 +143,15 @@ class NewtonSolver:
         self._xbc.set(0.0)
         self._xbc.array[bc_dofs] = remaining
         A.zeroRowsColumns(bc_dofs, 1.0, self._xbc, self._rhs)
-        self._linear_solve(A)
+        self.ksp.setOperators(A)
+        self.ksp.solve(self._rhs, self._dx)
         self.timings.linear_solve += time.perf_counter() - t
         self.timings.iterations += 1
         return self._dx.array.copy()
 
-    def _linear_solve(self, A: PETSc.Mat) -> None:
-        ksp, pc = self.ksp, self.ksp.getPC()
-        if not self.settings.reuse_factorization:
-            ksp.setOperators(A)
-            ksp.solve(self._rhs, self._dx)
-            return
-        pc.setReusePreconditioner(not self._fresh)
-        ksp.setOperators(A)
-        ksp.solve(self._rhs, self._dx)
-        self.timings.krylov += ksp.getIterationNumber()
-        if ksp.getConvergedReason() <= 0 and not self._fresh:
-            pc.setReusePreconditioner(False)  # the old factors are too stale: refactor
-            ksp.setOperators(A)
-            ksp.solve(self._rhs, self._dx)
-            self.timings.factorizations += 1
-        elif self._fresh:
-            self.timings.factorizations += 1
-        self._fresh = False
-
-    def _line_search(self, u, state, R, dx, free):
+    def _line_search(
+        self, u: np.ndarray, state: Any, R: np.ndarray, dx: np.ndarray, free: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Backtracking on |R_free|: the first step length giving a sufficient decrease."""
         s = self.settings
         r0 = float(np.linalg.norm(R[free]))

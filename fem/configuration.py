@@ -1,0 +1,103 @@
+"""The seam for test fixtures: which dofs a test holds and drives, and how its load is reported.
+
+A test configuration turns a stack's function space into boundary-condition dofs (held at zero
+in every step, and the one driven dof whose prescribed displacement is the deflection w), says
+how the model's reaction at the driven dof becomes the reported load, and which interface pairs
+count for the slip fractions. ``StackProblem`` and ``LoadPath`` ask it and nothing else about
+the fixture, so a cantilever or roller supports are a second class beside ``ThreePointBending``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from analytic.specimen import Specimen
+
+
+@dataclass(frozen=True)
+class BoundaryDofs:
+    """Dofs of the unrolled displacement vector that a test prescribes."""
+
+    held: np.ndarray  # (k,) int32, zero displacement in every step (the vacuum step included)
+    driven: int  # free in the vacuum step, then moved by -w from where the vacuum left it
+
+    def all(self) -> np.ndarray:
+        """Every prescribed dof, the driven one last (its value last in ``values``)."""
+        return np.concatenate([self.held, [self.driven]]).astype(np.int32)
+
+    def values(self, driven_value: float) -> np.ndarray:
+        out = np.zeros(self.held.size + 1)
+        out[-1] = driven_value
+        return out
+
+
+class Configuration(Protocol):
+    """A test fixture of a stack: boundary dofs, reported load, pairs in the span."""
+
+    name: str
+
+    @property
+    def force_scale(self) -> float:
+        """Reported load [N] per unit reaction of the model at the driven dof [N/mm]."""
+        ...
+
+    def boundary_dofs(self, V: Any, coords: np.ndarray, facet_tags: Any) -> BoundaryDofs:
+        """The held and driven dofs in the function space ``V`` (dof coordinates ``coords``)."""
+        ...
+
+    def span_mask(self, x: np.ndarray) -> np.ndarray:
+        """The pairs at reference abscissae ``x`` that count for an interface's slip fraction."""
+        ...
+
+
+@dataclass(frozen=True)
+class ThreePointBending:
+    """The paper's test (Section 4) on the half model x >= 0, plane strain per unit width.
+
+    u_x = 0 on the symmetry edge x = 0 of every layer; u_y = 0 at the bottom layer's node at
+    the support (L/2, 0); u_y = -w at the top layer's node at the load point (0, n h). The
+    reported load is the total F = 2 x reaction x b; slip fractions count the pairs between the
+    load point and the support.
+    """
+
+    specimen: Specimen
+    name: str = "three_point_bending"
+
+    @property
+    def support_point(self) -> tuple[float, float]:
+        return (0.5 * self.specimen.span, 0.0)
+
+    @property
+    def load_point(self) -> tuple[float, float]:
+        return (0.0, self.specimen.n_layers * self.specimen.thickness)
+
+    @property
+    def force_scale(self) -> float:
+        return 2.0 * self.specimen.width  # half model per unit width -> whole specimen
+
+    def boundary_dofs(self, V: Any, coords: np.ndarray, facet_tags: Any) -> BoundaryDofs:
+        from dolfinx import fem
+
+        from meshes import tags
+
+        tol = 1e-6 * self.specimen.thickness
+        sym = fem.locate_dofs_topological(V, 1, facet_tags.find(tags.SYMMETRY))
+        support = nearest_node(coords, self.support_point, tol)
+        load = nearest_node(coords, self.load_point, tol)
+        held = np.concatenate([2 * np.asarray(sym, dtype=np.int64), [2 * support + 1]])
+        return BoundaryDofs(held.astype(np.int32), 2 * load + 1)
+
+    def span_mask(self, x: np.ndarray) -> np.ndarray:
+        return x <= 0.5 * self.specimen.span
+
+
+def nearest_node(x: np.ndarray, point: tuple[float, float], tol: float) -> int:
+    """The node at ``point`` among the (num_nodes, 2) coordinates ``x``."""
+    dist = np.linalg.norm(x - np.asarray(point)[None, :], axis=1)
+    i = int(np.argmin(dist))
+    if dist[i] > tol:
+        raise ValueError(f"no node at {point} (nearest at distance {dist[i]:.3g} mm)")
+    return i

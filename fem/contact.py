@@ -1,0 +1,83 @@
+"""The seam for interface formulations: what the problem and the load path ask of a contact law.
+
+A contact law acts on the coincident node pairs of all interfaces (``fem.interface.NodePairs``)
+and sees only numpy arrays: the global unrolled displacement vector ``u`` and its own history
+``state`` (whatever the law needs, e.g. the converged slip). ``StackProblem`` adds its local
+residuals and tangents (12 dofs per pair: the pair and its two neighbours, through the rotating
+frame) into the global system; ``LoadPath`` advances its history on converged steps and reads
+its energy and output fields.
+
+A new formulation is one module with a class that satisfies ``ContactLaw`` and a factory
+``(pairs, friction, background_pressure, settings) -> ContactLaw``, and one line in
+``fem.laws.CONTACT_LAWS``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from fem.interface import NodePairs
+from fem.settings import ContactSettings
+
+
+@dataclass(frozen=True)
+class InterfaceResponse:
+    """A law evaluated at one displacement: gaps, tractions, status, local residual/tangent."""
+
+    gap_n: np.ndarray  # (m,) normal gap g_N [mm], > 0 open
+    gap_t: np.ndarray  # (m,) tangential gap g_T [mm]
+    pressure: np.ndarray  # (m,) normal contact pressure p_N [MPa], >= 0
+    traction_t: np.ndarray  # (m,) tangential traction t_T [MPa]
+    contact: np.ndarray  # (m,) bool, in contact
+    stick: np.ndarray  # (m,) bool, sticking (in contact and below the Coulomb limit)
+    residual: np.ndarray = field(repr=False)  # (m, 12) per unit width [N/mm]
+    tangent: np.ndarray = field(repr=False)  # (m, 12, 12) d residual / d local dofs; (0, 12, 12)
+
+
+class ContactLaw(Protocol):
+    """An interface formulation: the methods ``StackProblem`` and ``LoadPath`` call."""
+
+    @property
+    def pairs(self) -> NodePairs: ...
+
+    @property
+    def friction(self) -> float: ...
+
+    def initial_state(self) -> Any:
+        """The history before any load (vacuum included)."""
+        ...
+
+    def evaluate(
+        self, u: np.ndarray, state: Any, tangent: bool = True, limit_sticks: bool = False
+    ) -> InterfaceResponse:
+        """Gaps, tractions, status and local residual (and tangent) at ``u``.
+
+        ``limit_sticks``: pairs exactly at the Coulomb limit take the stick branch (the
+        predictor when the loading reverses).
+        """
+        ...
+
+    def update(self, u: np.ndarray, state: Any) -> tuple[Any, float]:
+        """The history after a converged step at ``u``, and the work dissipated in it [N mm/mm]."""
+        ...
+
+    def stored_energy(self, u: np.ndarray, state: Any) -> float:
+        """Elastic energy the law holds at ``u`` [N mm/mm] (zero for an exact constraint)."""
+        ...
+
+    def fields(self, u: np.ndarray, state: Any) -> dict[str, np.ndarray]:
+        """Per-pair output fields along x (see ``fem.output`` for names and units)."""
+        ...
+
+
+ContactLawFactory = Callable[[NodePairs, float, float, ContactSettings], ContactLaw]
+"""(pairs, friction mu, background pressure p [MPa], settings) -> a contact law."""
+
+
+def slip_status(response: InterfaceResponse) -> np.ndarray:
+    """Per pair 0 stick, 1 slip, 2 open (the ``status`` output field)."""
+    return np.where(~response.contact, 2, np.where(response.stick, 0, 1))

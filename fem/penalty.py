@@ -1,0 +1,184 @@
+"""Penalty normal contact with Coulomb friction on node pairs (the reference formulation).
+
+The gap of pair i is the difference of the partners' displacements, g = u_up - u_low, resolved
+in the deformed interface frame (small sliding, finite rotation)
+
+    xbar_j = X_j + (u_low_j + u_up_j) / 2,   d_i = xbar_{i+1} - xbar_{i-1},
+    t_i = d_i / |d_i|,   n_i = (-t_y, t_x)   (pointing from the lower to the upper layer),
+    g_N = g . n,   g_T = g . t,
+
+(one-sided differences at the ends). The frame depends on the neighbours' displacements; its
+rotation is linearised exactly, so each pair couples 6 nodes (12 dofs). Law per unit length:
+
+    p_N = k_N <-g_N>                           (contact test g_N <= 0)
+    t_trial = k_T (g_T - s)                    (s: slip, from the last converged step)
+    t_T = t_trial              if |t_trial| <= mu p_N        (stick)
+        = mu p_N sign(t_trial) otherwise                     (slip, return mapping)
+
+with residual r_i = w_i (-(p_N - p) grad g_N + t_T grad g_T) and its consistent tangent, where
+p is the vacuum already applied to both sides of the interface as a follower load (each layer
+in the bag), so the pair transmits p_N - p while Coulomb acts on the full p_N.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fem.contact import InterfaceResponse, slip_status
+from fem.interface import NodePairs
+from fem.settings import ContactSettings
+
+# Local ordering of the 12 dofs of a pair: nodes [low(i-1), up(i-1), low(i), up(i), low(i+1),
+# up(i+1)], each (x, y). The gap g and the frame chord d are per-node coefficients c times the
+# 2x2 identity, B = kron(c, I); products B^T X B' of a 2x2 X are then kron(c c'^T, X).
+_C_G = np.array([0.0, 0.0, -1.0, 1.0, 0.0, 0.0])  # g = up(i) - low(i)
+_C_D = np.array([-0.5, -0.5, 0.0, 0.0, 0.5, 0.5])  # d = xbar(i+1) - xbar(i-1)
+_B_G = np.kron(_C_G[None, :], np.eye(2))
+_B_D = np.kron(_C_D[None, :], np.eye(2))
+
+
+def _add_kron(K: np.ndarray, c: np.ndarray, X: np.ndarray) -> None:
+    """K += kron(c, X_i) for (m, 12, 12) K, a (6, 6) node-coefficient matrix and (m, 2, 2) X.
+
+    Only the non-zero node blocks of c are touched (8 of 36 for B_G^T X B_D).
+    """
+    blocks = K.reshape(-1, 6, 2, 6, 2)
+    for i, j in zip(*np.nonzero(c), strict=True):
+        blocks[:, i, :, j, :] += c[i, j] * X
+
+
+@dataclass(frozen=True)
+class SlipState:
+    """History of the penalty law: the converged slip s of each pair [mm]."""
+
+    slip: np.ndarray
+
+
+@dataclass(frozen=True)
+class PenaltyCoulomb:
+    """Penalty normal contact with Coulomb friction and return mapping."""
+
+    pairs: NodePairs
+    friction: float
+    k_normal: float
+    k_tangent: float
+    background_pressure: float = 0.0  # p [MPa] applied to both sides as a follower load
+
+    @classmethod
+    def from_settings(
+        cls,
+        pairs: NodePairs,
+        friction: float,
+        background_pressure: float,
+        settings: ContactSettings,
+    ) -> PenaltyCoulomb:
+        return cls(pairs, friction, settings.k_normal, settings.k_tangent, background_pressure)
+
+    def initial_state(self) -> SlipState:
+        return SlipState(np.zeros(self.pairs.size))
+
+    def evaluate(
+        self,
+        u: np.ndarray,
+        state: SlipState,
+        tangent: bool = True,
+        limit_sticks: bool = False,
+    ) -> InterfaceResponse:
+        """Gaps, tractions and the local residual (and tangent) at displacement ``u``.
+
+        A pair exactly at the Coulomb limit has the same traction on both branches; it is put
+        on the slip branch (its slip goes on), or with ``limit_sticks`` on the stick branch.
+        """
+        pairs = self.pairs
+        q = u[pairs.local_dofs()]
+        uv = q.reshape(-1, 6, 2)
+        g = uv[:, 3] - uv[:, 2]
+        d = pairs.X[pairs.next] - pairs.X[pairs.prev] + q @ _B_D.T
+        ld = np.linalg.norm(d, axis=1)
+        t = d / ld[:, None]
+        n = np.stack([-t[:, 1], t[:, 0]], axis=1)
+        gN = np.einsum("ij,ij->i", g, n)
+        gT = np.einsum("ij,ij->i", g, t)
+
+        kN, kT, mu = self.k_normal, self.k_tangent, self.friction
+        pN_trial = -kN * gN
+        contact = pN_trial >= 0.0  # the `<=` contact test: a closed zero gap is in contact
+        pN = np.where(contact, pN_trial, 0.0)
+        t_trial = kT * (gT - state.slip)
+        limit = mu * pN
+        if limit_sticks:
+            stick = contact & (np.abs(t_trial) <= limit * (1.0 + 1e-12)) & (limit > 0.0)
+        else:  # strictly inside the cone: a pair that slipped in the last step slips on
+            stick = contact & (np.abs(t_trial) < limit * (1.0 - 1e-12))
+        sgn = np.sign(t_trial)
+        tT = np.where(stick, t_trial, limit * sgn)
+
+        # gradients of g_N, g_T with respect to the 12 local dofs
+        gradN = n @ _B_G + (-gT / ld)[:, None] * (n @ _B_D)
+        gradT = t @ _B_G + (gN / ld)[:, None] * (n @ _B_D)
+        w = pairs.weight
+        pX = pN - self.background_pressure  # the normal traction the pair transmits
+        residual = w[:, None] * (-pX[:, None] * gradN + tT[:, None] * gradT)
+        if not tangent:
+            return InterfaceResponse(
+                gN, gT, pN, tT, contact, stick, residual, np.zeros((0, 12, 12))
+            )
+
+        dpN = np.where(contact, -kN, 0.0)[:, None] * gradN
+        dtT = np.where(stick[:, None], kT * gradT, (mu * sgn)[:, None] * dpN)
+        # material part -gradN (x) dpN + gradT (x) dtT, as one (12 x 2)(2 x 12) product per pair
+        K = np.stack([-gradN, gradT], axis=2) @ np.stack([dpN, dtT], axis=1)
+
+        # geometric terms: second derivatives of g_N, g_T through the rotating frame,
+        # H = B_G^T X B_D + (B_G^T X B_D)^T + B_D^T Y B_D with X = d(n or t)/dd, Y = d2 g/dd2,
+        # weighted by the tractions: -p_X H_N + t_T H_T
+        nn = n[:, :, None] * n[:, None, :]
+        tn = t[:, :, None] * n[:, None, :]
+        sym = tn + tn.transpose(0, 2, 1)
+        inv = 1.0 / ld
+        inv2 = inv**2
+        mixN = -tn * inv[:, None, None]  # d n / d d
+        mixT = nn * inv[:, None, None]  # d t / d d
+        ddN = (gT[:, None, None] * sym - gN[:, None, None] * nn) * inv2[:, None, None]
+        ddT = (-gT[:, None, None] * nn - gN[:, None, None] * sym) * inv2[:, None, None]
+        sN, sT = -pX[:, None, None], tT[:, None, None]
+        C = np.outer(_C_G, _C_D)
+        X = sN * mixN + sT * mixT
+        _add_kron(K, C, X)
+        _add_kron(K, C.T, X.transpose(0, 2, 1))
+        _add_kron(K, np.outer(_C_D, _C_D), sN * ddN + sT * ddT)
+        K *= w[:, None, None]
+        return InterfaceResponse(gN, gT, pN, tT, contact, stick, residual, K)
+
+    def update(self, u: np.ndarray, state: SlipState) -> tuple[SlipState, float]:
+        """Slip after a converged step, and the frictional work dissipated in it [N mm/mm]."""
+        r = self.evaluate(u, state, tangent=False)
+        # slip s such that k_T (g_T - s) = t_T
+        slip = np.where(r.stick, state.slip, r.gap_t - r.traction_t / self.k_tangent)
+        dissipation = float(np.sum(self.pairs.weight * r.traction_t * (slip - state.slip)))
+        return SlipState(slip), dissipation
+
+    def stored_energy(self, u: np.ndarray, state: SlipState) -> float:
+        """Elastic energy held by the penalty springs [N mm/mm]."""
+        r = self.evaluate(u, state, tangent=False)
+        e = 0.5 * r.pressure**2 / self.k_normal + 0.5 * r.traction_t**2 / self.k_tangent
+        return float(np.sum(self.pairs.weight * e))
+
+    def fields(self, u: np.ndarray, state: SlipState) -> dict[str, np.ndarray]:
+        """Per-pair output fields along x: slip, t_T/(mu p_N), p_N, stick/slip state."""
+        r = self.evaluate(u, state, tangent=False)
+        limit = self.friction * r.pressure
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(limit > 0, r.traction_t / limit, 0.0)
+        return {
+            "interface": self.pairs.interface,
+            "x": self.pairs.X[:, 0],
+            "slip": r.gap_t,
+            "plastic_slip": state.slip,
+            "traction_ratio": ratio,
+            "pressure": r.pressure,
+            "gap_n": r.gap_n,
+            "status": slip_status(r),
+        }
