@@ -11,7 +11,7 @@ import numpy as np
 from .closed_form import first_slip_deflection, first_slip_load
 from .curve import dissipated_energy, load_at, loading_curve
 from .slip import HYPOTHESES, Hypothesis, slip_sequence
-from .specimen import Specimen, SpecimenError
+from .specimen import DEFAULT_W_MAX, Specimen, SpecimenError
 
 
 def jammed_stiffness(spec: Specimen) -> float:
@@ -80,7 +80,7 @@ def parameter_study(
     base: Specimen,
     parameter: str,
     values: list[Any] | np.ndarray,
-    w_max: float = 8.0,
+    w_max: float = DEFAULT_W_MAX,
     deflections: tuple[float, ...] = (2.0, 4.0, 6.0, 8.0),
 ) -> list[dict[str, Any]]:
     """One row per value of ``parameter``: first slip, stiffnesses, loads at ``deflections``,

@@ -17,7 +17,6 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
-
 DEFAULT_W_MAX = 8.0  # [mm] the peak deflection of the paper's Fig. 4 load-unload cycles
 
 

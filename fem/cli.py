@@ -1,97 +1,192 @@
 """``layerjam solve``: one FE run from a preset or parameters into an output folder.
 
 The main CLI (``verify/cli.py``) calls ``add_arguments(parser)`` and ``run(args)``; this module
-also runs alone: ``python -m fem.cli --preset paper-n8 --w-max 8 --out runs/n8``.
+also runs alone: ``python -m fem.cli --preset paper-n8 --w-max 8 --out runs/n8``. Every option
+is checked before any work: a bad value exits with code 2 and one line naming the option.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from analytic.specimen import PRESETS, Specimen, SpecimenError, preset
-from fem.settings import ConvergenceError, SolverSettings
+from analytic.specimen import DEFAULT_W_MAX, Specimen
+from analytic.specimen_options import add_specimen_arguments, specimen_from_args
+from fem.settings import (
+    ContactSettings,
+    ConvergenceError,
+    PathSettings,
+    SettingsError,
+    SolverSettings,
+)
 
-_SPECIMEN_OPTIONS = {
-    "n_layers": int,
-    "thickness": float,
-    "width": float,
-    "span": float,
-    "overhang": float,
-    "youngs_modulus": float,
-    "poisson_ratio": float,
-    "friction": float,
-    "pressure": float,
+if TYPE_CHECKING:
+    from fem.path import Step
+    from meshes.resolution import Resolution
+
+# option -> the flat solver setting it sets
+SOLVER_OPTIONS = {
+    "--k-normal": "k_normal",
+    "--k-tangent": "k_tangent",
+    "--max-increment": "max_increment",
 }
+
+
+class OptionError(ValueError):
+    """A command-line value is out of its range; the message names the option."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``layerjam solve``."""
-    parser.add_argument("--preset", choices=sorted(PRESETS), help="a specimen of the paper")
-    g = parser.add_argument_group("specimen overrides (mm, N, MPa)")
-    for name, kind in _SPECIMEN_OPTIONS.items():
-        g.add_argument("--" + name.replace("_", "-"), type=kind, default=None, dest=name)
+    add_specimen_arguments(parser, default=None)
     m = parser.add_argument_group("mesh")
-    m.add_argument("--element-length", type=float, default=1.0, help="mm (default 1.0)")
-    m.add_argument("--refined-length", type=float, default=None, help="mm at load and support")
-    m.add_argument("--elements-per-layer", type=int, default=1)
-    m.add_argument("--order", type=int, default=2, choices=(1, 2))
+    m.add_argument(
+        "--element-length",
+        type=float,
+        default=1.0,
+        metavar="MM",
+        help="element length along x [mm] (default %(default)g)",
+    )
+    m.add_argument(
+        "--refined-length",
+        type=float,
+        default=None,
+        metavar="MM",
+        help="at the load point and the support [mm] (default element-length / 4)",
+    )
+    m.add_argument(
+        "--elements-per-layer",
+        type=int,
+        default=1,
+        metavar="N",
+        help="quads through each layer's thickness (default %(default)s)",
+    )
+    m.add_argument(
+        "--order",
+        type=int,
+        default=2,
+        choices=(1, 2),
+        help="1: 4-node, 2: 9-node quadrilaterals (default %(default)s)",
+    )
     s = parser.add_argument_group("solver")
-    s.add_argument("--k-normal", type=float, default=SolverSettings.k_normal, help="N/mm^3")
-    s.add_argument("--k-tangent", type=float, default=SolverSettings.k_tangent, help="N/mm^3")
-    s.add_argument("--max-increment", type=float, default=SolverSettings.max_increment)
-    s.add_argument("--w-max", type=float, default=8.0, help="largest deflection [mm]")
+    s.add_argument(
+        "--k-normal",
+        type=float,
+        default=ContactSettings.k_normal,
+        metavar="K",
+        help="normal penalty [N/mm^3] (default %(default)g)",
+    )
+    s.add_argument(
+        "--k-tangent",
+        type=float,
+        default=ContactSettings.k_tangent,
+        metavar="K",
+        help="tangential penalty [N/mm^3] (default %(default)g)",
+    )
+    s.add_argument(
+        "--max-increment",
+        type=float,
+        default=PathSettings.max_increment,
+        metavar="MM",
+        help="largest deflection increment [mm] (default %(default)g)",
+    )
+    s.add_argument(
+        "--w-max",
+        type=float,
+        default=DEFAULT_W_MAX,
+        metavar="MM",
+        help="largest deflection [mm] (default %(default)g)",
+    )
     s.add_argument("--no-unload", action="store_true", help="stop at w_max")
     s.add_argument(
         "--fields-at",
         type=float,
         nargs="*",
         default=(),
-        help="also keep interface fields at these deflections [mm]",
+        metavar="MM",
+        help="also keep interface fields at these deflections, each in (0, w_max) [mm] "
+        "(at w_max and at the end of unloading they are always kept)",
     )
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--images", action="store_true", help="pyvista images of the slip")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
 
 
-def specimen_from_args(args: argparse.Namespace) -> Specimen:
-    base = preset(args.preset) if args.preset else Specimen()
-    changes = {k: getattr(args, k) for k in _SPECIMEN_OPTIONS if getattr(args, k) is not None}
-    return base.with_(**changes)
+@dataclass(frozen=True)
+class SolveInputs:
+    """What ``layerjam solve`` runs, checked: specimen, resolution, settings and path."""
+
+    specimen: Specimen
+    resolution: Resolution
+    settings: SolverSettings
+    w_max: float
+    field_deflections: tuple[float, ...]
+    unload: bool
+
+
+def solve_inputs(args: argparse.Namespace) -> SolveInputs:
+    """The checked inputs of a run; ``OptionError``, ``SettingsError``, ``SpecimenError`` or
+    ``MeshError`` (all ``ValueError``, each naming the option or field) when a value is bad."""
+    from meshes.resolution import Resolution, check_against
+
+    w_max = args.w_max
+    if not (math.isfinite(w_max) and w_max > 0):
+        raise OptionError(f"--w-max must be a finite deflection > 0 [mm], got {w_max}")
+    fields_at = tuple(args.fields_at)
+    bad = [w for w in fields_at if not 0.0 < w < w_max]  # nan fails too
+    if bad:
+        raise OptionError(
+            f"--fields-at: each deflection must be in (0, w_max = {w_max:g}) [mm], got "
+            f"{', '.join(f'{w:g}' for w in bad)}"
+        )
+    flat = {}
+    for option, key in SOLVER_OPTIONS.items():
+        value = getattr(args, key)
+        try:
+            SolverSettings.from_flat(**{key: value})
+        except SettingsError as err:
+            raise OptionError(f"{option}: {err}") from None
+        flat[key] = value
+    settings = SolverSettings.from_flat(**flat)
+    specimen = specimen_from_args(args)
+    resolution = Resolution(
+        elements_per_layer=args.elements_per_layer,
+        element_length=args.element_length,
+        refined_length=args.refined_length,
+        order=args.order,
+    )
+    check_against(specimen, resolution)
+    return SolveInputs(specimen, resolution, settings, w_max, fields_at, unload=not args.no_unload)
 
 
 def run(args: argparse.Namespace) -> int:
     """Solve one case; 0 on success, 2 on bad parameters, 3 if the solver did not converge."""
+    try:
+        inputs = solve_inputs(args)
+    except ValueError as err:  # OptionError, SettingsError, SpecimenError, MeshError
+        print(f"layerjam solve: error: {err}", file=sys.stderr)
+        return 2
+
     from fem.output import write_result
     from fem.path import solve_cycle
-    from meshes import Resolution, build_stack
+    from meshes import build_stack
 
-    try:
-        spec = specimen_from_args(args)
-        resolution = Resolution(
-            elements_per_layer=args.elements_per_layer,
-            element_length=args.element_length,
-            refined_length=args.refined_length,
-            order=args.order,
-        )
-    except (SpecimenError, ValueError) as err:
-        print(f"layerjam solve: {err}", file=sys.stderr)
-        return 2
-    settings = SolverSettings(
-        k_normal=args.k_normal, k_tangent=args.k_tangent, max_increment=args.max_increment
-    )
     t0 = time.perf_counter()
-    stack = build_stack(spec, resolution)
-    progress = None if args.quiet else _ProgressBar(args.w_max, t0)
+    stack = build_stack(inputs.specimen, inputs.resolution)
+    progress = None if args.quiet else _ProgressBar(inputs.w_max, t0)
     try:
         result = solve_cycle(
             stack,
-            settings,
-            args.w_max,
+            inputs.settings,
+            w_max=inputs.w_max,
             progress=progress,
-            field_deflections=args.fields_at,
-            unload=not args.no_unload,
+            field_deflections=inputs.field_deflections,
+            unload=inputs.unload,
         )
     except ConvergenceError as err:
         print(f"\nlayerjam solve: {err}", file=sys.stderr)
@@ -113,7 +208,7 @@ class _ProgressBar:
     def __init__(self, w_max: float, t0: float, width: int = 30) -> None:
         self.w_max, self.t0, self.width = w_max, t0, width
 
-    def __call__(self, step) -> None:
+    def __call__(self, step: Step) -> None:
         filled = int(round(self.width * min(max(step.w / self.w_max, 0.0), 1.0)))
         bar = "#" * filled + "." * (self.width - filled)
         print(
@@ -124,7 +219,7 @@ class _ProgressBar:
         )
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="layerjam solve", description=__doc__)
     add_arguments(parser)
     return run(parser.parse_args(argv))

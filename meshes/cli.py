@@ -8,35 +8,23 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 
-from analytic.specimen import PRESETS, SpecimenError, preset
+from analytic.specimen import SpecimenError
+from analytic.specimen_options import add_specimen_arguments, specimen_from_args
 from meshes.io import write_mesh
 from meshes.resolution import MeshError, Resolution
 from meshes.stack import build_stack
 from meshes.summary import format_summary, mesh_summary
 
-_OVERRIDES = {
-    "n_layers": (int, "N", "number of layers n"),
-    "thickness": (float, "MM", "layer thickness h [mm]"),
-    "span": (float, "MM", "distance between the supports L [mm]"),
-    "overhang": (float, "MM", "length beyond each support L_h [mm]"),
-}
+# the specimen overrides `layerjam mesh` takes: the geometry in the plane of the mesh
+GEOMETRY = ("n_layers", "thickness", "span", "overhang")
+DESCRIPTION = "mesh a preset or custom specimen, print its size, write files / a PNG"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``layerjam mesh``."""
-    parser.add_argument(
-        "--preset",
-        default="paper-n20",
-        choices=list(PRESETS),
-        metavar="NAME",
-        help=f"specimen: {', '.join(PRESETS)} (default %(default)s)",
-    )
-    for name, (kind, metavar, text) in _OVERRIDES.items():
-        flag = "--" + name.replace("_", "-")
-        parser.add_argument(
-            flag, dest=name, type=kind, metavar=metavar, help=f"{text}; overrides the preset"
-        )
+    add_specimen_arguments(parser, fields=GEOMETRY)
     default = Resolution()
     res = parser.add_argument_group("resolution")
     res.add_argument(
@@ -84,9 +72,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Build (and write) the mesh; 0 on success, 2 for impossible parameters."""
     try:
-        specimen = preset(args.preset)
-        changes = {k: getattr(args, k) for k in _OVERRIDES if getattr(args, k) is not None}
-        specimen = specimen.with_(**changes)
+        specimen = specimen_from_args(args)
         resolution = Resolution(
             elements_per_layer=args.elements_per_layer,
             element_length=args.element_length,
@@ -117,8 +103,8 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="layerjam mesh", description=__doc__.splitlines()[0])
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="layerjam mesh", description=DESCRIPTION)
     add_arguments(parser)
     return run(parser.parse_args(argv))
 

@@ -24,10 +24,11 @@ from analytic import (
     stiffness_ratio,
 )
 from analytic.design import STUDY_PARAMETERS
+from analytic.specimen import DEFAULT_W_MAX
+from analytic.specimen_options import add_specimen_arguments, specimen_from_args
 
 from .io import write_csv
 from .plots import Series, plot_curves
-from .specimen_args import add_specimen_arguments, specimen_from_args
 
 LABELS = {
     "clamped": "clamped after first slip (this paper)",
@@ -38,7 +39,11 @@ LABELS = {
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_specimen_arguments(parser)
     parser.add_argument(
-        "--w-max", type=float, default=8.0, help="deflection of the cycle [mm] (default 8)"
+        "--w-max",
+        type=float,
+        default=DEFAULT_W_MAX,
+        metavar="MM",
+        help="deflection of the cycle [mm] (default %(default)g)",
     )
     parser.add_argument("--out", type=Path, default=Path("analytic-out"), help="output folder")
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG")

@@ -86,3 +86,61 @@ def test_study_and_design(tmp_path, capsys):
     assert (study["energy_clamped"] > 0).all()
     assert main(["analytic", "--study", "colour=1,2", "--out", str(tmp_path)]) == 2
     assert "--study" in capsys.readouterr().err
+
+
+# --- the specimen options: one table for every command ---------------------------------------
+
+
+def _subparser(name):
+    return build_parser()._subparsers._group_actions[0].choices[name]
+
+
+def _actions(parser):
+    return {a.dest: a for a in parser._actions}
+
+
+def test_the_option_table_covers_every_specimen_field():
+    from dataclasses import fields
+
+    from analytic.specimen_options import OPTIONS
+
+    assert [o.field for o in OPTIONS] == [f.name for f in fields(Specimen)]
+    assert all("[" in o.help for o in OPTIONS if o.kind is float)  # units ([-]: none)
+
+
+@pytest.mark.parametrize(
+    ("command", "preset", "taken"),
+    [
+        ("analytic", "paper-n20", None),
+        ("solve", None, None),  # no preset: Specimen(), the paper's n = 20 specimen
+        ("mesh", "paper-n20", ("n_layers", "thickness", "span", "overhang")),
+    ],
+)
+def test_every_command_takes_its_specimen_options_from_the_table(command, preset, taken):
+    from analytic.specimen_options import OPTIONS
+
+    actions = _actions(_subparser(command))
+    assert actions["preset"].default == preset
+    for option in OPTIONS:
+        if taken is not None and option.field not in taken:
+            assert option.field not in actions
+            continue
+        action = actions[option.field]
+        assert action.option_strings == [option.flag]
+        assert action.type is option.kind and action.help == option.help
+        assert action.default is None
+
+
+def test_specimen_from_args_applies_the_overrides_to_the_preset():
+    import argparse
+
+    from analytic.specimen import preset
+    from analytic.specimen_options import add_specimen_arguments, specimen_from_args
+
+    parser = argparse.ArgumentParser()
+    add_specimen_arguments(parser, default=None, fields=("n_layers", "span"))
+    assert specimen_from_args(parser.parse_args([])) == Specimen()
+    args = parser.parse_args(["--preset", "paper-mu0.3", "--n-layers", "6", "--span", "50"])
+    assert specimen_from_args(args) == preset("paper-mu0.3").with_(n_layers=6, span=50.0)
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--pressure", "0.01"])  # not one of this parser's fields

@@ -1,0 +1,127 @@
+"""``layerjam solve``: every bad value exits 2 with one line naming the option, before any work.
+
+No solve here: the runs that solve are in ``tests/fem/test_output.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import pytest
+
+from analytic.specimen import DEFAULT_W_MAX, Specimen, preset
+from fem import cli
+from fem.settings import ContactSettings, PathSettings
+
+
+def parse(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    cli.add_arguments(parser)
+    return parser.parse_args(argv)
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Meshing or solving fails the test."""
+    import meshes
+
+    def fail(*args, **kwargs):
+        pytest.fail("a bad option must stop the run before any work")
+
+    monkeypatch.setattr(meshes, "build_stack", fail)
+
+
+BAD = [
+    (["--w-max", "-1"], "--w-max"),
+    (["--w-max", "0"], "--w-max"),
+    (["--w-max", "inf"], "--w-max"),
+    (["--w-max", "nan"], "--w-max"),
+    (["--k-tangent", "0"], "--k-tangent"),
+    (["--k-normal=-1e6"], "--k-normal"),
+    (["--k-normal", "inf"], "--k-normal"),
+    (["--max-increment", "0"], "--max-increment"),
+    (["--max-increment", "nan"], "--max-increment"),
+    (["--max-increment", "1e-7"], "--max-increment"),  # below the smallest increment
+    (["--fields-at", "-1", "nan"], "--fields-at"),
+    (["--fields-at", "0.5", "9"], "--fields-at"),  # beyond w_max = 8: not silently dropped
+    (["--w-max", "2", "--fields-at", "2"], "--fields-at"),  # w_max itself: always kept
+    (["--fields-at", "0"], "--fields-at"),
+    (["--friction", "-1"], "friction"),
+    (["--n-layers", "0"], "n_layers"),
+    (["--pressure", "nan"], "pressure"),
+    (["--element-length", "0"], "element_length"),
+    (["--refined-length", "2", "--element-length", "1"], "refined_length"),
+]
+
+
+@pytest.mark.parametrize(("argv", "name"), BAD, ids=[" ".join(a) for a, _ in BAD])
+def test_a_bad_value_exits_2_naming_the_option(tmp_path, capsys, no_work, argv, name):
+    out = tmp_path / "run"
+    assert cli.run(parse([*argv, "--out", str(out), "--quiet"])) == 2
+    err = capsys.readouterr().err
+    assert name in err, err
+    assert err.startswith("layerjam solve: error: ") and err.count("\n") == 1, err
+    assert not out.exists()
+
+
+def test_the_fields_at_message_names_the_bad_values(capsys, no_work, tmp_path):
+    assert cli.run(parse(["--fields-at", "1", "-1", "nan", "--out", str(tmp_path)])) == 2
+    err = capsys.readouterr().err
+    assert "-1, nan" in err and "(0, w_max = 8)" in err
+
+
+@pytest.mark.parametrize("value", ["-1", "0", "inf", "nan"])
+def test_the_layerjam_command_exits_2_too(tmp_path, capsys, no_work, value):
+    from verify.cli import main
+
+    assert main(["solve", "--w-max", value, "--out", str(tmp_path / "x")]) == 2
+    assert "--w-max" in capsys.readouterr().err
+
+
+def test_defaults_are_the_settings_defaults():
+    inputs = cli.solve_inputs(parse(["--out", "x"]))
+    assert inputs.specimen == Specimen() == preset("paper-n20")  # no preset: Specimen()
+    assert inputs.w_max == DEFAULT_W_MAX and inputs.unload and inputs.field_deflections == ()
+    flat = inputs.settings.flat()
+    assert flat["k_normal"] == ContactSettings.k_normal
+    assert flat["k_tangent"] == ContactSettings.k_tangent
+    assert flat["max_increment"] == PathSettings.max_increment
+    assert inputs.resolution.element_length == 1.0 and inputs.resolution.order == 2
+
+
+def test_options_reach_the_inputs():
+    args = parse(
+        [
+            "--preset",
+            "paper-n8",
+            "--span",
+            "20",
+            "--k-tangent",
+            "3e3",
+            "--max-increment",
+            "0.05",
+            "--w-max",
+            "0.2",
+            "--fields-at",
+            "0.1",
+            "0.15",
+            "--no-unload",
+            "--out",
+            "x",
+        ]
+    )
+    inputs = cli.solve_inputs(args)
+    assert inputs.specimen == preset("paper-n8").with_(span=20.0)
+    assert inputs.settings.contact.k_tangent == 3e3
+    assert inputs.settings.path.max_increment == 0.05
+    assert inputs.w_max == 0.2 and inputs.field_deflections == (0.1, 0.15)
+    assert not inputs.unload and math.isfinite(inputs.settings.contact.k_normal)
+
+
+def test_help_documents_the_units():
+    parser = argparse.ArgumentParser()
+    cli.add_arguments(parser)
+    text = parser.format_help()
+    for unit in ("[mm]", "[MPa]", "[N/mm^3]", "--w-max", "--fields-at", "--preset"):
+        assert unit in text
