@@ -21,12 +21,12 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.specimen import Specimen
+from analytic.specimen import DEFAULT_W_MAX, Specimen
 from fem.path import solve_cycle
-from fem.settings import SolverSettings
+from fem.settings import NewtonSettings, PathSettings, SolverSettings
+from fem.versions import blas_library
 from meshes import Resolution, build_stack
 from verify.io import write_csv
-from verify.provenance import blas_library
 
 
 def run_case(n: int, w_max: float, resolution: Resolution, settings: SolverSettings) -> dict:
@@ -71,12 +71,11 @@ def slipped_interfaces(slip_fraction: np.ndarray, phase: np.ndarray, share: floa
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--n", type=int, nargs="*", default=[4, 8, 12, 16, 20])
-    parser.add_argument("--w-max", type=float, default=8.0)
+    parser.add_argument("--w-max", type=float, default=DEFAULT_W_MAX)
     parser.add_argument("--element-length", type=float, default=1.0)
-    parser.add_argument("--max-iterations", type=int, default=SolverSettings.max_iterations)
-    parser.add_argument("--easy-iterations", type=int, default=SolverSettings.easy_iterations)
-    parser.add_argument("--stall-iterations", type=int, default=SolverSettings.stall_iterations)
-    parser.add_argument("--grow-factor", type=float, default=SolverSettings.grow_factor)
+    parser.add_argument("--max-iterations", type=int, default=NewtonSettings.max_iterations)
+    parser.add_argument("--easy-iterations", type=int, default=PathSettings.easy_iterations)
+    parser.add_argument("--grow-factor", type=float, default=PathSettings.grow_factor)
     parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     args = parser.parse_args()
     resolution = Resolution(element_length=args.element_length)

@@ -15,9 +15,11 @@ def _stack(n=4, element_length=1.0, pressure=0.0068):
 
 
 @pytest.fixture(scope="module")
-def cycle4():
+def cycle4(stack4):
     """n = 4, loaded to ~2 w0 (past full slip between the supports) and unloaded."""
-    return solve_cycle(_stack(), SolverSettings(initial_increment=0.03, max_increment=0.06), 0.6)
+    return solve_cycle(
+        stack4, SolverSettings.from_flat(initial_increment=0.03, max_increment=0.06), 0.6
+    )
 
 
 def test_cycle_returns_to_zero_load_with_residual_deflection(cycle4):
@@ -46,7 +48,7 @@ def test_iterations_per_step(cycle4):
 
 def test_no_unconverged_curve_is_returned():
     """A solver that cannot converge raises, naming the step and deflection."""
-    settings = SolverSettings(max_iterations=2, max_cuts=2, initial_increment=0.3)
+    settings = SolverSettings.from_flat(max_iterations=2, max_cuts=2, initial_increment=0.3)
     with pytest.raises(ConvergenceError, match=r"step .* w = "):
         solve_cycle(_stack(n=2), settings, 0.6)
 
@@ -57,12 +59,16 @@ def _onset_bracket(r, fraction=0.5):
     return r.w[hit[0] - 1], r.w[hit[0]]
 
 
-def test_first_slip_is_located_to_the_onset_resolution():
+def test_first_slip_is_located_to_the_onset_resolution(stack4):
     """The step that passes the first slip is re-taken shorter until it spans <= 5 um."""
-    stack = _stack()
+    stack = stack4
     run = dict(initial_increment=0.1, max_increment=0.2)
-    fine = solve_cycle(stack, SolverSettings(**run, onset_resolution=0.005), 0.6, unload=False)
-    coarse = solve_cycle(stack, SolverSettings(**run, onset_resolution=0.0), 0.6, unload=False)
+    fine = solve_cycle(
+        stack, SolverSettings.from_flat(**run, onset_resolution=0.005), 0.6, unload=False
+    )
+    coarse = solve_cycle(
+        stack, SolverSettings.from_flat(**run, onset_resolution=0.0), 0.6, unload=False
+    )
     lo, hi = _onset_bracket(fine)
     lo_c, hi_c = _onset_bracket(coarse)
     assert hi - lo <= 0.005 + 1e-12
@@ -92,7 +98,7 @@ def test_deep_slip_cycle_completes():
 
     s = Specimen(n_layers=8, span=40.0, overhang=10.0, pressure=0.0068, friction=0.55)
     w_max = 16 * analytic.first_slip_deflection(s)
-    r = solve_cycle(_stack_of(s), SolverSettings(k_tangent=3000.0), w_max)
+    r = solve_cycle(_stack_of(s), SolverSettings.from_flat(k_tangent=3000.0), w_max)
     assert r.w.max() == pytest.approx(w_max)
     assert abs(r.F[-1]) <= 1e-4 * r.F.max()
     assert int(r.metadata["timings"]["iterations"]) < 2000

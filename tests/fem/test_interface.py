@@ -1,15 +1,24 @@
-"""The interface law alone (pure numpy): return mapping, consistent tangent, energy bookkeeping."""
+"""The penalty law alone (pure numpy): return mapping, consistent tangent, energy bookkeeping."""
 
 import numpy as np
 import pytest
 
+from fem.contact import ContactLaw, InterfaceResponse
 from fem.interface import (
-    InterfaceState,
-    PenaltyCoulomb,
+    NodePairs,
     TangentPattern,
-    assemble,
+    assemble_residual,
+    assemble_tangent,
     pairs_from_lines,
 )
+from fem.penalty import PenaltyCoulomb, SlipState
+
+
+def assemble(pairs: NodePairs, response: InterfaceResponse, n_dofs: int):
+    """Global residual and (scipy, or None without a tangent) matrix of a law's response."""
+    r = assemble_residual(pairs, response.residual, n_dofs)
+    K = assemble_tangent(pairs, response.tangent, n_dofs) if response.tangent.size else None
+    return r, K
 
 
 def _two_interfaces(m_edges: int = 3, length: float = 1.5, h: float = 0.1):
@@ -50,11 +59,7 @@ def _random_case(seed: int, mix: str):
     uu[pairs.upper, 1] -= 2e-6 if mix != "open" else -rng.uniform(-2e-6, 2e-6, pairs.size)
     mu = 0.5 if mix != "frictionless" else 0.0
     law = PenaltyCoulomb(pairs, friction=mu, k_normal=1e6, k_tangent=1e4 if mix != "slip" else 1e6)
-    state = InterfaceState(
-        slip=rng.normal(0, 1e-5, pairs.size),
-        lambda_n=np.zeros(pairs.size),
-        lambda_t=np.zeros(pairs.size),
-    )
+    state = SlipState(slip=rng.normal(0, 1e-5, pairs.size))
     return law, state, u, n_dofs
 
 
@@ -116,7 +121,7 @@ def test_frame_rotation_terms_matter():
 def test_return_mapping_and_dissipation():
     """One pair pushed past the Coulomb limit: traction capped at mu p, slip and work recorded."""
     law, state, u, n_dofs = _random_case(3, "stick")
-    zero = InterfaceState.zero(law.pairs.size)
+    zero = law.initial_state()
     uu = np.zeros(n_dofs).reshape(-1, 2)
     uu[law.pairs.upper, 1] = -1e-6  # p_N = 1 MPa
     uu[law.pairs.upper, 0] = 1e-4  # t_trial = 1 MPa > mu p_N = 0.5
@@ -151,9 +156,7 @@ def test_tangent_with_large_gaps(mu):
     uu[pairs.upper] = uu[pairs.lower] + rng.normal(0, 1e-2, (pairs.size, 2))
     uu[pairs.upper, 1] -= 2e-2
     law = PenaltyCoulomb(pairs, friction=mu, k_normal=10.0, k_tangent=5.0)
-    state = InterfaceState(
-        rng.normal(0, 1e-2, pairs.size), np.zeros(pairs.size), np.zeros(pairs.size)
-    )
+    state = SlipState(rng.normal(0, 1e-2, pairs.size))
     _, K = assemble(pairs, law.evaluate(u, state), n_dofs)
     K = K.toarray()
     eps = 1e-7
@@ -165,3 +168,34 @@ def test_tangent_with_large_gaps(mu):
         rm, _ = assemble(pairs, law.evaluate(u - e, state, tangent=False), n_dofs)
         fd[:, j] = (rp - rm) / (2 * eps)
     assert np.abs(K - fd).max() <= 1e-7 * np.abs(K).max()
+
+
+def test_the_penalty_law_satisfies_the_contact_protocol():
+    """What StackProblem and LoadPath call exists with the Protocol's signatures."""
+    import inspect
+
+    pairs, _ = _two_interfaces()
+    law = PenaltyCoulomb(pairs, friction=0.5, k_normal=1e6, k_tangent=1e4)
+    members = [m for m in dir(ContactLaw) if not m.startswith("_")]
+    assert {"evaluate", "update", "stored_energy", "fields", "initial_state"} <= set(members)
+    for name in members:
+        want = getattr(ContactLaw, name)
+        got = getattr(law, name)
+        if callable(want):
+            assert (
+                list(inspect.signature(got).parameters)
+                == list(inspect.signature(want).parameters)[1:]
+            ), name
+
+
+def test_registry_builds_the_named_law_and_refuses_unknown_ones():
+    from fem.laws import CONTACT_LAWS, contact_law_factory
+    from fem.settings import ContactSettings, SettingsError
+
+    pairs, _ = _two_interfaces()
+    law = contact_law_factory("penalty")(pairs, 0.3, 0.068, ContactSettings(k_tangent=3e3))
+    assert isinstance(law, PenaltyCoulomb)
+    assert (law.friction, law.k_tangent, law.background_pressure) == (0.3, 3e3, 0.068)
+    assert set(CONTACT_LAWS) == {"penalty"}
+    with pytest.raises(SettingsError, match="unknown contact law 'nitsche'"):
+        contact_law_factory("nitsche")

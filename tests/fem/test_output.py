@@ -50,10 +50,26 @@ def test_curve_csv(run_dir):
     assert {"iterations", "cuts", "dissipation_Nmm", "slip_fraction_0"} <= set(rows[0])
 
 
+def test_every_step_records_the_residual_and_the_rule_that_accepted_it(run_dir):
+    """Accepted at |R| <= rtol ("rtol") or, with a vanishing correction, 100 rtol ("stalled")."""
+    from fem.settings import NewtonSettings
+
+    rtol = NewtonSettings().rtol
+    rows = list(csv.DictReader(open(run_dir / "curve.csv")))
+    limit = {"rtol": rtol, "stalled": 100 * rtol}
+    for r in rows:
+        assert r["rule"] in limit, r
+        assert 0.0 <= float(r["residual"]) <= limit[r["rule"]], r
+    steps = json.load(open(run_dir / "run.json"))["steps"]
+    assert steps["rule"] == [r["rule"] for r in rows]
+    assert steps["residual"] == [float(r["residual"]) for r in rows]
+
+
 def test_json_record(run_dir):
     rec = json.load(open(run_dir / "run.json"))
     assert rec["specimen"]["n_layers"] == 2
-    assert rec["settings"]["k_normal"] > 0
+    assert rec["settings"]["contact"]["k_normal"] > 0
+    assert rec["settings"]["path"]["max_increment"] == 0.05
     assert len(rec["steps"]["iterations"]) == rec["steps"]["n"]
     assert {"dolfinx", "petsc", "numpy"} <= set(rec["software"])
     assert rec["wall_time"] > 0 and rec["dofs"] > 0

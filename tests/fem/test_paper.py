@@ -21,7 +21,7 @@ def test_paper_n20_preslip_and_knee():
     w0 = two_F0 / K0  # 1.79 mm
     path = LoadPath(
         build_stack(s, Resolution(element_length=2.0)),
-        SolverSettings(initial_increment=0.1, max_increment=0.05 * w0),
+        SolverSettings.from_flat(initial_increment=0.1, max_increment=0.05 * w0),
     )
     path.pressurise()
     path.advance(0.5 * w0, "load")

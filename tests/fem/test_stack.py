@@ -66,7 +66,7 @@ def test_knee_at_twice_F0_central_interface_first():
     two_F0 = 2 * (2 * s.friction * s.pressure * s.width * s.thickness * s.n_layers / 3)
     w0 = two_F0 / K0
     stack = build_stack(s, Resolution(element_length=1.0))
-    path = LoadPath(stack, SolverSettings(max_increment=0.02 * w0))
+    path = LoadPath(stack, SolverSettings.from_flat(max_increment=0.02 * w0))
     path.pressurise()
     path.advance(0.8 * w0, "load")
     path.advance(1.6 * w0, "load")
@@ -145,7 +145,7 @@ def test_jacobian_equals_the_assembled_derivative_of_the_whole_residual():
     import ufl
 
     from fem import bulk
-    from fem.interface import assemble
+    from fem.interface import assemble_tangent
     from fem.problem import StackProblem
 
     s = _spec(2)
@@ -169,7 +169,7 @@ def test_jacobian_equals_the_assembled_derivative_of_the_whole_residual():
     internal = bulk.internal_work(P.u, v, s.youngs_modulus, s.poisson_ratio, dx)
     whole = internal + bulk.follower_pressure_work(P.u, v, P.p, ds(1, metadata=md))
     A = csr(_assembled_derivative(P, whole))
-    _, K_int = assemble(P.pairs, P.law.evaluate(u, state), P.n_dofs)
+    K_int = assemble_tangent(P.pairs, P.law.evaluate(u, state).tangent, P.n_dofs)
     expected = A + K_int.tocsr()
     tol = 1e-12 * abs(expected).max()
     # the vacuum's share is far above the tolerance: leaving it out would fail
@@ -192,7 +192,9 @@ def _assembled_derivative(P, form):
 def _slipped_stiffness(spec, loading=None, w=0.8, dw=0.1):
     """dF/dw over the last ``dw`` of a load to ``w``: the tangent of the slipped stack."""
     stack = build_stack(spec, Resolution(element_length=1.0))
-    path = LoadPath(stack, SolverSettings(max_increment=0.1), loading=loading or Loading())
+    path = LoadPath(
+        stack, SolverSettings.from_flat(max_increment=0.1), loading=loading or Loading()
+    )
     path.pressurise()
     path.advance(w - dw, "load")
     F0 = path.F

@@ -1,0 +1,57 @@
+"""Solver settings: groups, flat names, validation where they are defined; increment growth."""
+
+import math
+
+import pytest
+
+from fem.path import grown_increment
+from fem.settings import (
+    FIELD_GROUP,
+    ContactSettings,
+    NewtonSettings,
+    PathSettings,
+    SettingsError,
+    SolverSettings,
+)
+
+
+def test_flat_names_reach_their_group_and_round_trip():
+    s = SolverSettings.from_flat(k_tangent=3e3, rtol=1e-9, max_increment=0.06)
+    assert s.contact.k_tangent == 3e3 and s.newton.rtol == 1e-9 and s.path.max_increment == 0.06
+    assert s.contact.k_normal == ContactSettings().k_normal  # the rest stay default
+    assert SolverSettings.from_flat(**s.flat()) == s
+    assert set(s.flat()) == set(FIELD_GROUP)
+
+
+def test_each_field_is_defined_once():
+    names = [n for kind in (ContactSettings, NewtonSettings, PathSettings) for n in kind().__dict__]
+    assert len(names) == len(set(names))
+
+
+@pytest.mark.parametrize(
+    "key, value, message",
+    [
+        ("k_tangent", 0.0, "k_tangent must be a finite number > 0"),
+        ("k_normal", -1e6, "k_normal must be a finite number > 0"),
+        ("max_increment", 0.0, "max_increment must be a finite number > 0"),
+        ("max_increment", math.nan, "max_increment must be a finite number > 0"),
+        ("initial_increment", math.inf, "initial_increment must be a finite number > 0"),
+        ("min_increment", 1.0, "min_increment .* must not exceed max_increment"),
+        ("max_iterations", 0, "max_iterations must be a finite number > 0"),
+        ("max_iterations", 2.5, "max_iterations must be a int"),
+        ("rtol", "abc", "rtol must be a float"),
+        ("line_search", "no", "line_search must be a bool"),
+        ("onset_fraction", 1.5, r"onset_fraction must be in \(0, 1\]"),
+        ("grow_factor", 0.5, "grow_factor must be >= 1"),
+        ("augmented_lagrangian", True, "unknown solver setting 'augmented_lagrangian'"),
+    ],
+)
+def test_bad_values_name_the_setting(key, value, message):
+    with pytest.raises(SettingsError, match=message):
+        SolverSettings.from_flat(**{key: value})
+
+
+def test_increment_doubles_up_to_the_maximum():
+    s = PathSettings(grow_factor=2.0, max_increment=0.5)
+    assert grown_increment(0.1, s) == pytest.approx(0.2)
+    assert grown_increment(0.4, s) == pytest.approx(0.5)
