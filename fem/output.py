@@ -175,14 +175,14 @@ def plot_slip(
     pts[:, 1] = e * geometry[:, 1] + u[:, 1]
     grid = pyvista.UnstructuredGrid(topology, cell_types, pts)
     grid.point_data["|slip| [mm]"] = nodal_slip(result, step, geometry.shape[0])
-    plotter = pyvista.Plotter(off_screen=True, window_size=(1600, 600))
+    plotter = pyvista.Plotter(off_screen=True, window_size=[1600, 600])
     # no scalar bar: its label formatting aborts in the vtk wheel on this platform
     plotter.add_mesh(grid, scalars="|slip| [mm]", cmap="viridis", show_scalar_bar=False)
     plotter.add_text(
         f"step {step}, w = {result.w[step]:.3g} mm, F = {result.F[step]:.3g} N (thickness x{e:g})",
         font_size=10,
     )
-    plotter.view_xy()
+    plotter.view_xy()  # type: ignore[call-arg]  # pyvista wraps it in a decorator
     plotter.camera.tight(padding=0.05)
     if window is not None:
         x0, x1 = window

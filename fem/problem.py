@@ -122,7 +122,7 @@ class StackProblem:
         self.boundary = self.configuration.boundary_dofs(self.V, self.coords, stack.facet_tags)
 
     # --- setup ---------------------------------------------------------------------------
-    def _vacuum_facets(self, loading: Loading) -> dolfinx.mesh.MeshTags:
+    def _vacuum_facets(self, loading: Loading) -> Any:
         """Facets under vacuum, all marked 1."""
         ft = self.stack.facet_tags
         wanted = list(loading.pressure_faces)
