@@ -1,16 +1,21 @@
-"""Size of a stack mesh: cells, nodes, DOFs, and how many entities carry each tag."""
+"""Size of a stack mesh: cells, nodes, DOFs, and how many entities carry each tag.
+
+Only ``mesh_summary`` imports DOLFINx (when called); ``format_summary`` is pure Python.
+"""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from dolfinx import fem
-from mpi4py import MPI
 
 from meshes import tags
 from meshes.grading import x_nodes
-from meshes.stack import StackMesh
+
+if TYPE_CHECKING:
+    from mpi4py import MPI
+
+    from meshes.stack import StackMesh
 
 
 def mesh_summary(stack: StackMesh) -> dict[str, Any]:
@@ -19,6 +24,8 @@ def mesh_summary(stack: StackMesh) -> dict[str, Any]:
     ``dofs_vector_q2`` is 2 x the number of Q2 nodes: the size of a vector Q2 displacement.
     ``cells_per_tag`` / ``facets_per_tag`` map tag names (``meshes.tags.name``) to counts.
     """
+    from dolfinx import fem  # here, so that format_summary needs no DOLFINx
+
     mesh = stack.mesh
     tdim = mesh.topology.dim
     q2 = fem.VectorFunctionSpace(mesh, ("Lagrange", 2))
