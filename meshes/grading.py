@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from analytic.specimen import Specimen
 from meshes.resolution import Resolution
@@ -36,7 +37,7 @@ class Segment:
     def length(self) -> float:
         return self.x1 - self.x0
 
-    def nodes(self) -> np.ndarray:
+    def nodes(self) -> NDArray[np.float64]:
         """x of the n_elements + 1 nodes, as gmsh places them on a straight line."""
         i = np.arange(self.n_elements + 1, dtype=float)
         if self.coef == 1.0:
@@ -55,7 +56,7 @@ def x_segments(specimen: Specimen, resolution: Resolution) -> tuple[Segment, ...
     return mirrored + half
 
 
-def x_nodes(specimen: Specimen, resolution: Resolution) -> np.ndarray:
+def x_nodes(specimen: Specimen, resolution: Resolution) -> NDArray[np.float64]:
     """All node x coordinates along a layer edge, vertices only (sorted, no duplicates)."""
     segments = x_segments(specimen, resolution)
     parts = [s.nodes()[:-1] for s in segments] + [np.array([segments[-1].x1])]
@@ -127,7 +128,8 @@ def graded_division(length: float, fine: float, coarse: float) -> tuple[int, flo
 
 def _ratio(total: float, n: int) -> float:
     """q > 1 with 1 + q + ... + q^(n-1) = total (> n >= 2), by bisection."""
-    lo, hi = 1.0, total ** (1.0 / (n - 1))  # the sum is at least q^(n-1)
+    lo: float = 1.0
+    hi: float = total ** (1.0 / (n - 1))  # the sum is at least q^(n-1)
     for _ in range(200):
         mid = 0.5 * (lo + hi)
         if (mid**n - 1.0) / (mid - 1.0) < total:

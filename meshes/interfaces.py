@@ -11,13 +11,17 @@ from __future__ import annotations
 import dolfinx.mesh
 import numpy as np
 from dolfinx import fem
+from numpy.typing import NDArray
 
 from meshes import tags
 from meshes.resolution import MeshError
 from meshes.stack import StackMesh
 
+# (lower, upper): indices on the two sides of an interface, lower[i] coincident with upper[i]
+NodePairs = tuple[NDArray[np.int32], NDArray[np.int32]]
 
-def facet_nodes(mesh: dolfinx.mesh.Mesh, facets: np.ndarray) -> np.ndarray:
+
+def facet_nodes(mesh: dolfinx.mesh.Mesh, facets: NDArray[np.int32]) -> NDArray[np.int32]:
     """Geometry nodes of each facet, shape (len(facets), nodes per facet): ends, then middle."""
     tdim = mesh.topology.dim
     mesh.topology.create_connectivity(tdim - 1, tdim)
@@ -36,12 +40,12 @@ def facet_nodes(mesh: dolfinx.mesh.Mesh, facets: np.ndarray) -> np.ndarray:
     return np.array(rows, dtype=np.int32).reshape(-1, width)
 
 
-def tagged_nodes(stack: StackMesh, tag: int) -> np.ndarray:
+def tagged_nodes(stack: StackMesh, tag: int) -> NDArray[np.int32]:
     """Sorted geometry node indices of all facets with this facet tag (on this process)."""
     return np.unique(facet_nodes(stack.mesh, stack.facet_tags.find(tag)))
 
 
-def interface_pairs(stack: StackMesh, k: int) -> tuple[np.ndarray, np.ndarray]:
+def interface_pairs(stack: StackMesh, k: int) -> NodePairs:
     """(lower, upper): geometry nodes of interface k, lower[i] coincident with upper[i].
 
     Sorted by x. Serial use: in parallel only pairs whose both nodes are on this process are
@@ -56,12 +60,12 @@ def interface_pairs(stack: StackMesh, k: int) -> tuple[np.ndarray, np.ndarray]:
     return lower, upper
 
 
-def _sorted_by_x(stack: StackMesh, nodes: np.ndarray) -> np.ndarray:
+def _sorted_by_x(stack: StackMesh, nodes: NDArray[np.int32]) -> NDArray[np.int32]:
     x = stack.mesh.geometry.x[nodes]
     return nodes[np.lexsort((x[:, 1], x[:, 0]))]
 
 
-def interface_dof_pairs(space: fem.FunctionSpace, stack: StackMesh, k: int) -> tuple:
+def interface_dof_pairs(space: fem.FunctionSpace, stack: StackMesh, k: int) -> NodePairs:
     """(lower, upper): dofs (block indices for a vector space) of interface k, paired.
 
     ``space`` is a Lagrange space on ``stack.mesh`` (any degree). Sorted by x; lower[i] and

@@ -15,6 +15,7 @@ import shutil
 import uuid
 from dataclasses import asdict, fields
 from pathlib import Path
+from typing import Any
 
 import gmsh
 from dolfinx.io import XDMFFile
@@ -40,7 +41,7 @@ def cache_key(specimen: Specimen, resolution: Resolution) -> str:
 def cached_stack(
     specimen: Specimen,
     resolution: Resolution = DEFAULT_RESOLUTION,
-    cache_dir: str | os.PathLike = "cache/meshes",
+    cache_dir: str | os.PathLike[str] = "cache/meshes",
     comm: MPI.Comm = MPI.COMM_WORLD,
 ) -> StackMesh:
     """The stack mesh from ``cache_dir/<cache_key>/``, built and written there if absent."""
@@ -54,7 +55,7 @@ def cached_stack(
 
 def write_mesh(
     source: StackMesh | Specimen,
-    folder: str | os.PathLike,
+    folder: str | os.PathLike[str],
     resolution: Resolution | None = None,
     comm: MPI.Comm | None = None,
 ) -> StackMesh:
@@ -98,7 +99,7 @@ def write_mesh(
 
 
 def read_stack(
-    folder: str | os.PathLike,
+    folder: str | os.PathLike[str],
     specimen: Specimen | None = None,
     resolution: Resolution | None = None,
     comm: MPI.Comm = MPI.COMM_WORLD,
@@ -117,7 +118,7 @@ def read_stack(
     return stack_mesh(mesh, ct, ft, specimen, resolution)
 
 
-def read_msh(path: str | os.PathLike, comm: MPI.Comm = MPI.COMM_WORLD) -> MeshAndTags:
+def read_msh(path: str | os.PathLike[str], comm: MPI.Comm = MPI.COMM_WORLD) -> MeshAndTags:
     """(mesh, cell_tags, facet_tags) from a .msh read on rank 0.
 
     DOLFINx 0.5.2's ``gmshio.read_from_msh`` is broken (it finalises gmsh, then returns an
@@ -126,14 +127,14 @@ def read_msh(path: str | os.PathLike, comm: MPI.Comm = MPI.COMM_WORLD) -> MeshAn
     return mesh_from_rank0(comm, lambda: gmsh.merge(str(path)))
 
 
-def _parameters(specimen: Specimen, resolution: Resolution) -> dict:
+def _parameters(specimen: Specimen, resolution: Resolution) -> dict[str, Any]:
     geometry = {name: getattr(specimen, name) for name in GEOMETRY_FIELDS}
     mesh_resolution = asdict(resolution) | {"refined_length": resolution.fine_length}
     return {"format": FORMAT_VERSION, "specimen": geometry, "resolution": mesh_resolution}
 
 
 def _make_tmp(folder: Path, comm: MPI.Comm) -> Path:
-    name = comm.bcast(f".tmp-{uuid.uuid4().hex}" if comm.rank == 0 else None, root=0)
+    name: str = comm.bcast(f".tmp-{uuid.uuid4().hex}" if comm.rank == 0 else None, root=0)
     tmp = folder / name
     if comm.rank == 0:
         tmp.mkdir(parents=True)

@@ -19,7 +19,7 @@ def default_exaggeration(stack: StackMesh) -> float:
 
 def plot_mesh(
     stack: StackMesh,
-    png_path: str | os.PathLike,
+    png_path: str | os.PathLike[str],
     exaggerate_y: float | None = None,
     window_size: tuple[int, int] = (1600, 600),
 ) -> None:
@@ -44,8 +44,9 @@ def plot_mesh(
     plotter.add_text(
         f"{stack.specimen.n_layers} layers, y x {scale:.3g}", font_size=10, position="upper_left"
     )
+    # pyvista 0.49 types view_xy through a decorator that mypy reads as needing ``self``
     plotter.view_xy()  # type: ignore[call-arg]
-    plotter.camera.tight(padding=0.05, adjust_render_window=False)  # type: ignore[call-arg]
+    plotter.camera.tight(padding=0.05, adjust_render_window=False)
     plotter.screenshot(str(png_path))
     plotter.close()
 

@@ -21,6 +21,11 @@ class Resolution:
     ``refined_length`` applies at the load point (x = 0) and at the support (x = L/2); the size
     grows geometrically to ``element_length`` over ``refinement_radius``. ``None`` means
     ``element_length / 4``.
+
+    The defaults are the paper suite's mesh. Why: order 2 (Q2) represents pure bending exactly,
+    so one element per layer is enough; 1 mm along x is converged for the paper cases and the
+    graded zones save Newton iterations (docs/experiments.md, "Mesh"); the half model, because
+    the three-point bending test is symmetric about x = 0.
     """
 
     elements_per_layer: int = 1  # quads through each layer's thickness (>= 1)
@@ -91,9 +96,9 @@ def _check_number(name: str, value: object) -> None:
         raise MeshError(f"{name} must be finite, got {value}")
 
 
-def _check_positive(name: str, value: object) -> None:
+def _check_positive(name: str, value: float) -> None:
     _check_number(name, value)
-    if value <= 0:  # type: ignore[operator]
+    if value <= 0:
         raise MeshError(f"{name} must be > 0, got {value}")
 
 

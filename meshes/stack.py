@@ -15,8 +15,9 @@ from analytic.specimen import Specimen
 from meshes.gmsh_model import build_model, gmsh_session
 from meshes.resolution import DEFAULT_RESOLUTION, MeshError, Resolution, check_against
 
-try:  # the MeshTags class: DOLFINx >= 0.6 / 0.5
-    from dolfinx.mesh import MeshTags  # type: ignore[attr-defined]
+# The class of the cell and facet tags: dolfinx.mesh.MeshTags (DOLFINx >= 0.6) or MeshTags_int32.
+try:
+    from dolfinx.mesh import MeshTags  # type: ignore[attr-defined]  # not in DOLFINx 0.5
 except ImportError:
     from dolfinx.cpp.mesh import MeshTags_int32 as MeshTags
 
