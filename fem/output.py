@@ -6,8 +6,9 @@ Files written by ``write_result(result, folder)``:
   (total load, 2 x reaction x b), iterations, cuts, the relative residual the step was accepted
   at and the rule that accepted it ("rtol" or "stalled"), energies [N mm] and the share of
   each interface's pairs between the supports that slip in the step;
-- ``run.json``: parameters, mesh, solver settings, per-step iterations, cuts, residual and
-  rule, wall time, timings, software versions;
+- ``run.json``: parameters, mesh, solver settings, per step the iterations, cuts, accepted
+  residual and rule, the accepted attempt's residual history and its stick/slip/open status
+  changes per iteration (a crawl is visible there), wall time, timings, software versions;
 - ``fields_step{i:04d}.csv``: per-pair interface fields along x at the kept steps: slip
   (tangential gap), plastic slip, t_T / (mu p_N), p_N, normal gap, status (0 stick, 1 slip,
   2 open);
@@ -105,6 +106,8 @@ def run_record(result: FEResult) -> dict[str, Any]:
         "cuts": result.cuts.tolist(),
         "residual": result.residual.tolist(),
         "rule": list(map(str, result.rule)),
+        "residual_history": [list(h) for h in result.residual_history],
+        "status_changes": [list(c) for c in result.status_changes],
     }
     it = result.iterations[1:]
     record["summary"] = {

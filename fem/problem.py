@@ -23,7 +23,7 @@ from petsc4py import PETSc
 
 from fem import bulk
 from fem.configuration import Configuration, ThreePointBending
-from fem.contact import ContactLaw, ContactLawFactory
+from fem.contact import ContactLaw, ContactLawFactory, slip_status
 from fem.interface import NodePairs, TangentPattern, assemble_residual, pairs_from_lines
 from fem.laws import contact_law_factory
 from fem.settings import DEFAULT_SETTINGS, SolverSettings
@@ -120,6 +120,8 @@ class StackProblem:
         self._tangent_pattern = TangentPattern.of(self.pairs, self.n_dofs)
         self._A0 = self._constant_part(vacuum_tangent)
         self.boundary = self.configuration.boundary_dofs(self.V, self.coords, stack.facet_tags)
+        # per pair 0 stick, 1 slip, 2 open, as the last Jacobian linearised it
+        self.last_status = np.zeros(self.pairs.size, dtype=np.int64)
 
     # --- setup ---------------------------------------------------------------------------
     def _vacuum_facets(self, loading: Loading) -> Any:
@@ -199,6 +201,7 @@ class StackProblem:
         fem_petsc.assemble_matrix(A, self._J)
         A.assemble(PETSc.Mat.AssemblyType.FLUSH)
         response = self.law.evaluate(u, state, limit_sticks=limit_sticks)
+        self.last_status = slip_status(response)
         pattern = self._tangent_pattern
         if pattern.indices.size:
             A.setValuesCSR(

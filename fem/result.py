@@ -28,6 +28,10 @@ class FEResult:
     cuts: np.ndarray  # increment bisections before the step was accepted
     residual: np.ndarray  # |R_free| / force scale the step was accepted at
     rule: np.ndarray  # what accepted it: "rtol" or "stalled" (``fem.solver.NewtonSolver.solve``)
+    # per step, the accepted attempt's relative residual after each iteration (the first
+    # before any correction) and the pairs that changed stick/slip/open status per iteration
+    residual_history: tuple[tuple[float, ...], ...]
+    status_changes: tuple[tuple[int, ...], ...]
     work: np.ndarray
     pressure_work: np.ndarray
     strain_energy: np.ndarray

@@ -48,6 +48,8 @@ class NewtonReport:
     iterations: int
     residuals: tuple[float, ...]
     rule: str  # what accepted the solution: "rtol", "stalled" (see ``solve``); "" if none
+    # per Jacobian after the first: pairs whose stick/slip/open status changed since the last
+    status_changes: tuple[int, ...]
     u: np.ndarray = field(repr=False)
     R: np.ndarray = field(repr=False)  # residual at u (reactions at the prescribed dofs)
 
@@ -100,6 +102,8 @@ class NewtonSolver:
         bc_dofs = np.asarray(bc_dofs, dtype=np.int32)
         R = self._residual(u, state)
         history: list[float] = []
+        changes: list[int] = []
+        status: np.ndarray | None = None
         step_norm = np.inf
         for it in range(s.max_iterations + 1):
             remaining = bc_values - u[bc_dofs]
@@ -110,12 +114,17 @@ class NewtonSolver:
             # round-off floor of stiff penalties: a vanishing correction is convergence too
             stalled = res <= 100 * s.rtol * scale and step_norm <= s.utol
             if (done or stalled) and not np.any(remaining):
-                return NewtonReport(True, it, tuple(history), "rtol" if done else "stalled", u, R)
+                rule = "rtol" if done else "stalled"
+                return NewtonReport(True, it, tuple(history), rule, tuple(changes), u, R)
             if it == s.max_iterations or not np.isfinite(res):
                 break
             if _diverging(history, s.divergence_ratio):
                 break  # the residual runs away: let the path cut the increment now
             dx = self._direction(u, state, R, bc_dofs, remaining, reversal and it == 0)
+            new_status = self.problem.last_status
+            if status is not None:
+                changes.append(int(np.count_nonzero(new_status != status)))
+            status = new_status
             u_old = u
             u, R = self._line_search(u, state, R, dx, free)
             step_norm = float(np.max(np.abs(u - u_old), initial=0.0))
@@ -124,7 +133,7 @@ class NewtonSolver:
                 bc_values,
                 u[bc_dofs],
             )
-        return NewtonReport(False, len(history) - 1, tuple(history), "", u, R)
+        return NewtonReport(False, len(history) - 1, tuple(history), "", tuple(changes), u, R)
 
     def _direction(
         self,
