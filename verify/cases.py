@@ -21,9 +21,10 @@ n_layers = 4
 [mesh]                # meshes.Resolution fields
 element_length = 0.5
 
-[solver]              # fem settings; w_max and unload describe the path
-w_max = 2.0
+[solver]              # fem settings (flat names); w_max, unload and field_deflections:
+w_max = 2.0           #   the path (default w_max: analytic.specimen.DEFAULT_W_MAX)
 unload = true
+k_tangent = 3000.0    # fem.settings.SolverSettings.from_flat checks these at load time
 
 [[check]]
 metric = "pre_slip_stiffness"   # see verify.compare.METRICS
@@ -36,12 +37,15 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from analytic.specimen import Specimen, SpecimenError, preset
+from analytic.specimen import DEFAULT_W_MAX, Specimen, SpecimenError, preset
+from fem.settings import SettingsError, SolverSettings
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 SUITES = ("quick", "paper")
@@ -49,6 +53,8 @@ EXPECT = ("pass", "finding")
 # Specimen fields a study may vary. A case's ``sweep`` names one; the report groups it with every
 # case whose specimen and path differ from its own in that field only (``verify.studies``).
 SWEEPS = ("n_layers", "pressure", "friction", "overhang")
+# [solver] keys that describe the load path (``CasePath``); the others are fem settings
+PATH_KEYS = ("w_max", "unload", "field_deflections")
 
 
 class CaseError(ValueError):
@@ -72,7 +78,63 @@ class Check:
 
 
 @dataclass(frozen=True)
+class CasePath:
+    """The load path of a case: load to ``w_max`` [mm], keep the interface fields at
+    ``field_deflections`` (each in (0, w_max) mm) and, if ``unload``, unload to zero load."""
+
+    w_max: float = DEFAULT_W_MAX
+    unload: bool = True
+    field_deflections: tuple[float, ...] = ()
+
+    @classmethod
+    def from_table(cls, table: Mapping[str, Any], where: str) -> CasePath:
+        """The path keys of a ``[solver]`` table, checked (``CaseError`` naming the key)."""
+        w_max = table.get("w_max", DEFAULT_W_MAX)
+        if not (_is_number(w_max) and math.isfinite(w_max) and w_max > 0):
+            raise CaseError(
+                f"{where}: [solver] w_max must be a finite number > 0 mm, got {w_max!r}"
+            )
+        unload = table.get("unload", True)
+        if not isinstance(unload, bool):
+            raise CaseError(f"{where}: [solver] unload must be true or false, got {unload!r}")
+        fields_at = table.get("field_deflections", [])
+        if not isinstance(fields_at, list | tuple) or not all(map(_is_number, fields_at)):
+            raise CaseError(
+                f"{where}: [solver] field_deflections must be a list of deflections [mm], "
+                f"got {fields_at!r}"
+            )
+        bad = [w for w in fields_at if not 0 < w < w_max]
+        if bad:
+            raise CaseError(
+                f"{where}: [solver] field_deflections must each be in (0, w_max = {w_max:g}) mm, "
+                f"got {bad}"
+            )
+        return cls(float(w_max), unload, tuple(float(w) for w in fields_at))
+
+
+def _is_number(x: object) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)
+
+
+def solver_settings(table: Mapping[str, Any], where: str) -> SolverSettings:
+    """The fem settings of a ``[solver]`` table (its keys but the path's), checked."""
+    flat = {k: v for k, v in table.items() if k not in PATH_KEYS}
+    for key, value in flat.items():  # one by one, so that the message names the key
+        try:
+            SolverSettings.from_flat(**{key: value})
+        except SettingsError as err:
+            raise CaseError(f"{where}: [solver] {key}: {err}") from None
+    try:
+        return SolverSettings.from_flat(**flat)
+    except SettingsError as err:  # a combination (e.g. min_increment > max_increment)
+        raise CaseError(f"{where}: [solver] {err}") from None
+
+
+@dataclass(frozen=True)
 class Case:
+    """A verification case. ``mesh`` and ``solver`` are the tables as written (the FE inputs
+    and cache key are made of them); ``load_path`` and ``settings`` are their checked forms."""
+
     name: str
     study: str
     claim: str
@@ -81,16 +143,22 @@ class Case:
     mesh: dict[str, Any]
     solver: dict[str, Any]
     checks: tuple[Check, ...]
-    path: Path | None = field(default=None, compare=False)
+    path: Path | None = field(default=None, compare=False)  # the case file
     sweep: str | None = None  # the study's varied Specimen field; not an FE input (not in key())
+    load_path: CasePath = CasePath()
+    settings: SolverSettings = field(default_factory=SolverSettings)
 
     @property
     def w_max(self) -> float:
-        return float(self.solver.get("w_max", 8.0))
+        return self.load_path.w_max
 
     @property
     def unload(self) -> bool:
-        return bool(self.solver.get("unload", True))
+        return self.load_path.unload
+
+    @property
+    def field_deflections(self) -> tuple[float, ...]:
+        return self.load_path.field_deflections
 
     def inputs(self) -> dict[str, Any]:
         """What determines the FE result (the cache key is made of it)."""
@@ -138,9 +206,8 @@ def load_case(path: str | Path) -> Case:
     if not checks:
         raise CaseError(f"{where}: a case needs at least one [[check]]")
     solver = dict(data.get("solver", {}))
-    w_max = solver.get("w_max", 8.0)
-    if not isinstance(w_max, int | float) or w_max <= 0:
-        raise CaseError(f"{where}: [solver] w_max must be > 0 mm, got {w_max!r}")
+    load_path = CasePath.from_table(solver, where)
+    settings = solver_settings(solver, where)
     return Case(
         name=head["name"],
         study=str(head.get("study", "")),
@@ -152,6 +219,8 @@ def load_case(path: str | Path) -> Case:
         checks=tuple(checks),
         path=path,
         sweep=sweep,
+        load_path=load_path,
+        settings=settings,
     )
 
 

@@ -16,37 +16,37 @@ import numpy as np
 from .cases import Case
 from .compare import FECurve
 
-# [solver] keys that describe the path, not fem.SolverSettings
-PATH_KEYS = ("w_max", "unload", "field_deflections")
-SLIP_ONSET_FRACTION = 0.5  # slipped once half its span slips (= fem onset_fraction)
 
-
-def slip_onset(w: np.ndarray, loading: np.ndarray, slip_fraction: np.ndarray) -> dict[int, float]:
-    """Deflection at which each interface first slips over half its length between supports.
+def slip_onset(
+    w: np.ndarray, loading: np.ndarray, slip_fraction: np.ndarray, fraction: float
+) -> dict[int, float]:
+    """Deflection at which each interface first slips over ``fraction`` of its length between
+    load point and support (the case's ``PathSettings.onset_fraction``, whose crossing the
+    solver locates).
 
     ``slip_fraction`` is (steps, n-1) in mesh order (from the bottom); the result is keyed by
-    interface from the top. The crossing of ``SLIP_ONSET_FRACTION`` is interpolated linearly
-    between the two loading steps that bracket it.
+    interface from the top. The crossing of ``fraction`` is interpolated linearly between the
+    two loading steps that bracket it.
     """
     n_int = slip_fraction.shape[1]
     steps = np.flatnonzero(loading)
     onset = {}
     for k in range(n_int):
         frac = slip_fraction[steps, k]
-        hit = np.flatnonzero(frac >= SLIP_ONSET_FRACTION)
+        hit = np.flatnonzero(frac >= fraction)
         if not hit.size:
             continue
         i = hit[0]
         w_on = float(w[steps[i]])
         if i > 0 and frac[i] > frac[i - 1]:
-            t = (SLIP_ONSET_FRACTION - frac[i - 1]) / (frac[i] - frac[i - 1])
+            t = (fraction - frac[i - 1]) / (frac[i] - frac[i - 1])
             w_on = float(w[steps[i - 1]] + t * (w[steps[i]] - w[steps[i - 1]]))
         onset[n_int - k] = w_on
     return onset
 
 
-def fe_curve(result: Any, n_layers: int) -> FECurve:
-    """The comparison's view of a ``fem.FEResult``."""
+def fe_curve(result: Any, onset_fraction: float) -> FECurve:
+    """The comparison's view of a ``fem.FEResult``; slip onsets at ``onset_fraction``."""
     phase = np.asarray(result.phase)
     unloading = phase == "unload"
     loading = phase == "load"
@@ -63,7 +63,7 @@ def fe_curve(result: Any, n_layers: int) -> FECurve:
         np.asarray(result.w, dtype=float),
         np.asarray(result.F, dtype=float),
         unloading,
-        slip_onset(np.asarray(result.w), loading, np.asarray(result.slip_fraction)),
+        slip_onset(np.asarray(result.w), loading, np.asarray(result.slip_fraction), onset_fraction),
         meta,
     )
 
@@ -72,14 +72,12 @@ def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) 
     """Mesh and solve ``case`` on this process alone (MPI.COMM_SELF); outputs go to ``work``."""
     from mpi4py import MPI
 
+    import fem.output
     import fem.path
-    import fem.settings
     import meshes
 
     resolution = meshes.Resolution(**case.mesh)
-    settings = fem.settings.SolverSettings(
-        **{k: v for k, v in case.solver.items() if k not in PATH_KEYS}
-    )
+    settings = case.settings  # the [solver] table but the path, checked when it was loaded
     stack = meshes.build_stack(case.specimen, resolution, comm=MPI.COMM_SELF)
     progress(f"[{case.name}] mesh: {stack.mesh.topology.index_map(2).size_local} cells")
 
@@ -94,10 +92,8 @@ def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) 
         settings,
         w_max=case.w_max,
         progress=report,
-        field_deflections=tuple(case.solver.get("field_deflections", ())),
+        field_deflections=case.field_deflections,
         unload=case.unload,
     )
-    writer = getattr(fem, "write_result", None)
-    if writer is not None:
-        writer(result, work / "fe", images=True)
-    return fe_curve(result, case.specimen.n_layers)
+    fem.output.write_result(result, work / "fe", images=True)
+    return fe_curve(result, settings.path.onset_fraction)

@@ -18,7 +18,8 @@ import analytic
 
 from .compare import FECurve
 from .io import write_csv
-from .studies import checked, load_at_w_max, loop_energy, specimen_of
+from .records import CaseRecord
+from .studies import checked, load_at_w_max, loop_energy
 
 COLUMNS = (
     "case",
@@ -39,15 +40,15 @@ COLUMNS = (
 )
 
 
-def ratio_of(record: dict[str, Any], label: str) -> float:
+def ratio_of(record: CaseRecord, label: str) -> float:
     """FE / model of the record's check with this label (nan if it was not computed)."""
     pair = checked(record, label)
     return pair[0] / pair[1] if pair and pair[1] else float("nan")
 
 
-def max_excess_over_clamped(record: dict[str, Any], fe: FECurve) -> float:
+def max_excess_over_clamped(record: CaseRecord, fe: FECurve) -> float:
     """max (F_FE / F_clamped - 1) on the loading branch past the model's first slip."""
-    spec = specimen_of(record)
+    spec = record.specimen
     w, F = fe.loading
     past = w > analytic.first_slip_deflection(spec)
     if not past.any():
@@ -56,13 +57,13 @@ def max_excess_over_clamped(record: dict[str, Any], fe: FECurve) -> float:
     return float(np.max(F[past] / model - 1.0))
 
 
-def overview_row(record: dict[str, Any], fe: FECurve | None) -> dict[str, Any]:
+def overview_row(record: CaseRecord, fe: FECurve | None) -> dict[str, Any]:
     """The record's row; the FE columns are nan when it has no FE curve."""
     nan = float("nan")
-    meta = record.get("fe_meta") or {}
+    meta = record.fe_meta
     row: dict[str, Any] = {
-        "case": record["name"],
-        "status": record["status"],
+        "case": record.name,
+        "status": record.status,
         "pre_slip_K_ratio": ratio_of(record, "pre_slip_stiffness vs clamped"),
         "first_slip_F_ratio": ratio_of(record, "first_slip_load vs clamped"),
         "first_slip_w_ratio": ratio_of(record, "first_slip_deflection vs clamped"),
@@ -80,9 +81,9 @@ def overview_row(record: dict[str, Any], fe: FECurve | None) -> dict[str, Any]:
 
 
 def overview_rows(
-    records: Sequence[dict[str, Any]], curves: Mapping[str, FECurve]
+    records: Sequence[CaseRecord], curves: Mapping[str, FECurve]
 ) -> list[dict[str, Any]]:
-    return [overview_row(r, curves.get(r["name"])) for r in records]
+    return [overview_row(r, curves.get(r.name)) for r in records]
 
 
 def write_overview(out: Path, rows: Sequence[dict[str, Any]]) -> Path:

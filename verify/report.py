@@ -17,6 +17,7 @@ from typing import Any
 
 from .io import atomic_write_text
 from .overview import html_overview, markdown_overview
+from .records import CaseRecord, CheckRecord
 from .studies import AXIS, Study
 
 
@@ -24,41 +25,32 @@ from .studies import AXIS, Study
 class ReportContent:
     """What a report says: the per-case records, findings and the cross-case sections."""
 
-    records: list[dict[str, Any]]
+    records: Sequence[CaseRecord]
     title: str
     notes: Sequence[str] = ()  # findings stated before the per-case ones
     studies: Sequence[Study] = ()  # ``verify.studies.write_studies``
     overview: Sequence[dict[str, Any]] = ()  # ``verify.overview.overview_rows``
 
 
-def read_records(out: Path, names: list[str] | None = None) -> list[dict[str, Any]]:
+def read_records(out: Path, names: list[str] | None = None) -> list[CaseRecord]:
     """Records of the named cases (all found, if None); a missing one is reported as such."""
     folder = out / "cases"
     if names is None:
-        paths = sorted(folder.glob("*/case.json"))
-        return [json.loads(p.read_text()) for p in paths]
+        return [_read(p) for p in sorted(folder.glob("*/case.json"))]
     records = []
     for name in names:
         p = folder / name / "case.json"
-        if p.is_file():
-            records.append(json.loads(p.read_text()))
-        else:
-            records.append(
-                {
-                    "name": name,
-                    "status": "missing",
-                    "message": "no record: not run",
-                    "checks": [],
-                    "claim": "",
-                    "study": "",
-                }
-            )
+        records.append(_read(p) if p.is_file() else CaseRecord.missing(name))
     return records
 
 
-def verdict(records: list[dict[str, Any]]) -> bool:
+def _read(path: Path) -> CaseRecord:
+    return CaseRecord.from_json(json.loads(path.read_text()), where=str(path))
+
+
+def verdict(records: Sequence[CaseRecord]) -> bool:
     """True when every case ran and no check that must pass failed."""
-    return bool(records) and all(r["status"] == "pass" for r in records)
+    return bool(records) and all(r.status == "pass" for r in records)
 
 
 def _fmt(x: Any) -> str:
@@ -69,29 +61,29 @@ def _fmt(x: Any) -> str:
     return str(x)
 
 
-def _measured(c: dict[str, Any]) -> str:
+def _measured(c: CheckRecord) -> str:
     """One check's numbers in words: FE vs model and the error against its tolerance."""
-    if c["kind"] == "minimum":
-        return f"{_fmt(c['fe'])}, required >= {_fmt(c['tolerance'])}"
+    if c.kind == "minimum":
+        return f"{_fmt(c.fe)}, required >= {_fmt(c.tolerance)}"
     return (
-        f"FE {_fmt(c['fe'])} vs model {_fmt(c['model'])} ({c['kind']} error {_fmt(c['error'])}, "
-        f"tolerance {_fmt(c['tolerance'])})"
+        f"FE {_fmt(c.fe)} vs model {_fmt(c.model)} ({c.kind} error {_fmt(c.error)}, "
+        f"tolerance {_fmt(c.tolerance)})"
     )
 
 
-def _findings(records: list[dict[str, Any]]) -> list[str]:
+def _findings(records: Sequence[CaseRecord]) -> list[str]:
     lines = []
     for r in records:
-        for c in r.get("checks", []):
-            if c["status"] == "finding":
+        for c in r.checks:
+            if c.status == "finding":
                 lines.append(
-                    f"{r['name']}: {c['label']}: {_measured(c)} - a known disagreement "
+                    f"{r.name}: {c.label}: {_measured(c)} - a known disagreement "
                     "(expect = finding), not a failure"
                 )
-            elif c["status"] == "FAIL":
-                lines.append(f"**FAIL** {r['name']}: {c['label']}: {_measured(c)}")
-        if r["status"] in ("error", "missing"):
-            lines.append(f"**{r['status'].upper()}** {r['name']}: {r.get('message', '')}")
+            elif c.status == "FAIL":
+                lines.append(f"**FAIL** {r.name}: {c.label}: {_measured(c)}")
+        if r.status in ("error", "missing"):
+            lines.append(f"**{r.status.upper()}** {r.name}: {r.message}")
     return lines
 
 
@@ -158,7 +150,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     records, title, notes = content.records, content.title, list(content.notes)
     studies, overview = content.studies, content.overview
     ok = verdict(records)
-    n_pass = sum(r["status"] == "pass" for r in records)
+    n_pass = sum(r.status == "pass" for r in records)
     out = [
         f"# {title}",
         "",
@@ -173,27 +165,25 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     out += markdown_studies(studies, out_dir)
     out += ["## Cases", "", "| case | study | status | time [s] |", "|---|---|---|---|"]
     for r in records:
-        out.append(
-            f"| {r['name']} | {r.get('study', '')} | {r['status']} | {_fmt(r.get('seconds'))} |"
-        )
+        out.append(f"| {r.name} | {r.study} | {r.status} | {_fmt(r.seconds)} |")
     out.append("")
     for r in records:
-        out += [f"### {r['name']} ({r['status']})", "", f"Claim: {r.get('claim', '')}", ""]
-        if r.get("message"):
-            out += [f"Message: `{r['message']}`", ""]
-        if r.get("checks"):
+        out += [f"### {r.name} ({r.status})", "", f"Claim: {r.claim}", ""]
+        if r.message:
+            out += [f"Message: `{r.message}`", ""]
+        if r.checks:
             out += [
                 "| check | FE | model | error | tolerance | status |",
                 "|---|---|---|---|---|---|",
             ]
-            for c in r["checks"]:
+            for c in r.checks:
                 out.append(
-                    f"| {c['label']} | {_fmt(c['fe'])} | {_fmt(c['model'])} | {_fmt(c['error'])} "
-                    f"({c['kind']}) | {_fmt(c['tolerance'])} | {c['status']} |"
+                    f"| {c.label} | {_fmt(c.fe)} | {_fmt(c.model)} | {_fmt(c.error)} "
+                    f"({c.kind}) | {_fmt(c.tolerance)} | {c.status} |"
                 )
             out.append("")
-        for png in sorted((out_dir / "cases" / r["name"]).glob("*.png")):
-            out += [f"![{png.stem}](cases/{r['name']}/{png.name})", ""]
+        for png in sorted((out_dir / "cases" / r.name).glob("*.png")):
+            out += [f"![{png.stem}](cases/{r.name}/{png.name})", ""]
     return "\n".join(out) + "\n"
 
 
@@ -248,25 +238,23 @@ def html_page(content: ReportContent, out: Path) -> str:
         parts += ["<h2>Overview</h2>", f"<p>{e(OVERVIEW_INTRO)}</p>"] + html_overview(overview)
     parts += html_studies(studies)
     for r in records:
-        parts.append(
-            f"<h2>{e(r['name'])} <span class='{e(r['status'])}'>{e(r['status'])}</span></h2>"
-        )
-        parts.append(f"<p><b>{e(r.get('study', ''))}</b> {e(r.get('claim', ''))}</p>")
-        if r.get("message"):
-            parts.append(f"<pre>{e(r['message'])}</pre>")
-        if r.get("checks"):
+        parts.append(f"<h2>{e(r.name)} <span class='{e(r.status)}'>{e(r.status)}</span></h2>")
+        parts.append(f"<p><b>{e(r.study)}</b> {e(r.claim)}</p>")
+        if r.message:
+            parts.append(f"<pre>{e(r.message)}</pre>")
+        if r.checks:
             parts.append(
                 "<table><tr><th>check</th><th>FE</th><th>model</th><th>error</th>"
                 "<th>tolerance</th><th>status</th></tr>"
             )
-            for c in r["checks"]:
+            for c in r.checks:
                 parts.append(
-                    f"<tr><td>{e(c['label'])}</td><td>{_fmt(c['fe'])}</td><td>{_fmt(c['model'])}</td>"
-                    f"<td>{_fmt(c['error'])} ({c['kind']})</td><td>{_fmt(c['tolerance'])}</td>"
-                    f"<td class='{e(c['status'])}'>{e(c['status'])}</td></tr>"
+                    f"<tr><td>{e(c.label)}</td><td>{_fmt(c.fe)}</td><td>{_fmt(c.model)}</td>"
+                    f"<td>{_fmt(c.error)} ({c.kind})</td><td>{_fmt(c.tolerance)}</td>"
+                    f"<td class='{e(c.status)}'>{e(c.status)}</td></tr>"
                 )
             parts.append("</table>")
-        folder = out / "cases" / r["name"]
+        folder = out / "cases" / r.name
         for png in sorted(folder.glob("*.png")):
             parts.append(_img(png))
     parts.append("</body></html>")

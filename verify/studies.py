@@ -27,15 +27,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import analytic  # noqa: E402
-from analytic import Specimen  # noqa: E402
 
 from .cases import Check  # noqa: E402
 from .compare import METRICS, FECurve  # noqa: E402
 from .fe_store import has_fe, load_fe  # noqa: E402
 from .io import write_csv  # noqa: E402
+from .records import CaseRecord  # noqa: E402
 
 HYPOTHESES = ("clamped", "simply_supported")
-WITH_FE = ("pass", "FAIL")  # record statuses of a case whose FE result exists
 
 
 @dataclass(frozen=True)
@@ -68,7 +67,7 @@ class Sweep:
 
     name: str
     field: str
-    members: tuple[dict[str, Any], ...]
+    members: tuple[CaseRecord, ...]
 
 
 @dataclass(frozen=True)
@@ -83,43 +82,34 @@ class Study:
     notes: tuple[str, ...]
 
 
-def specimen_of(record: dict[str, Any]) -> Specimen:
-    return Specimen.from_dict(record["inputs"]["specimen"])
+def sweep_value(record: CaseRecord, field: str) -> float:
+    return float(getattr(record.specimen, field))
 
 
-def w_max_of(record: dict[str, Any]) -> float:
-    return float(record["inputs"]["solver"].get("w_max", 8.0))
-
-
-def sweep_value(record: dict[str, Any], field: str) -> float:
-    return float(record["inputs"]["specimen"][field])
-
-
-def fixed_inputs(record: dict[str, Any], field: str) -> str:
+def fixed_inputs(record: CaseRecord, field: str) -> str:
     """What a sweep over ``field`` keeps equal: the specimen without it and the path."""
-    spec = {k: v for k, v in record["inputs"]["specimen"].items() if k != field}
-    solver = record["inputs"]["solver"]
-    path = {"w_max": w_max_of(record), "unload": bool(solver.get("unload", True))}
+    spec = {k: v for k, v in record.specimen.as_dict().items() if k != field}
+    path = {"w_max": record.path.w_max, "unload": record.path.unload}
     return json.dumps({"specimen": spec, "path": path}, sort_keys=True)
 
 
-def sweep_groups(records: Sequence[dict[str, Any]], sweeps: Mapping[str, str]) -> list[Sweep]:
+def sweep_groups(records: Sequence[CaseRecord], sweeps: Mapping[str, str]) -> list[Sweep]:
     """The sweeps the records open (``sweeps``: case name -> field), each with all its members.
 
     Members with the same value as another are dropped, a case declaring the sweep kept first.
     """
-    known = [r for r in records if "inputs" in r]
+    known = [r for r in records if r.inputs is not None]
     groups: dict[tuple[str, str], Sweep] = {}
     for opener in known:
-        field = sweeps.get(opener["name"])
+        field = sweeps.get(opener.name)
         if field is None or (field, fixed_inputs(opener, field)) in groups:
             continue
         if field not in AXIS:
-            raise ValueError(f"{opener['name']}: unknown sweep field {field!r}")
+            raise ValueError(f"{opener.name}: unknown sweep field {field!r}")
         key = fixed_inputs(opener, field)
         same = [r for r in known if fixed_inputs(r, field) == key]
-        same.sort(key=lambda r: sweeps.get(r["name"]) != field)  # declarers first (stable)
-        by_value: dict[float, dict[str, Any]] = {}
+        same.sort(key=lambda r: sweeps.get(r.name) != field)  # declarers first (stable)
+        by_value: dict[float, CaseRecord] = {}
         for r in same:
             by_value.setdefault(sweep_value(r, field), r)
         count = sum(f == field for f, _ in groups)
@@ -128,27 +118,25 @@ def sweep_groups(records: Sequence[dict[str, Any]], sweeps: Mapping[str, str]) -
     return list(groups.values())
 
 
-def fe_curves(records: Sequence[dict[str, Any]], fe_dirs: Mapping[str, Path]) -> dict[str, FECurve]:
+def fe_curves(records: Sequence[CaseRecord], fe_dirs: Mapping[str, Path]) -> dict[str, FECurve]:
     """The FE curves of the records whose case has one (stored in ``fe_dirs[name]``)."""
     curves = {}
     for r in records:
-        folder = fe_dirs.get(r["name"])
-        if r["status"] in WITH_FE and folder is not None and has_fe(folder):
-            curves[r["name"]] = load_fe(folder)
+        folder = fe_dirs.get(r.name)
+        if r.has_fe and folder is not None and has_fe(folder):
+            curves[r.name] = load_fe(folder)
     return curves
 
 
-def checked(record: dict[str, Any], label: str) -> tuple[float, float] | None:
+def checked(record: CaseRecord, label: str) -> tuple[float, float] | None:
     """(FE, model) of the record's check with this label, if it was computed."""
-    for c in record.get("checks", []):
-        if c["label"] == label and c["fe"] is not None and c["model"] is not None:
-            return float(c["fe"]), float(c["model"])
-    return None
+    check = record.check(label)
+    return check.values if check is not None else None
 
 
-def load_at_w_max(record: dict[str, Any], fe: FECurve) -> dict[str, float]:
+def load_at_w_max(record: CaseRecord, fe: FECurve) -> dict[str, float]:
     """Load at the case's w_max [N]: FE and both models (Fig. 6)."""
-    spec, w = specimen_of(record), w_max_of(record)
+    spec, w = record.specimen, record.w_max
     try:
         out = {"fe": fe.load_at(w)}
     except ValueError:  # the FE curve stops short of w_max
@@ -160,12 +148,12 @@ def load_at_w_max(record: dict[str, Any], fe: FECurve) -> dict[str, float]:
     return out
 
 
-def loop_energy(record: dict[str, Any], fe: FECurve) -> dict[str, float]:
+def loop_energy(record: CaseRecord, fe: FECurve) -> dict[str, float]:
     """Hysteresis energy of the load-unload loop [N mm]: FE and both models (Fig. 4d-f).
 
     The models unload from the deflection the FE reached, as the ``energy`` check does.
     """
-    spec = specimen_of(record)
+    spec = record.specimen
     w_peak = float(fe.loading[0].max())
     out = {"fe": fe.loop_area() if fe.unloading.any() else float("nan")}
     for hyp in HYPOTHESES:
@@ -174,21 +162,21 @@ def loop_energy(record: dict[str, Any], fe: FECurve) -> dict[str, float]:
     return out
 
 
-def curve_error(record: dict[str, Any], fe: FECurve) -> dict[str, float]:
+def curve_error(record: CaseRecord, fe: FECurve) -> dict[str, float]:
     """RMS(F_FE - F_model) / max F_model on the loading branch, per model (Fig. 6)."""
-    spec, metric = specimen_of(record), METRICS["curve_error"]
+    spec, metric = record.specimen, METRICS["curve_error"]
     return {
         hyp: metric.compute(fe, spec, hyp, Check("curve_error", against=hyp))[0]
         for hyp in HYPOTHESES
     }
 
 
-def study_row(record: dict[str, Any], field: str, fe: FECurve) -> dict[str, Any]:
+def study_row(record: CaseRecord, field: str, fe: FECurve) -> dict[str, Any]:
     """One table row: the parameter, then FE and both models of each quantity."""
     row: dict[str, Any] = {
-        "case": record["name"],
-        field: record["inputs"]["specimen"][field],
-        "w_max_mm": w_max_of(record),
+        "case": record.name,
+        field: getattr(record.specimen, field),
+        "w_max_mm": record.w_max,
     }
     for quantity, unit, values in (
         ("load", "N", load_at_w_max(record, fe)),
@@ -203,7 +191,7 @@ def study_row(record: dict[str, Any], field: str, fe: FECurve) -> dict[str, Any]
 
 def study_title(sweep: Sweep) -> str:
     """E.g. "n = 8, 12, 16, 20 at p = 68 kPa, mu = 0.55, L_h = 40 mm, to w = 8 mm"."""
-    spec = specimen_of(sweep.members[0])
+    spec = sweep.members[0].specimen
     axis = AXIS[sweep.field]
     values = ", ".join(axis.show(sweep_value(r, sweep.field)) for r in sweep.members)
     unit = f" {axis.unit}" if axis.unit else ""
@@ -214,7 +202,7 @@ def study_title(sweep: Sweep) -> str:
         "overhang": f"L_h = {spec.overhang:g} mm",
     }
     rest = ", ".join(v for k, v in fixed.items() if k != sweep.field)
-    return f"{axis.symbol} = {values}{unit} at {rest}, to w = {w_max_of(sweep.members[0]):g} mm"
+    return f"{axis.symbol} = {values}{unit} at {rest}, to w = {sweep.members[0].w_max:g} mm"
 
 
 def _save(fig: Any, png: Path) -> Path:
@@ -230,12 +218,12 @@ def plot_sweep_curves(png: Path, sweep: Sweep, curves: Mapping[str, FECurve], ti
     """Overlaid load-unload curves: FE solid, clamped model dashed, simply supported dotted."""
     axis = AXIS[sweep.field]
     fig, ax = plt.subplots(figsize=(7.0, 4.8), dpi=110)
-    for i, r in enumerate(m for m in sweep.members if m["name"] in curves):
-        fe, color = curves[r["name"]], f"C{i}"
+    for i, r in enumerate(m for m in sweep.members if m.name in curves):
+        fe, color = curves[r.name], f"C{i}"
         value = f"{axis.symbol} = {axis.show(sweep_value(r, sweep.field))}"
         ax.plot(fe.w, fe.force, "-", color=color, lw=1.6, label=f"FE, {value}")
         for hyp, style in zip(HYPOTHESES, ("--", ":"), strict=True):
-            cycle = analytic.load_unload_cycle(specimen_of(r), float(fe.loading[0].max()), hyp)  # type: ignore[arg-type]
+            cycle = analytic.load_unload_cycle(r.specimen, float(fe.loading[0].max()), hyp)  # type: ignore[arg-type]
             w, f, _ = cycle.as_table()
             ax.plot(w, f, style, color=color, lw=1.1)
     ax.plot([], [], "k--", lw=1.1, label="model, clamped")
@@ -280,16 +268,16 @@ def plot_sweep_parameters(
 def write_study(folder: Path, sweep: Sweep, curves: Mapping[str, FECurve]) -> Study:
     """Table and plots of one sweep into ``folder``; skipped below two cases with FE data."""
     title = study_title(sweep)
-    with_fe = [r for r in sweep.members if r["name"] in curves]
+    with_fe = [r for r in sweep.members if r.name in curves]
     notes = [
-        f"{r['name']}: no FE data ({r['status']}), left out"
+        f"{r.name}: no FE data ({r.status}), left out"
         for r in sweep.members
-        if r["name"] not in curves
+        if r.name not in curves
     ]
     if len(with_fe) < 2:
         notes = [f"skipped: {len(with_fe)} of {len(sweep.members)} cases have FE data"]
         return Study(sweep, title, (), None, (), tuple(notes))
-    rows = tuple(study_row(r, sweep.field, curves[r["name"]]) for r in with_fe)
+    rows = tuple(study_row(r, sweep.field, curves[r.name]) for r in with_fe)
     table = write_csv(folder / "table.csv", rows=rows)
     images = (
         plot_sweep_curves(folder / "curves.png", sweep, curves, title),
@@ -300,7 +288,7 @@ def write_study(folder: Path, sweep: Sweep, curves: Mapping[str, FECurve]) -> St
 
 def write_studies(
     out: Path,
-    records: Sequence[dict[str, Any]],
+    records: Sequence[CaseRecord],
     sweeps: Mapping[str, str],
     curves: Mapping[str, FECurve],
 ) -> list[Study]:

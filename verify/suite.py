@@ -14,9 +14,6 @@ import traceback
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import numpy as np
 
 import analytic
 
@@ -26,9 +23,10 @@ from .fe_store import has_fe, load_fe, save_fe
 from .io import write_json
 from .plots import Series, plot_curves
 from .provenance import fe_code_fingerprint, provenance
+from .records import CaseInputs, CaseRecord, CheckRecord
 
 Solve = Callable[[Case, Path, Callable[[str], None]], FECurve]
-RECORD = "case.json"
+RECORD = "case.json"  # a CaseRecord (verify.records)
 
 
 @dataclass(frozen=True)
@@ -95,42 +93,25 @@ def run_case(
 
 
 def _write_record(outcome: CaseOutcome, out: Path, fe: FECurve | None, trace: str) -> None:
+    write_json(case_dir(out, outcome.case) / RECORD, case_record(outcome, fe, trace).to_json())
+
+
+def case_record(outcome: CaseOutcome, fe: FECurve | None, trace: str = "") -> CaseRecord:
+    """The record of an outcome (with the FE run's meta data, if it has an FE result)."""
     c = outcome.case
-    record: dict[str, Any] = {
-        "name": c.name,
-        "study": c.study,
-        "claim": c.claim,
-        "status": outcome.status,
-        "message": outcome.message,
-        "traceback": trace,
-        "seconds": outcome.seconds,
-        "cached": outcome.cached,
-        "inputs": c.inputs(),
-        "checks": [
-            {
-                "label": r.check.label,
-                "metric": r.check.metric,
-                "against": r.check.against,
-                "expect": r.check.expect,
-                "fe": _num(r.fe),
-                "model": _num(r.model),
-                "error": _num(r.error),
-                "tolerance": _num(r.tolerance),
-                "kind": "minimum"
-                if r.check.minimum is not None
-                else ("rtol" if r.check.rtol is not None else "atol"),
-                "status": r.status,
-                "message": r.message,
-            }
-            for r in outcome.checks
-        ],
-        "fe_meta": fe.meta if fe is not None else {},
-    }
-    write_json(case_dir(out, c) / RECORD, record)
-
-
-def _num(x: float) -> float | None:
-    return None if x is None or not np.isfinite(x) else float(x)
+    return CaseRecord(
+        name=c.name,
+        study=c.study,
+        claim=c.claim,
+        status=outcome.status,
+        message=outcome.message,
+        traceback=trace,
+        seconds=outcome.seconds,
+        cached=outcome.cached,
+        inputs=CaseInputs.of(c),
+        checks=tuple(CheckRecord.of(r) for r in outcome.checks),
+        fe_meta=dict(fe.meta) if fe is not None else {},
+    )
 
 
 def plot_case(case: Case, fe: FECurve, png: Path) -> Path:

@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     ok = write_report(args.out, content)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
-        f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r['status'] == 'pass' for r in records)}"
+        f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r.status == 'pass' for r in records)}"
         f"/{len(records)} cases pass)"
     )
     return 0 if ok else 1

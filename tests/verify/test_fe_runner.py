@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from verify.cases import load_case
-from verify.fe_runner import SLIP_ONSET_FRACTION, slip_onset, solve_case
+from verify.fe_runner import fe_curve, slip_onset, solve_case
 
 
 def test_slip_onset_renumbers_and_interpolates():
@@ -15,17 +17,48 @@ def test_slip_onset_renumbers_and_interpolates():
     frac = np.array(  # mesh interfaces k = 0, 1, 2 (from the bottom) of n = 4 layers
         [[0, 0, 0], [0, 0.2, 0], [0, 0.8, 0], [0.6, 1.0, 0.0], [1.0, 1.0, 1.0]], dtype=float
     )
-    onset = slip_onset(w, loading, frac)
+    onset = slip_onset(w, loading, frac, 0.5)
     assert set(onset) == {3, 2}  # k = 0 -> j = 3, k = 1 -> j = 2; k = 2 only slips unloading
     assert onset[2] == pytest.approx(0.15)
     assert onset[3] == pytest.approx(0.2 + 0.1 * 0.5 / 0.6)
+    later = slip_onset(w, loading, frac, 0.9)
+    assert set(later) == {2} and later[2] == pytest.approx(0.2 + 0.1 * 0.1 / 0.2)
 
 
-def test_the_onset_the_solver_locates_is_the_one_the_comparison_reads():
-    """fem re-takes the step passing this slip fraction short; verify interpolates it."""
-    from fem.settings import SolverSettings
+class _Result:
+    """What ``fe_curve`` reads of a ``fem.FEResult``: one interface slipping linearly in w."""
 
-    assert SolverSettings().onset_fraction == SLIP_ONSET_FRACTION
+    w = np.array([0.0, 0.0, 0.5, 1.0, 1.5, 0.5])
+    F = np.array([0.0, 0.0, 1.0, 2.0, 2.5, 0.0])
+    phase = np.array(["vacuum", "load", "load", "load", "load", "unload"])
+    iterations = np.array([1, 2, 3, 3, 4, 2])
+    cuts = np.zeros(6, dtype=int)
+    dissipation = np.array([0.0, 0.0, 0.0, 0.1, 0.3, 0.5])
+    slip_fraction = np.array([[0.0], [0.0], [0.2], [0.6], [1.0], [1.0]])
+    metadata = {"wall_time": 1.0, "settings": {}, "specimen": {}}
+
+    def energy_balance_error(self):
+        return np.zeros(6)
+
+
+def test_the_onset_is_read_at_the_cases_onset_fraction(tmp_path):
+    """fem re-takes the step that passes the case's ``onset_fraction`` short; verify reads the
+    onset at the same fraction, taken from the case's settings (no second constant)."""
+    text = (Path(__file__).resolve().parents[2] / "cases" / "quick-n4-cycle.toml").read_text()
+    p = tmp_path / "late.toml"
+    p.write_text(text.replace("[solver]\n", "[solver]\nonset_fraction = 0.8\n", 1))
+    case = load_case(p)
+    assert case.settings.path.onset_fraction == 0.8
+    assert case.key() != _quick_key()  # an FE input: a cache entry of its own
+    half = fe_curve(_Result(), 0.5)
+    late = fe_curve(_Result(), case.settings.path.onset_fraction)
+    assert half.slip_onset == {1: pytest.approx(0.5 + 0.5 * 0.3 / 0.4)}
+    assert late.slip_onset == {1: pytest.approx(1.0 + 0.5 * 0.2 / 0.4)}
+    assert "settings" not in late.meta and late.meta["steps"] == 6
+
+
+def _quick_key() -> str:
+    return load_case(Path(__file__).resolve().parents[2] / "cases" / "quick-n4-cycle.toml").key()
 
 
 def test_solve_case_on_a_tiny_stack(tmp_path):

@@ -85,7 +85,9 @@ def test_ratios_are_those_of_the_checks(report):
 
 
 def test_a_case_without_fe_has_empty_cells():
-    record = {"name": "x", "status": "error", "checks": [], "fe_meta": None}
+    from verify.records import CaseRecord
+
+    record = CaseRecord(name="x", study="", claim="", status="error", message="no mesh")
     row = overview_row(record, None)
     assert row["status"] == "error" and np.isnan(row["fe_load_N"])
     line = markdown_overview([row])[-1]

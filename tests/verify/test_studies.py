@@ -69,13 +69,11 @@ def test_paper_cases_declare_their_sweep():
 
 def record(name, spec, w_max=8.0, status="pass"):
     """A case record as ``verify.suite`` writes it (only what the studies read)."""
-    solver = {"w_max": w_max}
-    return {
-        "name": name,
-        "status": status,
-        "checks": [],
-        "inputs": {"specimen": spec.as_dict(), "solver": solver},
-    }
+    from verify.cases import CasePath
+    from verify.records import CaseInputs, CaseRecord
+
+    inputs = CaseInputs(spec, {}, {"w_max": w_max}, CasePath(w_max=w_max))
+    return CaseRecord(name=name, study="", claim="", status=status, inputs=inputs)
 
 
 def test_sweeps_group_cases_that_differ_in_the_swept_field_only():
@@ -91,7 +89,7 @@ def test_sweeps_group_cases_that_differ_in_the_swept_field_only():
         record("n20-short", base, w_max=4.0),  # another path
     ]
     groups = sweep_groups(records, {"n16": "n_layers", "p48": "pressure"})
-    members = {g.name: [r["name"] for r in g.members] for g in groups}
+    members = {g.name: [r.name for r in g.members] for g in groups}
     assert members == {"n_layers": ["n16", "n20"], "pressure": ["p48", "n20"]}
 
 
@@ -108,7 +106,7 @@ def test_equal_values_count_once_and_a_second_group_gets_its_own_name():
         record("c20", base.with_(friction=0.3)),
     ]
     groups = sweep_groups(records, {"a8": "n_layers", "b20": "n_layers", "c8": "n_layers"})
-    members = {g.name: [r["name"] for r in g.members] for g in groups}
+    members = {g.name: [r.name for r in g.members] for g in groups}
     assert members == {"n_layers": ["a8", "b20"], "n_layers-2": ["c8", "c20"]}
 
 
@@ -119,7 +117,7 @@ def test_paper_sweeps():
     cases = load_suite("paper")
     records = [record(c.name, c.specimen, c.w_max) for c in cases]
     groups = sweep_groups(records, {c.name: c.sweep for c in cases if c.sweep})
-    members = {g.name: [r["name"] for r in g.members] for g in groups}
+    members = {g.name: [r.name for r in g.members] for g in groups}
     assert members == {
         "n_layers": ["fig4b-n8", "fig4b-n12", "fig4b-n16", "fig4b-n20"],
         "pressure": ["fig4c-n20-p24", "fig4c-n20-p48", "fig4b-n20"],

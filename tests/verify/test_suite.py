@@ -121,6 +121,8 @@ def test_case_file_is_read(cases_dir):
         ('metric = "energy"', 'metric = "colour"', "unknown metric"),
         ("w = 6.0\nagainst", "against", "needs w"),
         ("w_max = 8.0", "w_max = -1.0", "w_max"),
+        ("w_max = 8.0", "w_max = nan", "w_max"),
+        ("w_max = 8.0", "w_max = 8.0\nstall_iterations = 3", r"\[solver\] stall_iterations"),
         ('expect = "finding"', 'expect = "maybe"', "expect"),
         ("rtol = 0.01", "", "tolerance"),
     ],
@@ -187,7 +189,7 @@ def test_run_resumes_from_cache_and_survives_a_failure(tmp_path, cases_dir):
     assert calls == ["b-n16"]  # a-n20 came from the cache, the failed one is tried again
     assert outcomes[0].cached
     records = read_records(out, [c.name for c in cases] + ["never-run"])
-    assert [r["status"] for r in records] == ["pass", "error", "missing"]
+    assert [r.status for r in records] == ["pass", "error", "missing"]
     ok = write_report(out, ReportContent(records, "test", ["a note"]))
     assert not ok
     md = (out / "summary.md").read_text()
