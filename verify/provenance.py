@@ -10,20 +10,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from fem.versions import software_versions
+
 from .cases import Case
 
 _HERE = Path(__file__).resolve().parent
 ROOT = _HERE.parent  # the checkout: analytic/, meshes/, fem/, verify/
-
-
-def __getattr__(name: str) -> Any:
-    """``software_versions`` and ``blas_library`` of ``fem.versions``, imported on first use
-    (importing ``fem`` is not needed for the rest of this module)."""
-    if name in ("software_versions", "blas_library"):
-        import fem.versions
-
-        return getattr(fem.versions, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def code_revision() -> str:
@@ -90,8 +82,6 @@ class _StripStrings(ast.NodeTransformer):
 
 def provenance(case: Case) -> dict[str, Any]:
     """Parameters, resolution, solver settings, software versions and code revision."""
-    from fem.versions import software_versions
-
     return {
         "case": case.name,
         "study": case.study,

@@ -158,7 +158,6 @@ def test_software_versions_has_one_definition():
 
     assert fem.output.software_versions is fem.versions.software_versions
     assert verify.provenance.software_versions is fem.versions.software_versions
-    assert verify.provenance.blas_library is fem.versions.blas_library
 
 
 def test_an_absent_package_is_unavailable(monkeypatch):
