@@ -5,8 +5,8 @@ makes the i-th symmetric slip happen and the deflection increment w_i it adds (c
 first slip). Section 5 states that the model uses the plane-strain modulus E_bar = E/(1-nu^2);
 so every formula here takes E_bar (``plane_strain=False`` gives the plain E instead).
 
-Findings (checked in ``tests/analytic/test_closed_form.py`` against ``analytic.slip``, which derives the
-sequence from the beam mechanics without these formulas):
+Findings (checked in ``tests/analytic/test_closed_form.py`` against ``analytic.slip``, which
+derives the sequence from the beam mechanics without these formulas):
 
 * Eqs. 8-13 and 15 agree with the derivation to round-off, for every even n tested.
 * **Eq. 14 is half the derivation's w_2.** Eq. 15 at i = 2 gives
