@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -53,8 +54,10 @@ class LoadPath:
         progress: Callable[[Step], None] | None = None,
         law: ContactLawFactory | None = None,
         configuration: Configuration | None = None,
+        keep_every: int = 0,
     ) -> None:
         self.t0 = time.perf_counter()
+        self.keep_every = keep_every  # also keep fields and displacement every k-th step (0: no)
         self.settings: PathSettings = settings.path
         self.all_settings = settings
         self.problem = StackProblem(
@@ -101,6 +104,7 @@ class LoadPath:
         self._fp = P.pressure_forces(self.u)
         self._energy0 = (P.strain_energy(self.u), P.law.stored_energy(self.u, self.state))
         self._record("vacuum", rep, 0)
+        self._keep()
 
     def advance(self, w_target: float, phase: str) -> None:
         """Move the load point to deflection ``w_target`` in adaptive increments."""
@@ -200,6 +204,7 @@ class LoadPath:
         self.u, self.R, self._fp, self.w = rep.u, rep.R, fp, w
         old_state, self.state = self.state, new_state
         self._record(phase, rep, cuts, old_state)
+        self._keep()
         if self.progress is not None:
             r = self.records[-1]
             self.progress(
@@ -260,6 +265,10 @@ class LoadPath:
             frac[k] = float(np.mean(slipping[m])) if m.any() else 0.0
         return frac
 
+    def _keep(self) -> None:
+        if self.keep_every > 0 and (len(self.records) - 1) % self.keep_every == 0:
+            self.store_fields()
+
     def store_fields(self) -> None:
         """Keep the interface fields and the displacement of the current step."""
         i = len(self.records) - 1
@@ -318,18 +327,33 @@ def solve_cycle(
     friction: float | None = None,
     pressure: float | None = None,
     loading: Loading = DEFAULT_LOADING,
+    keep_every: int = 0,
 ) -> FEResult:
     """Vacuum, load to ``w_max`` [mm], unload to zero load: the paper's test on one stack.
 
-    Interface fields and displacements are kept at each of ``field_deflections`` (loading),
-    at ``w_max`` and at the end of unloading. ``friction``/``pressure`` override the
-    specimen's values. Raises ``ConvergenceError`` if a step cannot be converged.
+    Interface fields and displacements are kept at each of ``field_deflections`` (loading,
+    each in (0, w_max)), at ``w_max``, at the end of unloading and, with ``keep_every`` = k > 0,
+    at every k-th converged step. ``friction``/``pressure`` override the specimen's values.
+    Raises ``ValueError`` on a bad path, ``ConvergenceError`` if a step cannot be converged.
     """
+    if not (math.isfinite(w_max) and w_max > 0):
+        raise ValueError(f"w_max must be a finite deflection > 0 mm, got {w_max!r}")
+    outside = [x for x in field_deflections if not 0 < x < w_max]
+    if outside:
+        raise ValueError(f"field_deflections must lie in (0, w_max = {w_max:g}) mm: {outside}")
+    if keep_every < 0:
+        raise ValueError(f"keep_every must be >= 0, got {keep_every}")
     path = LoadPath(
-        stack, settings, loading, friction=friction, pressure=pressure, progress=progress
+        stack,
+        settings,
+        loading,
+        friction=friction,
+        pressure=pressure,
+        progress=progress,
+        keep_every=keep_every,
     )
     path.pressurise()
-    for w in sorted(float(x) for x in field_deflections if 0 < x < w_max):
+    for w in sorted(float(x) for x in field_deflections):
         path.advance(w, "load")
         path.store_fields()
     path.advance(w_max, "load")

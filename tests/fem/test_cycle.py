@@ -107,3 +107,27 @@ def test_deep_slip_cycle_completes():
 
 def _stack_of(spec, element_length=1.0):
     return build_stack(spec, Resolution(element_length=element_length))
+
+
+def test_keep_every_stores_fields_and_displacements_at_every_kth_step(stack4):
+    s = SolverSettings.from_flat(initial_increment=0.05, max_increment=0.05)
+    r = solve_cycle(stack4, s, 0.15, unload=False, keep_every=2)
+    every = set(range(0, r.n_steps, 2))
+    assert every <= set(r.fields) and set(r.fields) == set(r.displacements)
+    assert set(r.fields) - every == {r.n_steps - 1} - every  # plus w_max
+    np.testing.assert_allclose(r.fields[2]["x"], r.fields[0]["x"])
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(w_max=0.0), "w_max must be a finite deflection > 0"),
+        (dict(w_max=float("nan")), "w_max must be a finite deflection > 0"),
+        (dict(w_max=0.3, field_deflections=(0.1, 0.3)), r"field_deflections must lie in \(0,"),
+        (dict(w_max=0.3, field_deflections=(-1.0,)), r"field_deflections must lie in \(0,"),
+        (dict(w_max=0.3, keep_every=-1), "keep_every must be >= 0"),
+    ],
+)
+def test_a_bad_path_is_refused_before_any_solve(stack4, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        solve_cycle(stack4, SolverSettings(), **kwargs)

@@ -66,7 +66,11 @@ def test_every_step_records_the_residual_and_the_rule_that_accepted_it(run_dir):
     # the history of the accepted attempt: one residual per iteration and the one before
     # them, ending at the accepted one; one status count per Jacobian after the first
     for its, hist, changes, res in zip(
-        steps["iterations"], steps["residual_history"], steps["status_changes"], steps["residual"]
+        steps["iterations"],
+        steps["residual_history"],
+        steps["status_changes"],
+        steps["residual"],
+        strict=True,
     ):
         assert len(hist) == its + 1 and hist[-1] == res
         assert len(changes) == max(its - 1, 0) and all(c >= 0 for c in changes)
