@@ -3,8 +3,15 @@
 A case states the claim of the paper it checks, the specimen (a preset and overrides, mm N MPa),
 the mesh resolution, the solver settings and path (w_max, unloading), and the checks: which
 quantity, against which analytical hypothesis, with which tolerance, and whether a violation
-fails the run (``expect = "pass"``) or is a known disagreement reported with its size
-(``expect = "finding"``, e.g. the underestimated stiffness at high n and p of Section 5.1).
+fails the run (``expect = "pass"``), is a finding reported with its size and never failing
+(``expect = "finding"``, e.g. the underestimated stiffness at high n and p of Section 5.1), or is
+a known disagreement of the paper (``expect = "fail"`` with a ``reason``): reported as
+"known-disagreement" while it fails, and failing the run as "unexpected-pass" once it passes
+(a strict xfail).
+
+The file has a schema (``load_case``): unknown tables and keys, wrong types, out-of-range
+values and unsafe names are ``CaseError``s naming the file, the table and the key, raised when
+the file is loaded (so also by ``--list`` and ``--use-reference``), before any solve.
 
 ```toml
 [case]
@@ -29,7 +36,9 @@ k_tangent = 3000.0    # fem.settings.SolverSettings.from_flat checks these at lo
 [[check]]
 metric = "pre_slip_stiffness"   # see verify.compare.METRICS
 against = "clamped"             # clamped | simply_supported
-rtol = 0.01
+rtol = 0.01          # exactly one of rtol (> 0), atol (> 0) or minimum
+expect = "fail"      # optional: pass (default) | finding | fail (needs a reason)
+reason = "the paper's claim does not hold here: ..."
 ```
 """
 
@@ -38,6 +47,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -49,7 +59,13 @@ from fem.settings import SettingsError, SolverSettings
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 SUITES = ("quick", "paper")
-EXPECT = ("pass", "finding")
+EXPECT = ("pass", "finding", "fail")
+# the tables of a case file and the keys of [case] and [[check]]
+TABLES = ("case", "specimen", "mesh", "solver", "check")
+CASE_KEYS = ("name", "study", "claim", "suites", "sweep")
+CHECK_KEYS = ("metric", "against", "rtol", "atol", "minimum", "w", "expect", "reason")
+# a case name is a folder name under --out and reference/: no separators, no "..", no spaces
+NAME_PATTERN = re.compile(r"[A-Za-z0-9._-]+")
 # Specimen fields a study may vary. A case's ``sweep`` names one; the report groups it with every
 # case whose specimen and path differ from its own in that field only (``verify.studies``).
 SWEEPS = ("n_layers", "pressure", "friction", "overhang")
@@ -70,6 +86,7 @@ class Check:
     minimum: float | None = None  # for fraction-like metrics: value must be >= minimum
     w: float | None = None  # deflection of load_at [mm]
     expect: str = "pass"
+    reason: str = ""  # why a check is expected to fail (required with expect = "fail")
 
     @property
     def label(self) -> str:
@@ -170,58 +187,77 @@ class Case:
 
 
 def load_case(path: str | Path) -> Case:
+    """Read and check a case file; ``CaseError`` naming the file, the table and the key."""
     path = Path(path)
+    where = str(path)
     try:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
-        raise CaseError(f"{path}: not valid TOML: {err}") from None
-    where = str(path)
+        raise CaseError(f"{where}: not valid TOML: {err}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise CaseError(f"{where}: cannot read: {err}") from None
+    _known(data, TABLES, where, "", "table")
     head = _table(data, "case", where)
+    _known(head, CASE_KEYS, where, "[case] ", "key")
     for key in ("name", "claim"):
-        if not isinstance(head.get(key), str) or not head[key]:
-            raise CaseError(f"{where}: [case] needs a non-empty string {key!r}")
-    suites = tuple(head.get("suites", ()))
+        if not isinstance(head.get(key), str) or not head[key].strip():
+            raise CaseError(f"{where}: [case] {key}: needs a non-empty string")
+    name = head["name"]
+    if not NAME_PATTERN.fullmatch(name) or name in (".", ".."):
+        raise CaseError(
+            f"{where}: [case] name: only letters, digits and . _ - (a folder name), got {name!r}"
+        )
+    study = head.get("study", "")
+    if not isinstance(study, str):
+        raise CaseError(f"{where}: [case] study: must be a string, got {study!r}")
+    raw_suites = head.get("suites", ())
+    if not isinstance(raw_suites, list) or not all(isinstance(x, str) for x in raw_suites):
+        raise CaseError(f"{where}: [case] suites: must be a list of strings, got {raw_suites!r}")
+    suites = tuple(raw_suites)
     bad = [s for s in suites if s not in SUITES]
     if not suites or bad:
         raise CaseError(
-            f"{where}: [case] suites must be a non-empty subset of {SUITES}, got {suites}"
+            f"{where}: [case] suites: must be a non-empty subset of {SUITES}, got {suites}"
         )
     sweep = head.get("sweep")
     if sweep is not None and sweep not in SWEEPS:
-        raise CaseError(f"{where}: [case] sweep must be one of {SWEEPS}, got {sweep!r}")
-    spec_data = dict(data.get("specimen", {}))
-    try:
-        base = preset(spec_data.pop("preset")) if "preset" in spec_data else Specimen()
-        specimen = base.with_(**spec_data) if spec_data else base
-    except (SpecimenError, TypeError) as err:
-        raise CaseError(f"{where}: [specimen]: {err}") from None
-    checks = []
-    for i, raw in enumerate(data.get("check", [])):
-        try:
-            check = Check(**raw)
-        except TypeError as err:
-            raise CaseError(f"{where}: [[check]] #{i + 1}: {err}") from None
-        _validate_check(check, f"{where}: [[check]] #{i + 1}")
-        checks.append(check)
-    if not checks:
-        raise CaseError(f"{where}: a case needs at least one [[check]]")
-    solver = dict(data.get("solver", {}))
+        raise CaseError(f"{where}: [case] sweep: must be one of {SWEEPS}, got {sweep!r}")
+    specimen = _specimen(_optional_table(data, "specimen", where), where)
+    mesh = _mesh(_optional_table(data, "mesh", where), specimen, where)
+    solver = dict(_optional_table(data, "solver", where))
     load_path = CasePath.from_table(solver, where)
     settings = solver_settings(solver, where)
+    raw_checks = data.get("check", [])
+    if not isinstance(raw_checks, list) or not all(isinstance(c, dict) for c in raw_checks):
+        raise CaseError(f"{where}: check: must be an array of tables [[check]]")
+    checks = tuple(
+        _check(raw, f"{where}: [[check]] #{i + 1}", load_path) for i, raw in enumerate(raw_checks)
+    )
+    if not checks:
+        raise CaseError(f"{where}: [[check]]: a case needs at least one")
     return Case(
-        name=head["name"],
-        study=str(head.get("study", "")),
+        name=name,
+        study=study,
         claim=head["claim"],
         suites=suites,
         specimen=specimen,
-        mesh=dict(data.get("mesh", {})),
+        mesh=mesh,
         solver=solver,
-        checks=tuple(checks),
+        checks=checks,
         path=path,
         sweep=sweep,
         load_path=load_path,
         settings=settings,
     )
+
+
+def _known(
+    table: Mapping[str, Any], known: tuple[str, ...], where: str, at: str, kind: str
+) -> None:
+    unknown = [k for k in table if k not in known]
+    if unknown:
+        shown = f"[{unknown[0]}]" if kind == "table" else unknown[0]
+        raise CaseError(f"{where}: {at}unknown {kind} {shown}; known: {', '.join(known)}")
 
 
 def _table(data: dict[str, Any], name: str, where: str) -> dict[str, Any]:
@@ -231,27 +267,118 @@ def _table(data: dict[str, Any], name: str, where: str) -> dict[str, Any]:
     return table
 
 
-def _validate_check(check: Check, where: str) -> None:
+def _optional_table(data: dict[str, Any], name: str, where: str) -> dict[str, Any]:
+    table = data.get(name, {})
+    if not isinstance(table, dict):
+        raise CaseError(f"{where}: {name}: must be a table [{name}], got {table!r}")
+    return table
+
+
+def _specimen(table: dict[str, Any], where: str) -> Specimen:
+    from dataclasses import fields as dc_fields
+
+    known = ("preset", *(f.name for f in dc_fields(Specimen)))
+    _known(table, known, where, "[specimen] ", "key")
+    data = dict(table)
+    try:
+        base = preset(data.pop("preset")) if "preset" in data else Specimen()
+    except SpecimenError as err:
+        raise CaseError(f"{where}: [specimen] preset: {err}") from None
+    for key, value in data.items():  # one by one, so that the message names the key
+        try:
+            base.with_(**{key: value})
+        except SpecimenError as err:
+            raise CaseError(f"{where}: [specimen] {key}: {err}") from None
+    try:
+        return base.with_(**data) if data else base
+    except SpecimenError as err:
+        raise CaseError(f"{where}: [specimen] {err}") from None
+
+
+def _mesh(table: dict[str, Any], specimen: Specimen, where: str) -> dict[str, Any]:
+    """The [mesh] table as written, checked as a ``meshes.Resolution`` against the specimen."""
+    from dataclasses import fields as dc_fields
+
+    from meshes.resolution import MeshError, Resolution, check_against
+
+    _known(table, tuple(f.name for f in dc_fields(Resolution)), where, "[mesh] ", "key")
+    for key, value in table.items():
+        if isinstance(value, bool) != (key == "full_model") or not isinstance(
+            value, int | float | bool
+        ):
+            want = "true or false" if key == "full_model" else "a number"
+            raise CaseError(f"{where}: [mesh] {key}: must be {want}, got {value!r}")
+        one: dict[str, Any] = {key: value}
+        try:
+            Resolution(**one)
+        except MeshError as err:
+            raise CaseError(f"{where}: [mesh] {key}: {err}") from None
+    try:
+        check_against(specimen, Resolution(**table))
+    except MeshError as err:
+        raise CaseError(f"{where}: [mesh] {err}") from None
+    return dict(table)
+
+
+def _check(raw: dict[str, Any], where: str, load_path: CasePath) -> Check:
     from .compare import METRICS
 
-    if check.metric not in METRICS:
-        raise CaseError(f"{where}: unknown metric {check.metric!r}; known: {sorted(METRICS)}")
-    if check.against not in ("clamped", "simply_supported"):
-        raise CaseError(f"{where}: against must be clamped or simply_supported")
-    if check.expect not in EXPECT:
-        raise CaseError(f"{where}: expect must be one of {EXPECT}, got {check.expect!r}")
-    if METRICS[check.metric].needs_w and check.w is None:
-        raise CaseError(f"{where}: metric {check.metric} needs w (deflection in mm)")
-    if check.rtol is None and check.atol is None and check.minimum is None:
-        raise CaseError(f"{where}: give a tolerance (rtol, atol or minimum)")
+    _known(raw, CHECK_KEYS, where, "", "key")
+    metric = raw.get("metric")
+    if metric not in METRICS:
+        raise CaseError(
+            f"{where}: metric: unknown metric {metric!r}; known: {', '.join(sorted(METRICS))}"
+        )
+    against = raw.get("against", "clamped")
+    if against not in ("clamped", "simply_supported"):
+        raise CaseError(f"{where}: against: must be clamped or simply_supported, got {against!r}")
+    expect = raw.get("expect", "pass")
+    if expect not in EXPECT:
+        raise CaseError(f"{where}: expect: must be one of {EXPECT}, got {expect!r}")
+    reason = raw.get("reason", "")
+    if not isinstance(reason, str):
+        raise CaseError(f"{where}: reason: must be a string, got {reason!r}")
+    if expect == "fail" and not reason.strip():
+        raise CaseError(f'{where}: reason: expect = "fail" needs a reason (why it fails)')
+    if expect == "pass" and reason:
+        raise CaseError(f'{where}: reason: only for expect = "fail" or "finding"')
+    kinds = [k for k in ("rtol", "atol", "minimum") if k in raw]
+    if len(kinds) != 1:
+        raise CaseError(
+            f"{where}: {'/'.join(kinds) or 'rtol'}: give exactly one tolerance "
+            f"(rtol, atol or minimum), got {len(kinds)}"
+        )
+    for key in (*kinds, "w"):
+        if key not in raw:
+            continue
+        value = raw[key]
+        if not (_is_number(value) and math.isfinite(value)):
+            raise CaseError(f"{where}: {key}: must be a finite number, got {value!r}")
+        if key in ("rtol", "atol") and value <= 0:
+            raise CaseError(f"{where}: {key}: must be > 0, got {value!r}")
+        if key == "w" and not 0 < value <= load_path.w_max:
+            raise CaseError(
+                f"{where}: w: must be in (0, w_max = {load_path.w_max:g}] mm, got {value!r}"
+            )
+    if METRICS[metric].needs_w and "w" not in raw:
+        raise CaseError(f"{where}: w: metric {metric} needs w (deflection in mm)")
+    if not METRICS[metric].needs_w and "w" in raw:
+        raise CaseError(f"{where}: w: metric {metric} takes no w")
+    number = {k: float(raw[k]) for k in (*kinds, "w") if k in raw}
+    return Check(metric=metric, against=against, expect=expect, reason=reason, **number)
 
 
 def load_suite(suite: str, cases_dir: Path = CASES_DIR) -> list[Case]:
-    """All cases of a suite, in file-name order (stable across ranks and runs)."""
+    """All cases of a suite, in file-name order (stable across ranks and runs); ``CaseError``
+    if the folder does not exist or holds no case of the suite."""
     if suite not in SUITES:
         raise CaseError(f"unknown suite {suite!r}; known: {SUITES}")
+    if not cases_dir.is_dir():
+        raise CaseError(f"--cases-dir: no such folder: {cases_dir}")
     cases = [load_case(p) for p in sorted(cases_dir.glob("*.toml"))]
     selected = [c for c in cases if suite in c.suites]
+    if not selected:
+        raise CaseError(f"--cases-dir: no case of the {suite} suite in {cases_dir}")
     names = [c.name for c in selected]
     dupes = {n for n in names if names.count(n) > 1}
     if dupes:

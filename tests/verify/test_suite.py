@@ -108,7 +108,8 @@ def test_case_file_is_read(cases_dir):
     assert case.key() == load_case(cases_dir / "a.toml").key()
     assert case.key() != load_case(cases_dir / "b.toml").key()
     assert [c.name for c in load_suite("quick", cases_dir)] == ["a-n20", "b-n16"]
-    assert load_suite("paper", cases_dir) == []
+    with pytest.raises(CaseError, match="no case of the paper suite"):
+        load_suite("paper", cases_dir)
 
 
 @pytest.mark.parametrize(

@@ -1,0 +1,131 @@
+"""The case-file schema: every bad table, key, type, range and name is a ``CaseError`` naming
+the file, the table and the key, raised by ``load_case`` (so before any solve)."""
+
+from __future__ import annotations
+
+import pytest
+
+from verify.cases import CaseError, load_case, load_suite
+
+GOOD = """
+[case]
+name = "x"
+study = "Fig. 4b"
+claim = "a claim"
+suites = ["quick"]
+
+[specimen]
+preset = "paper-n20"
+n_layers = 8
+
+[mesh]
+element_length = 1.0
+
+[solver]
+w_max = 8.0
+unload = true
+
+[[check]]
+metric = "load_at"
+w = 6.0
+rtol = 0.02
+
+[[check]]
+metric = "energy"
+atol = 0.05
+expect = "finding"
+"""
+
+# (old text, new text, what the message must name)
+BAD = [
+    ("[specimen]", "[specimen_x]", r"unknown table \[specimen_x\]"),
+    ('study = "Fig. 4b"', 'study = "Fig. 4b"\ncolour = "red"', r"\[case\] unknown key colour"),
+    ('study = "Fig. 4b"', "study = 4", r"\[case\] study"),
+    ('name = "x"', 'name = "../../x"', r"\[case\] name"),
+    ('name = "x"', 'name = "a b"', r"\[case\] name"),
+    ('name = "x"', 'name = ".."', r"\[case\] name"),
+    ('name = "x"', "name = 3", r"\[case\] name"),
+    ('suites = ["quick"]', 'suites = "quick"', r"\[case\] suites"),
+    ('suites = ["quick"]', "suites = []", r"\[case\] suites"),
+    ('suites = ["quick"]', 'suites = ["quick"]\nsweep = "colour"', r"\[case\] sweep"),
+    ("n_layers = 8", "n_layers = 8\nlayers = 2", r"\[specimen\] unknown key layers"),
+    ("n_layers = 8", 'n_layers = "8"', r"\[specimen\] n_layers"),
+    ("n_layers = 8", "n_layers = 8.5", r"\[specimen\] n_layers"),
+    ("n_layers = 8", "pressure = nan", r"\[specimen\] pressure"),
+    ('preset = "paper-n20"', 'preset = "paper-n99"', r"\[specimen\] preset"),
+    ("element_length = 1.0", "element_length = 1.0\nsize = 2", r"\[mesh\] unknown key size"),
+    ("element_length = 1.0", "element_length = -1.0", r"\[mesh\] element_length"),
+    ("element_length = 1.0", 'element_length = "fine"', r"\[mesh\] element_length"),
+    ("element_length = 1.0", "element_length = inf", r"\[mesh\] element_length"),
+    ("element_length = 1.0", "order = 3", r"\[mesh\] order"),
+    ("element_length = 1.0", "elements_per_layer = 0", r"\[mesh\] elements_per_layer"),
+    ("element_length = 1.0", "full_model = 1", r"\[mesh\] full_model"),
+    ("unload = true", 'unload = "no"', r"\[solver\] unload"),
+    ("w_max = 8.0", "w_max = nan", r"\[solver\] w_max"),
+    ("w_max = 8.0", "w_max = inf", r"\[solver\] w_max"),
+    ("w_max = 8.0", "w_max = 0", r"\[solver\] w_max"),
+    ("w_max = 8.0", "w_max = -1", r"\[solver\] w_max"),
+    ("w_max = 8.0", 'w_max = "8"', r"\[solver\] w_max"),
+    ("unload = true", "unload = true\nk_tangent = -1.0", r"\[solver\] k_tangent"),
+    ("unload = true", "unload = true\nmax_increment = 0.0", r"\[solver\] max_increment"),
+    ("unload = true", "unload = true\nsteps = 3", r"\[solver\] steps"),
+    ("rtol = 0.02", 'rtol = "abc"', r"\[\[check\]\] #1: rtol"),
+    ("rtol = 0.02", "rtol = -1.0", r"\[\[check\]\] #1: rtol"),
+    ("rtol = 0.02", "rtol = nan", r"\[\[check\]\] #1: rtol"),
+    ("rtol = 0.02", "rtol = 0.02\natol = 1.0", r"\[\[check\]\] #1: rtol/atol"),
+    ("rtol = 0.02", "", r"\[\[check\]\] #1: rtol"),
+    ("atol = 0.05", "atol = 0", r"\[\[check\]\] #2: atol"),
+    ("rtol = 0.02", "rtol = 0.02\ntolerance = 1", r"\[\[check\]\] #1: unknown key tolerance"),
+    ("w = 6.0", "w = 60.0", r"\[\[check\]\] #1: w"),
+    ("w = 6.0", 'w = "6"', r"\[\[check\]\] #1: w"),
+    ("w = 6.0\n", "", r"\[\[check\]\] #1: w"),
+    ('metric = "energy"', 'metric = "energy"\nw = 2.0', r"\[\[check\]\] #2: w"),
+    ('metric = "energy"', 'metric = "colour"', r"\[\[check\]\] #2: metric"),
+    ('metric = "energy"', 'metric = "energy"\nagainst = "free"', r"#2: against"),
+    ('expect = "finding"', 'expect = "maybe"', r"\[\[check\]\] #2: expect"),
+    ('expect = "finding"', 'expect = "fail"', r"\[\[check\]\] #2: reason"),
+    ('expect = "finding"', 'expect = "fail"\nreason = 3', r"\[\[check\]\] #2: reason"),
+    ("rtol = 0.02", 'rtol = 0.02\nreason = "why"', r"\[\[check\]\] #1: reason"),
+    ("[mesh]", "mesh = 1\n[meshy]", r"unknown table \[meshy\]"),
+    ('claim = "a claim"', "claim = 'a", "not valid TOML"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "match"), BAD)
+def test_a_bad_case_file_names_file_table_and_key(tmp_path, old, new, match):
+    assert old in GOOD
+    p = tmp_path / "bad.toml"
+    p.write_text(GOOD.replace(old, new, 1))
+    with pytest.raises(CaseError, match=match) as err:
+        load_case(p)
+    message = str(err.value)
+    assert message.startswith(str(p)) and "\n" not in message
+
+
+def test_the_good_file_loads(tmp_path):
+    p = tmp_path / "good.toml"
+    p.write_text(GOOD)
+    case = load_case(p)
+    assert case.specimen.n_layers == 8 and case.checks[1].expect == "finding"
+    assert case.checks[0].rtol == 0.02 and case.checks[1].atol == 0.05
+
+
+def test_expected_failure_with_a_reason_loads(tmp_path):
+    p = tmp_path / "xfail.toml"
+    p.write_text(GOOD.replace('expect = "finding"', 'expect = "fail"\nreason = "the paper"'))
+    check = load_case(p).checks[1]
+    assert check.expect == "fail" and check.reason == "the paper"
+
+
+def test_the_expectation_is_not_part_of_the_cache_key(tmp_path):
+    p, q = tmp_path / "a.toml", tmp_path / "b.toml"
+    p.write_text(GOOD)
+    q.write_text(GOOD.replace('expect = "finding"', 'expect = "fail"\nreason = "the paper"'))
+    assert load_case(p).key() == load_case(q).key()
+
+
+def test_a_missing_or_empty_cases_dir_is_an_error(tmp_path):
+    with pytest.raises(CaseError, match="--cases-dir: no such folder"):
+        load_suite("quick", tmp_path / "nonexistent")
+    with pytest.raises(CaseError, match="--cases-dir: no case of the quick suite"):
+        load_suite("quick", tmp_path)
