@@ -1,8 +1,11 @@
-"""Outputs of a run (CSV, JSON, XDMF) and the ``layerjam solve`` entry points."""
+"""Outputs of a run (CSV, JSON, XDMF, ParaView series, images) and ``layerjam solve``."""
 
 import argparse
 import csv
+import gzip
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,6 +36,7 @@ def run_dir(tmp_path_factory):
             "0.1",
             "--out",
             str(out),
+            "--images",
             "--quiet",
         ]
     )
@@ -47,7 +51,7 @@ def test_curve_csv(run_dir):
     assert rows[0]["phase"] == "vacuum" and rows[-1]["phase"] == "unload"
     assert w.max() == pytest.approx(0.2)
     assert F.max() > 0 and abs(F[-1]) < 1e-3 * F.max()
-    assert {"iterations", "cuts", "dissipation_Nmm", "slip_fraction_0"} <= set(rows[0])
+    assert {"iterations", "cuts", "dissipation_Nmm", "slip_fraction_j1"} <= set(rows[0])
 
 
 def test_every_step_records_the_residual_and_the_rule_that_accepted_it(run_dir):
@@ -89,13 +93,143 @@ def test_json_record(run_dir):
 
 
 def test_fields_and_xdmf(run_dir):
+    from fem.output import FIELD_COLUMNS
+
     fields = sorted(run_dir.glob("fields_step*.csv"))
     assert len(fields) == 3  # w = 0.1, w_max, end of unloading
     rows = list(csv.DictReader(open(fields[0])))
-    assert {"x", "slip", "traction_ratio", "pressure", "status"} <= set(rows[0])
+    assert list(rows[0]) == list(FIELD_COLUMNS.values())  # every column with its unit
+    assert {int(r["interface_from_top"]) for r in rows} == {1}  # 2 layers: interface j = 1
+    assert {int(r["status"]) for r in rows} <= {0, 1, 2}
     ratio = np.array([float(r["traction_ratio"]) for r in rows])
     assert np.all(np.abs(ratio) <= 1 + 1e-9)  # Coulomb
     assert (run_dir / "displacement.xdmf").exists() and (run_dir / "displacement.h5").exists()
+
+
+def test_read_fields_reads_the_old_column_names(tmp_path, run_dir):
+    """Files written before the units (``interface`` k from the bottom) read as the new ones."""
+    from fem.output import read_fields_csv
+
+    old = tmp_path / "old.csv.gz"
+    text = (
+        "interface,x,slip,plastic_slip,traction_ratio,pressure,gap_n,status\n"
+        "0,0.0,1e-3,0,0.5,0.07,-1e-7,0\n2,1.0,2e-3,1e-3,1.0,0.07,-1e-7,1\n"
+    )
+    old.write_bytes(gzip.compress(text.encode()))
+    table = read_fields_csv(old)
+    assert table["interface_from_top"].tolist() == [3, 1]  # k = 0, 2 of n - 1 = 3
+    assert table["slip_mm"].tolist() == [1e-3, 2e-3] and table["status"].tolist() == [0, 1]
+    new = read_fields_csv(sorted(run_dir.glob("fields_step*.csv"))[0])
+    assert set(new) == set(table)
+
+
+def test_paraview_series_time_is_the_deflection(run_dir):
+    """PVD + VTU per step: pyvista and meshio read them; fields and tags with units."""
+    import pyvista
+
+    record = json.load(open(run_dir / "run.json"))
+    w = np.array(record["steps"]["w_mm"])
+    reader = pyvista.get_reader(str(run_dir / "stack_load.pvd"))
+    times = np.array(reader.time_values)
+    assert times[0] < times[-1] == pytest.approx(0.2) and np.all(np.diff(times) > 0)
+    vtus = sorted((run_dir / "vtu").glob("step*.vtu"))
+    steps = [int(p.stem[4:]) for p in vtus]
+    unload = pyvista.get_reader(str(run_dir / "stack_unload.pvd")).time_values
+    assert set(w[steps].tolist()) == set(times.tolist()) | set(unload)  # the peak in both
+    reader.set_active_time_value(times[-1])
+    grid = reader.read()[0]
+    assert {"displacement_mm", "slip_mm", "traction_ratio", "status"} <= set(grid.point_data)
+    assert {"layer_from_top", "interface_from_top"} <= set(grid.cell_data)
+    layers = grid.cell_data["layer_from_top"]
+    assert set(layers[layers > 0].tolist()) == {1, 2}
+    assert set(grid.cell_data["interface_from_top"].tolist()) == {0, 1}  # lines along j = 1
+    assert grid.point_data["displacement_mm"].shape[1] == 3
+    assert np.nanmax(np.abs(grid.point_data["slip_mm"])) > 0
+
+    meshio = pytest.importorskip("meshio")
+    mesh = meshio.read(vtus[-1])
+    assert {"quad", "line"} <= {c.type for c in mesh.cells}
+    assert "slip_mm" in mesh.point_data and "layer_from_top" in mesh.cell_data
+
+
+def test_slip_image_has_a_colorbar_and_is_read_back(run_dir):
+    """The PNG's size, and a colorbar: a column right of the stack with a colour gradient."""
+    import matplotlib.image
+
+    pngs = sorted(run_dir.glob("slip_step*.png"))
+    assert len(pngs) == 3
+    img = matplotlib.image.imread(pngs[0])[..., :3]
+    h, wid = img.shape[:2]
+    assert wid == 1210 and 500 < h < 1000  # 11 in x 110 dpi; a stack and one profile row
+    top = img[int(0.05 * h) : int(0.5 * h)]
+    colours = [
+        len({tuple(p) for p in np.round(top[:, x] * 255).astype(int)})
+        for x in range(int(0.9 * wid), int(0.95 * wid))
+    ]
+    assert max(colours) > 50  # the colorbar's gradient, not a blank strip
+
+
+def test_profiles_from_stored_fields(tmp_path):
+    """The stacked slip-along-x plot renders from a stored reference's fields alone."""
+    import matplotlib.image
+
+    from fem.output import plot_slip_profiles, read_fields_csv
+
+    ref = (
+        Path(__file__).resolve().parents[2] / "reference" / "fig4b-n12" / "slip_fields_wmax.csv.gz"
+    )
+    table = read_fields_csv(ref)
+    png = plot_slip_profiles(table, tmp_path / "p.png", span=100.0, overhang=40.0, vmax=0.02)
+    img = matplotlib.image.imread(png)
+    assert img.shape[1] == 1100 and img.shape[0] > 300
+
+
+def test_reused_folder_holds_only_this_runs_files(tmp_path):
+    """An earlier run's outputs are removed before writing; the user's files are kept."""
+    from fem.files import atomic_write_bytes, remove_outputs
+    from fem.output import OUTPUT_PATTERNS
+
+    for name in ("fields_step0999.csv", "slip_step0999.png", "vtu/step0999.vtu", "notes.txt"):
+        (tmp_path / name).parent.mkdir(exist_ok=True)
+        (tmp_path / name).write_text("old")
+    (tmp_path / ".curve.abc.tmp.csv").write_text("killed")
+    removed = remove_outputs(tmp_path, OUTPUT_PATTERNS)
+    assert sorted(p.name for p in removed) == [
+        ".curve.abc.tmp.csv",
+        "fields_step0999.csv",
+        "slip_step0999.png",
+        "step0999.vtu",
+    ]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+    atomic_write_bytes(tmp_path / "a.csv", b"x")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv", "notes.txt"]
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
+def test_atomic_files_respect_the_umask(tmp_path, umask, mode):
+    from fem.files import atomic_files, atomic_write_text
+
+    old = os.umask(umask)
+    try:
+        p = atomic_write_text(tmp_path / "f.txt", "x")
+        with atomic_files(tmp_path) as tmp:
+            (tmp / "g.h5").write_text("y")
+    finally:
+        os.umask(old)
+    assert p.stat().st_mode & 0o777 == mode
+    assert (tmp_path / "g.h5").stat().st_mode & 0o777 == mode
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["f.txt", "g.h5"]  # no temporaries
+
+
+def test_a_failed_write_leaves_the_old_file(tmp_path):
+    from fem.files import atomic_path
+
+    (tmp_path / "curve.csv").write_text("whole")
+    with pytest.raises(RuntimeError), atomic_path(tmp_path / "curve.csv") as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("killed")
+    assert [p.name for p in tmp_path.iterdir()] == ["curve.csv"]
+    assert (tmp_path / "curve.csv").read_text() == "whole"
 
 
 def test_bad_parameters_give_exit_code_2(tmp_path, capsys):
