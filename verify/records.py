@@ -129,7 +129,10 @@ class CheckRecord:
 class CaseRecord:
     """A case's run: its identity, status, cost, inputs, checks and the FE run's meta data.
 
-    ``inputs`` is None for a case that was not run (status "missing").
+    ``inputs`` is None for a case that was not run (status "missing"). ``fe_source`` says where
+    the FE curve came from ("solved", "cached" or "reference", "" if not recorded) and
+    ``fe_output`` the folder of the FE run's files (curve, fields, ParaView series, images);
+    both are left out of the JSON when empty (the records written before them).
     """
 
     name: str
@@ -143,6 +146,8 @@ class CaseRecord:
     inputs: CaseInputs | None = None
     checks: tuple[CheckRecord, ...] = ()
     fe_meta: dict[str, Any] = field(default_factory=dict)
+    fe_source: str = ""
+    fe_output: str = ""
 
     @classmethod
     def missing(cls, name: str) -> CaseRecord:
@@ -177,7 +182,7 @@ class CaseRecord:
         return next((c for c in self.checks if c.label == label), None)
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        data = {
             "name": self.name,
             "study": self.study,
             "claim": self.claim,
@@ -190,6 +195,11 @@ class CaseRecord:
             "checks": [c.to_json() for c in self.checks],
             "fe_meta": self.fe_meta,
         }
+        data.update({k: v for k, v in self._fe_files().items() if v})
+        return data
+
+    def _fe_files(self) -> dict[str, str]:
+        return {"fe_source": self.fe_source, "fe_output": self.fe_output}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any], where: str = "case.json") -> CaseRecord:
@@ -208,6 +218,8 @@ class CaseRecord:
                 inputs=CaseInputs.from_json(inputs, where) if inputs is not None else None,
                 checks=tuple(CheckRecord.from_json(c) for c in data.get("checks", [])),
                 fe_meta=dict(data.get("fe_meta") or {}),
+                fe_source=str(data.get("fe_source", "")),
+                fe_output=str(data.get("fe_output", "")),
             )
         except CaseError:
             raise

@@ -159,3 +159,13 @@ def test_a_broken_record_names_its_file(tmp_path):
     (folder / "case.json").write_text(json.dumps({"name": "x", "status": "maybe"}))
     with pytest.raises(CaseError, match=r"x/case\.json: not a case record.*status"):
         read_records(tmp_path)
+
+
+def test_where_the_fe_files_are_round_trips_and_is_left_out_when_unknown():
+    """``fe_source``/``fe_output``: in the JSON when known, absent in older records."""
+    record = CaseRecord.missing("x")
+    assert "fe_source" not in record.to_json() and "fe_output" not in record.to_json()
+    data = {**record.to_json(), "fe_source": "solved", "fe_output": "/c/abc/fe"}
+    back = CaseRecord.from_json(data)
+    assert (back.fe_source, back.fe_output) == ("solved", "/c/abc/fe")
+    assert back.to_json() == data
