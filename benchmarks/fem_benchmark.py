@@ -79,12 +79,11 @@ def main() -> None:
     parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     args = parser.parse_args()
     resolution = Resolution(element_length=args.element_length)
-    settings = SolverSettings(
+    settings = SolverSettings.from_flat(
         initial_increment=0.1,
         max_increment=0.5,
         max_iterations=args.max_iterations,
         easy_iterations=args.easy_iterations,
-        stall_iterations=args.stall_iterations,
         grow_factor=args.grow_factor,
     )
     head = (

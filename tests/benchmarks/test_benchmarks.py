@@ -16,6 +16,7 @@ BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 def _load(name: str):
     spec = importlib.util.spec_from_file_location(name, BENCHMARKS / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
 
@@ -74,3 +75,26 @@ def test_the_fe_benchmark_runs_and_prints_a_row_per_stack(tmp_path):
     assert len(records) == 1
     assert int(records[0]["n"]) == 2 and int(records[0]["slipped"]) == 0
     assert abs(float(records[0]["F_max"]) - float(rows[0][13])) <= 5e-5  # printed to 1e-4
+
+
+def test_the_deep_slip_benchmark_runs_a_cycle_and_stops_at_its_budget():
+    from analytic.specimen import Specimen
+    from fem.settings import SolverSettings
+
+    bench = _load("deep_slip")
+    assert [c.name for c in bench.deep_slip_cases()] == [
+        "n4-L20",
+        "n8-16w0",
+        "paper-p24",
+        "paper-mu0.2",
+    ]
+    spec = Specimen(n_layers=2, span=20.0, overhang=2.0, pressure=0.0068)  # w0 = 0.14 mm
+    tiny = bench.DeepSlipCase("tiny", spec, 2.0, 0.3)
+    row = bench.run(tiny, SolverSettings.from_flat(initial_increment=0.05), max_seconds=600)
+    assert row["outcome"] == "done" and row["steps"] > 4
+    assert row["iterations_all"] >= row["iterations_accepted"] >= row["steps"]
+    assert 0 < row["linear_share"] < 1 and row["F_max_N"] > 0
+    stopped = bench.run(tiny, SolverSettings.from_flat(initial_increment=0.01), max_seconds=0)
+    assert stopped["outcome"].startswith("budget at w = ") and stopped["steps"] == 1
+    assert bench._setting("k_tangent=3000") == ("k_tangent", 3000)
+    assert bench._setting("line_search=false") == ("line_search", False)
