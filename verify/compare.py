@@ -159,12 +159,30 @@ class CheckResult:
     model: float
     error: float  # relative if rtol, absolute if atol, the value itself if minimum
     tolerance: float
-    status: str  # "pass", "FAIL", "finding", "finding-ok", "error"
+    status: str  # one of CHECK_STATUSES
     message: str = ""
 
     @property
     def failed(self) -> bool:
-        return self.status in ("FAIL", "error")
+        return self.status in FAILING
+
+
+# The statuses of a check, by its ``expect`` (pass | finding | fail) and whether it held:
+#   pass / FAIL                          expect = "pass": held / violated (fails the run)
+#   finding-ok / finding                 expect = "finding": held / violated (never fails)
+#   unexpected-pass / known-disagreement expect = "fail": held (fails the run, a strict xfail:
+#                                        the declared disagreement is gone) / violated as declared
+#   error                                the metric could not be computed (fails the run)
+CHECK_STATUSES = (
+    "pass",
+    "FAIL",
+    "finding",
+    "finding-ok",
+    "known-disagreement",
+    "unexpected-pass",
+    "error",
+)
+FAILING = ("FAIL", "unexpected-pass", "error")  # the statuses that fail a case
 
 
 def evaluate(check: Check, fe: FECurve, spec: Specimen) -> CheckResult:
@@ -182,11 +200,15 @@ def evaluate(check: Check, fe: FECurve, spec: Specimen) -> CheckResult:
         assert check.atol is not None
         error, tol = abs(fe_value - model_value), check.atol
         ok = error <= tol
+    message = ""
     if check.expect == "finding":
         status = "finding-ok" if ok else "finding"
+    elif check.expect == "fail":
+        status = "unexpected-pass" if ok else "known-disagreement"
+        message = f"expected to fail: {check.reason}"
     else:
         status = "pass" if ok else "FAIL"
-    return CheckResult(check, fe_value, model_value, error, tol, status)
+    return CheckResult(check, fe_value, model_value, error, tol, status, message)
 
 
 def compare_case(case: Case, fe: FECurve) -> list[CheckResult]:

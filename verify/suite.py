@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,7 +20,8 @@ import analytic
 
 from .cases import Case
 from .compare import CheckResult, FECurve, compare_case
-from .fe_store import has_fe, load_fe, save_fe
+from .fe_store import CURVE, DamagedResult, has_fe, load_fe, save_fe
+from .fe_store import RECORD as FE_RECORD
 from .io import write_json
 from .plots import Series, plot_curves
 from .provenance import fe_code_fingerprint, provenance
@@ -27,6 +29,7 @@ from .records import CaseInputs, CaseRecord, CheckRecord
 
 Solve = Callable[[Case, Path, Callable[[str], None]], FECurve]
 RECORD = "case.json"  # a CaseRecord (verify.records)
+LOCK = ".lock"  # in a cache entry: flock-ed while a run looks at the entry or solves it
 
 
 @dataclass(frozen=True)
@@ -59,26 +62,37 @@ def run_case(
     solve: Solve,
     progress: Callable[[str], None] = print,
     reference: Path | None = None,
+    steps: Callable[[str], None] | None = None,
 ) -> CaseOutcome:
-    """FE result (from ``reference``, the cache, or a new solve), checks, record and plot."""
+    """FE result (from ``reference``, the cache, or a new solve), checks, record and plot.
+
+    ``progress`` gets one line per case (its verdict and, for a failure, the failing checks);
+    ``steps`` (default: nothing) gets the solver's own lines (mesh, steps). A cached entry that
+    fails its checksums is reported as damaged and solved again; a damaged reference entry is
+    an error of the case naming the file. The cache entry is locked while it is looked at and
+    solved, so that two runs on one cache solve a case once (the second waits, then reads it).
+    """
     t0 = time.perf_counter()
     work = fe_dir(cache, case)
     cached = True
+    source = "reference" if reference is not None else "cached"
     try:
         if reference is not None:
             if not has_fe(reference / case.name):
                 raise FileNotFoundError(f"no reference data for {case.name} in {reference}")
             fe = load_fe(reference / case.name)
-        elif has_fe(work):
-            fe = load_fe(work)
-            progress(f"[{case.name}] cached FE result {work}")
         else:
-            cached = False
-            fe = solve(case, work, progress)
-            save_fe(fe, work, provenance=provenance(case))
+            with entry_lock(work, lambda msg: progress(f"[{case.name}] {msg}")):
+                fe_or_none = _cached(case, work, progress)
+                if fe_or_none is None:
+                    cached, source = False, "solved"
+                    fe = solve(case, work, steps or (lambda msg: None))
+                    save_fe(fe, work, provenance=provenance(case), w_max=case.w_max)
+                else:
+                    fe = fe_or_none
     except Exception as err:  # a failed case is reported; the others go on
         msg = f"{type(err).__name__}: {err}"
-        progress(f"[{case.name}] ERROR {msg}")
+        progress(f"[{case.name}] error ({time.perf_counter() - t0:.1f} s): {msg}")
         outcome = CaseOutcome(case, "error", (), msg, time.perf_counter() - t0, False)
         _write_record(outcome, out, None, traceback.format_exc())
         return outcome
@@ -88,8 +102,66 @@ def run_case(
     _write_record(outcome, out, fe, "")
     plot_case(case, fe, case_dir(out, case) / "curve.png")
     copy_images(reference / case.name if reference is not None else work, case_dir(out, case))
-    progress(f"[{case.name}] {status} ({outcome.seconds:.1f} s)")
+    progress(console_line(outcome, source))
     return outcome
+
+
+def _cached(case: Case, work: Path, progress: Callable[[str], None]) -> FECurve | None:
+    """The cached result of ``case`` if whole; a damaged one is reported and removed."""
+    if not has_fe(work):
+        return None
+    try:
+        return load_fe(work, names=(CURVE,))
+    except DamagedResult as err:
+        progress(f"[{case.name}] damaged cache entry, solving again: {err}")
+        (work / FE_RECORD).unlink(missing_ok=True)
+        return None
+
+
+@contextmanager
+def entry_lock(folder: Path, waiting: Callable[[str], None] = print) -> Iterator[None]:
+    """An exclusive lock on a cache entry (``fcntl.flock`` of ``<folder>/.lock``), held while a
+    run looks at the entry and solves it; another run waits for it (and says so)."""
+    import fcntl
+
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / LOCK, "a") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            waiting(f"waiting for another run that is solving it ({folder / LOCK})")
+            fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def console_line(outcome: CaseOutcome, source: str = "") -> str:
+    """One line per case: its verdict, time, where the FE came from and the checks that failed
+    (value, reference and tolerance) or disagree as declared."""
+    head = f"[{outcome.case.name}] {outcome.status} ({outcome.seconds:.1f} s"
+    head += f", {source})" if source else ")"
+    notes = [describe(r) for r in outcome.checks if r.failed]
+    known = [r for r in outcome.checks if r.status == "known-disagreement"]
+    if known:
+        notes.append("known disagreement: " + "; ".join(describe(r, status=False) for r in known))
+    return head + (": " + "; ".join(notes) if notes else "")
+
+
+def describe(r: CheckResult, status: bool = True) -> str:
+    """A check's numbers in one phrase: FE value, model value, error against tolerance."""
+    c = r.check
+    tag = f"{r.status} " if status else ""
+    if r.status == "error":
+        return f"{tag}{c.label}: {r.message}"
+    if c.minimum is not None:
+        return f"{tag}{c.label}: {r.fe:.4g}, required >= {r.tolerance:.4g}"
+    kind = "rtol" if c.rtol is not None else "atol"
+    return (
+        f"{tag}{c.label}: FE {r.fe:.4g} vs model {r.model:.4g} "
+        f"({kind} error {r.error:.3g}, tolerance {r.tolerance:.3g})"
+    )
 
 
 def _write_record(outcome: CaseOutcome, out: Path, fe: FECurve | None, trace: str) -> None:
@@ -152,10 +224,14 @@ def run_cases(
     size: int = 1,
     progress: Callable[[str], None] = print,
     reference: Path | None = None,
+    steps: Callable[[str], None] | None = None,
 ) -> list[CaseOutcome]:
+    """This rank's share of ``cases``; ``progress`` gets one line per case, ``steps`` (if
+    given, e.g. with ``--verbose``) the solver's lines too."""
     mine = assigned(cases, rank, size)
     outcomes = []
     for i, case in enumerate(mine, 1):
-        progress(f"[rank {rank}] case {i}/{len(mine)}: {case.name} ({case.study})")
-        outcomes.append(run_case(case, out, cache, solve, progress, reference))
+        if steps is not None:
+            steps(f"[rank {rank}] case {i}/{len(mine)}: {case.name} ({case.study})")
+        outcomes.append(run_case(case, out, cache, solve, progress, reference, steps))
     return outcomes

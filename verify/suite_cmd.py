@@ -1,15 +1,26 @@
-"""`layerjam verify`: run a suite (quick | paper), write the report, exit 1 on a failed check."""
+"""`layerjam verify`: run a suite (quick | paper), write the report, exit 1 on a failed check.
+
+Exit codes: 0 every case passed (known disagreements, ``expect = "fail"``, included); 1 a case
+failed (a check failed, passed unexpectedly or could not be computed; a case errored or is
+missing; under MPI: a rank failed); 2 a bad option or case file (before any work).
+
+Under MPI every rank reports whether its share ran through (an ``allgather`` before the
+report), so a Python-level failure on one rank ends the job on every rank with exit 1 instead
+of leaving the others waiting; anything escaping after that calls ``MPI.Abort``.
+"""
 
 from __future__ import annotations
 
 import argparse
-import json
+import sys
+import traceback
 from pathlib import Path
 from typing import Any
 
 from .cases import CASES_DIR, SUITES, Case, load_suite
-from .fe_store import RECORD, has_fe, load_fe, save_fe, save_slip_fields
+from .fe_store import RECORD, DamagedResult, has_fe, load_fe, save_fe, save_slip_fields
 from .findings import analytic_findings
+from .io import check_output_dir
 from .overview import overview_rows, write_overview
 from .provenance import provenance
 from .report import ReportContent, read_records, write_report
@@ -59,7 +70,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help=f"compare against the stored FE reference curves ({REFERENCE_DIR}) instead of solving",
     )
+    parser.add_argument(
+        "--reference-dir",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help=f"stored FE reference curves for --use-reference (default {REFERENCE_DIR})",
+    )
     parser.add_argument("--list", action="store_true", help="list the suite's cases and exit")
+    parser.add_argument(
+        "--verbose",
+        action="store_true",
+        help="also print the solver's lines (mesh, every step); default: one line per case",
+    )
     parser.add_argument(
         "--store-reference",
         action="store_true",
@@ -78,6 +101,22 @@ def run(args: argparse.Namespace) -> int:
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
+    try:
+        return _run(args, comm)
+    except ValueError:  # a bad option or case file: the same on every rank, exit 2 on each
+        raise
+    except Exception:
+        if comm.size == 1:
+            raise
+        # a failure of one rank outside the collective steps: end the job, not hang in them
+        traceback.print_exc()
+        print(f"layerjam verify: rank {comm.rank} failed; aborting the job", file=sys.stderr)
+        sys.stderr.flush()
+        comm.Abort(1)
+        return 1  # not reached
+
+
+def _run(args: argparse.Namespace, comm: Any) -> int:
     rank, size = comm.rank, comm.size
     cases = load_suite(args.suite, args.cases_dir)
     if args.case:
@@ -96,19 +135,43 @@ def run(args: argparse.Namespace) -> int:
         if not 0 <= args.case_index < len(cases):
             raise ValueError(f"--case-index must be in [0, {len(cases)}), got {args.case_index}")
         cases = [cases[args.case_index]]
+    check_output_dir(args.out, "--out")
+    reference_dir = args.reference_dir if args.reference_dir is not None else REFERENCE_DIR
+    if args.use_reference and not reference_dir.is_dir():
+        raise ValueError(f"--reference-dir: no such folder: {reference_dir}")
+    if not args.use_reference and not args.report_only:
+        check_output_dir(args.cache, "--cache")
+    failure = None
     if not args.report_only:
-        reference = REFERENCE_DIR if args.use_reference else None
-        solve = None if reference is not None else _solver()
-        progress = (
-            (lambda msg: print(msg, flush=True))
-            if size == 1
-            else (lambda msg: print(f"[{rank}] {msg}", flush=True))
-        )
-        run_cases(cases, args.out, args.cache, solve, rank, size, progress, reference)  # type: ignore[arg-type]
-    comm.Barrier()
+        try:
+            reference = reference_dir if args.use_reference else None
+            solve = None if reference is not None else _solver()
+            tag = "" if size == 1 else f"[{rank}] "
+
+            def progress(msg: str) -> None:
+                print(tag + msg, flush=True)
+
+            steps = progress if args.verbose else None
+            run_cases(cases, args.out, args.cache, solve, rank, size, progress, reference, steps)  # type: ignore[arg-type]
+        except Exception as err:  # reported to every rank below, so that none waits for it
+            if size == 1:
+                raise
+            traceback.print_exc()
+            failure = f"{type(err).__name__}: {err}"
+    failures = comm.allgather(failure) if size > 1 else [failure]
+    if any(failures):
+        if rank == 0:
+            for r, f in enumerate(failures):
+                if f:
+                    print(f"layerjam verify: rank {r} failed: {f}", file=sys.stderr)
+        return 1
     if args.store_reference and rank == 0 and not args.use_reference:
         for case in cases:
-            stored = store_reference(case, args.cache, REFERENCE_DIR)
+            try:
+                stored = store_reference(case, args.cache, REFERENCE_DIR)
+            except DamagedResult as err:
+                print(f"reference: {case.name} not stored: {err}")
+                continue
             print(
                 f"reference: {case.name} -> {stored}"
                 if stored
@@ -123,11 +186,15 @@ def run(args: argparse.Namespace) -> int:
     overview = overview_rows(records, curves)
     write_overview(args.out, overview)
     content = ReportContent(records, title, analytic_findings(), studies, overview)
-    ok = write_report(args.out, content)
+    write_report(args.out, content)
+    ok = bool(records) and all(r.status == "pass" for r in records)
+    known = sum(c.status == "known-disagreement" for r in records for c in r.checks)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
         f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r.status == 'pass' for r in records)}"
-        f"/{len(records)} cases pass)"
+        f"/{len(records)} cases pass"
+        + (f"; {known} known disagreement{'s' * (known != 1)} (expect = fail)" if known else "")
+        + ")"
     )
     return 0 if ok else 1
 
@@ -140,21 +207,24 @@ def sweeps_of(cases: list[Case]) -> dict[str, str]:
 def fe_dirs(cases: list[Case], args: argparse.Namespace) -> dict[str, Path]:
     """Where each case's FE result is: the stored reference or the run cache."""
     if args.use_reference:
-        return {c.name: REFERENCE_DIR / c.name for c in cases}
+        reference = args.reference_dir if args.reference_dir is not None else REFERENCE_DIR
+        return {c.name: reference / c.name for c in cases}
     return {c.name: fe_dir(args.cache, c) for c in cases}
 
 
 def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
     """Copy a case's cached FE result into the reference folder, with provenance."""
+    import json
+
     work = fe_dir(cache, case)
     if not has_fe(work):
         return None
-    fe = load_fe(work)
+    fe = load_fe(work)  # DamagedResult if the cache entry is not whole
     record = json.loads((work / RECORD).read_text())
     recorded = record.get("provenance", {})
     # the solve's own provenance (revision, versions at solve time) when it has one
     prov = recorded if "revision" in recorded else {**provenance(case), "recorded": "at store time"}
-    stored = save_fe(fe, reference / case.name, provenance=prov)
+    folder = reference / case.name
     if (work / "fe" / "run.json").is_file():
-        save_slip_fields(work / "fe", stored)
-    return stored
+        save_slip_fields(work / "fe", folder)  # before the record, which holds their checksums
+    return save_fe(fe, folder, provenance=prov, w_max=case.w_max)

@@ -63,11 +63,62 @@ def test_two_ranks_share_the_suite(tmp_path, mpi_env):
         cwd=Path(__file__).resolve().parents[2],
     )
     assert run.returncode == 0, run.stdout + run.stderr
-    assert "[0] [rank 0] case 1/1: tiny-0 " in run.stdout
-    assert "[1] [rank 1] case 1/1: tiny-1 " in run.stdout
+    assert "[0] [tiny-0] pass (" in run.stdout  # one line per case, no step lines
+    assert "[1] [tiny-1] pass (" in run.stdout
+    assert "step" not in run.stdout
     assert run.stdout.count("verdict: PASS (2/2 cases pass)") == 1
     for i in range(2):
         assert (
             json.loads((out / "cases" / f"tiny-{i}" / "case.json").read_text())["status"] == "pass"
         )
     assert "Verdict: PASS" in (out / "summary.md").read_text()
+
+
+@pytest.mark.mpi
+def test_a_failure_on_rank_1_ends_the_job(tmp_path, mpi_env):
+    """A Python-level failure on one rank (here: rank 1 cannot write its case's record, as its
+    folder is a file) ends both ranks with a non-zero exit within seconds, not a deadlock.
+    From stored curves (--use-reference --reference-dir): no solve."""
+    import time
+
+    import numpy as np
+
+    from verify.compare import FECurve
+    from verify.fe_store import save_fe
+
+    cases, reference, out = tmp_path / "cases", tmp_path / "reference", tmp_path / "out"
+    cases.mkdir()
+    w = np.linspace(0.0, 0.4, 21)
+    for i, p in enumerate((0.0272, 0.0544)):
+        (cases / f"c{i}.toml").write_text(TINY.format(name=f"tiny-{i}", p=p))
+        save_fe(FECurve(w, 10.0 * w, np.zeros(w.size, bool)), reference / f"tiny-{i}")
+    (out / "cases").mkdir(parents=True)
+    (out / "cases" / "tiny-1").write_text("in the way")  # rank 1's case folder
+    cmd = [
+        "mpirun",
+        "-n",
+        "2",
+        sys.executable,
+        "-m",
+        "verify.cli",
+        "verify",
+        "--cases-dir",
+        str(cases),
+        "--out",
+        str(out),
+        "--use-reference",
+        "--reference-dir",
+        str(reference),
+    ]
+    t0 = time.perf_counter()
+    run = subprocess.run(
+        cmd,
+        env=mpi_env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=Path(__file__).resolve().parents[2],
+    )
+    assert run.returncode != 0, run.stdout + run.stderr
+    assert time.perf_counter() - t0 < 60
+    assert "rank 1 failed" in run.stderr, run.stderr

@@ -59,7 +59,8 @@ def test_model_meets_the_paper_cases_on_stored_fe(case):
     for r in results:
         known = KNOWN_DISAGREEMENTS.get((case.name, r.check.label))
         if known is not None:
-            assert r.failed, f"{r.check.label} now passes: remove it from KNOWN_DISAGREEMENTS"
+            # declared in the case file (expect = "fail"): reported, not failing the case
+            assert r.status == "known-disagreement", f"{r.check.label} now passes: {r.status}"
             assert r.error == pytest.approx(known, rel=0.05), r.check.label
         elif r.failed:
             unexpected.append(
