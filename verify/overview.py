@@ -8,7 +8,7 @@ the FE over the clamped model after the first slip, and the cost of the FE run. 
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -103,8 +103,11 @@ def _joined(cells: list[str]) -> str:
     return " / ".join(cells) if any(cells) else ""
 
 
-def markdown_overview(rows: Sequence[dict[str, Any]]) -> list[str]:
-    """The overview as Markdown table lines (loads in N, energies in N mm)."""
+def markdown_overview(
+    rows: Sequence[dict[str, Any]], link: Callable[[str], str] | None = None
+) -> list[str]:
+    """The overview as Markdown table lines (loads in N, energies in N mm); ``link``: the
+    anchor of a case's section, to link its row to."""
     if not rows:
         return []
     lines = [
@@ -117,8 +120,9 @@ def markdown_overview(rows: Sequence[dict[str, Any]]) -> list[str]:
     for r in rows:
         load = _joined([_g(r[f"{s}_load_N"], ".3f") for s in sources])
         energy = _joined([_g(r[f"{s}_energy_Nmm"], ".2f") for s in sources])
+        case = f"[{r['case']}](#{link(r['case'])})" if link is not None else r["case"]
         lines.append(
-            f"| {r['case']} | {r['status']} | {_g(r['pre_slip_K_ratio'], '.4f')} "
+            f"| {case} | {r['status']} | {_g(r['pre_slip_K_ratio'], '.4f')} "
             f"| {_g(r['first_slip_F_ratio'], '.3f')} | {_g(r['first_slip_w_ratio'], '.3f')} "
             f"| {load} | {energy} | {_g(r['max_excess_over_clamped'], '+.3f')} "
             f"| {_g(r['fe_seconds'], '.0f')} | {_g(r['newton_iterations'], '.0f')} "
@@ -127,8 +131,11 @@ def markdown_overview(rows: Sequence[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def html_overview(rows: Sequence[dict[str, Any]]) -> list[str]:
-    """The overview as an HTML table (the Markdown cells, escaped)."""
+def html_overview(
+    rows: Sequence[dict[str, Any]], link: Callable[[str], str] | None = None
+) -> list[str]:
+    """The overview as an HTML table (the Markdown cells, escaped); ``link``: the anchor of a
+    case's section, to link its row to."""
     import html
 
     lines = markdown_overview(rows)
@@ -142,5 +149,6 @@ def html_overview(rows: Sequence[dict[str, Any]]) -> list[str]:
     for line in lines[2:]:
         cs = cells(line)
         status = f"<td class='{cs[1]}'>{cs[1]}</td>"
-        out.append(f"<tr><td>{cs[0]}</td>{status}" + "".join(f"<td>{c}</td>" for c in cs[2:]))
+        name = f"<a href='#{html.escape(link(cs[0]))}'>{cs[0]}</a>" if link else cs[0]
+        out.append(f"<tr><td>{name}</td>{status}" + "".join(f"<td>{c}</td>" for c in cs[2:]))
     return out + ["</table>"]

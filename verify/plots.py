@@ -30,10 +30,14 @@ def plot_curves(path: str | Path, series: Sequence[Series], title: str) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=110)
+    marked = False
     for s in series:
         (line,) = ax.plot(s.w, s.f, s.style, label=s.label, lw=1.6)
         if s.marks_w.size:
             ax.plot(s.marks_w, s.marks_f, "o", ms=3.5, color=line.get_color())
+            marked = True
+    if marked:  # one legend entry for the dots of every curve
+        ax.plot([], [], "o", ms=3.5, color="0.4", label="slip events of the model (dots)")
     ax.set_xlabel("deflection w [mm]")
     ax.set_ylabel("load F [N]")
     ax.set_title(title, fontsize=10)

@@ -8,13 +8,15 @@ beforehand by ``verify.studies``, which reads the FE curves too) come in as ``St
 from __future__ import annotations
 
 import base64
+import datetime
 import html
 import json
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .compare import METRICS
 from .io import atomic_write_text
 from .overview import html_overview, markdown_overview
 from .records import CaseRecord, CheckRecord
@@ -30,6 +32,94 @@ class ReportContent:
     notes: Sequence[str] = ()  # findings stated before the per-case ones
     studies: Sequence[Study] = ()  # ``verify.studies.write_studies``
     overview: Sequence[dict[str, Any]] = ()  # ``verify.overview.overview_rows``
+    # where each case's FE result is (``verify.suite_cmd.fe_dirs``): source and files of the
+    # records that do not say so themselves (``CaseRecord.fe_source``/``fe_output``)
+    fe_dirs: Mapping[str, Path] = field(default_factory=dict)
+    stamp: Mapping[str, str] | None = None  # date, revision, software (default: ``stamp()``)
+
+
+REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
+
+# every status of a case or a check, in one legend
+CASE_STATUS = {
+    "pass": "every check that must hold held (known disagreements and findings do not count)",
+    "FAIL": "a check that must hold did not, or a declared disagreement passed",
+    "error": "the case could not be run or compared (message and traceback in its record)",
+    "missing": "no record: the case was not run",
+}
+CHECK_STATUS = {
+    "pass": "held (expect = pass)",
+    "FAIL": "violated (expect = pass): fails the case",
+    "finding": "violated, stated as a finding about the model (expect = finding): never fails",
+    "finding-ok": "a finding check that held (expect = finding): never fails",
+    "known-disagreement": "violated as the case file declares (expect = fail, with a reason): "
+    "reported with its numbers, does not fail",
+    "unexpected-pass": "held although declared to disagree (expect = fail): fails the case, "
+    "like a strict xfail - the disagreement is gone, update the case file",
+    "error": "the metric could not be computed: fails the case",
+}
+CHECK_KIND = {
+    "rtol": "error = |FE - model| / |model|, must be <= tolerance",
+    "atol": "error = |FE - model| in the metric's unit, must be <= tolerance",
+    "minimum": "the FE value itself must be >= the required value (the model column is its "
+    "largest possible value); e.g. slip_order: the fraction of FE slip events in the model's "
+    "order (centre first, then outward), 1 = all in order, required >= 1",
+}
+FE_SOURCE = {
+    "solved": "solved in this run",
+    "cached": "read from the run cache (solved earlier with the same inputs and FE code)",
+    "reference": "read from the stored FE references (reference/<case>)",
+}
+
+
+def stamp() -> dict[str, str]:
+    """When, from which revision and with which software the report is written."""
+    from fem.versions import software_versions
+
+    from .provenance import code_revision
+
+    versions = software_versions()
+    return {
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "revision": code_revision(),
+        "software": ", ".join(f"{k} {v}" for k, v in versions.items()),
+    }
+
+
+def fe_source(record: CaseRecord, fe_dirs: Mapping[str, Path]) -> str:
+    """solved | cached | reference | "" (no FE result): the record's own, else from where its
+    FE folder is."""
+    if not record.has_fe:
+        return ""
+    if record.fe_source:
+        return record.fe_source
+    if not record.cached:
+        return "solved"
+    folder = fe_dirs.get(record.name)
+    if folder is None:
+        return "cached or reference"
+    return "reference" if Path(folder).resolve().is_relative_to(REFERENCE_DIR) else "cached"
+
+
+def fe_files(record: CaseRecord, fe_dirs: Mapping[str, Path]) -> str:
+    """The folder of the case's FE files ("" if unknown)."""
+    if record.fe_output:
+        return record.fe_output
+    folder = fe_dirs.get(record.name)
+    if folder is None or not record.has_fe:
+        return ""
+    run = Path(folder) / "fe"  # a cache entry keeps the run's own folder inside
+    return str(run if run.is_dir() else folder)
+
+
+def anchor(name: str) -> str:
+    """The HTML id of a case's section."""
+    return "case-" + "".join(c if c.isalnum() or c in "-_." else "-" for c in name)
+
+
+def unit_of(c: CheckRecord) -> str:
+    metric = METRICS.get(c.metric)
+    return metric.unit if metric is not None else ""
 
 
 def read_records(out: Path, names: list[str] | None = None) -> list[CaseRecord]:
@@ -71,31 +161,70 @@ def _measured(c: CheckRecord) -> str:
     )
 
 
+CHECK_HEADER = ("check", "unit", "FE", "model", "error (kind)", "tolerance", "status")
+
+
+def check_cells(c: CheckRecord) -> list[str]:
+    """A check's row: the values in the metric's unit; a minimum shows its bound as ">= x"."""
+    unit = unit_of(c) or "-"
+    if c.kind == "minimum":
+        error, tolerance = "- (minimum)", f">= {_fmt(c.tolerance)}"
+    elif c.kind == "rtol":
+        error, tolerance = f"{_fmt(c.error)} (relative)", _fmt(c.tolerance)
+    else:
+        shown = "" if unit == "-" else f" {unit}"
+        error, tolerance = f"{_fmt(c.error)}{shown} (absolute)", f"{_fmt(c.tolerance)}{shown}"
+    return [c.label, unit, _fmt(c.fe), _fmt(c.model), error, tolerance, c.status]
+
+
+def legend_lines() -> list[str]:
+    """The legend as Markdown bullet lines."""
+    out = ["Case status:"]
+    out += [f"- **{k}**: {v}" for k, v in CASE_STATUS.items()]
+    out += ["", "Check status:"]
+    out += [f"- **{k}**: {v}" for k, v in CHECK_STATUS.items()]
+    out += ["", "Check kinds (the error and tolerance columns):"]
+    out += [f"- **{k}**: {v}" for k, v in CHECK_KIND.items()]
+    out += ["", "FE curve:"]
+    out += [f"- **{k}**: {v}" for k, v in FE_SOURCE.items()]
+    out += [
+        "",
+        "Interfaces are numbered j = 1 .. n-1 from the top (as in the analytical tables), in "
+        "every table, field file and image.",
+    ]
+    return out
+
+
 def _findings(records: Sequence[CaseRecord]) -> list[str]:
     lines = []
     for r in records:
         for c in r.checks:
             if c.status == "finding":
                 lines.append(
-                    f"{r.name}: {c.label}: {_measured(c)} - a known disagreement "
+                    f"{r.name}: {c.label}: {_measured(c)} - a finding about the model "
                     "(expect = finding), not a failure"
                 )
-            elif c.status == "FAIL":
-                lines.append(f"**FAIL** {r.name}: {c.label}: {_measured(c)}")
+            elif c.status == "known-disagreement":
+                lines.append(
+                    f"{r.name}: {c.label}: {_measured(c)} - a known disagreement (expect = fail)"
+                    + (f": {c.message}" if c.message else "")
+                )
+            elif c.status in ("FAIL", "unexpected-pass"):
+                lines.append(f"**{c.status}** {r.name}: {c.label}: {_measured(c)}")
         if r.status in ("error", "missing"):
             lines.append(f"**{r.status.upper()}** {r.name}: {r.message}")
     return lines
 
 
 STUDY_COLUMNS = (
-    ("F(w_max) FE", "fe_load_N"),
-    ("clamped", "clamped_load_N"),
-    ("simply supp.", "simply_supported_load_N"),
-    ("energy FE", "fe_energy_Nmm"),
-    ("clamped", "clamped_energy_Nmm"),
-    ("simply supp.", "simply_supported_energy_Nmm"),
-    ("curve err. clamped", "clamped_curve_error"),
-    ("simply supp.", "simply_supported_curve_error"),
+    ("F(w_max) FE [N]", "fe_load_N"),
+    ("clamped [N]", "clamped_load_N"),
+    ("simply supp. [N]", "simply_supported_load_N"),
+    ("energy FE [N mm]", "fe_energy_Nmm"),
+    ("clamped [N mm]", "clamped_energy_Nmm"),
+    ("simply supp. [N mm]", "simply_supported_energy_Nmm"),
+    ("curve err. clamped [-]", "clamped_curve_error"),
+    ("simply supp. [-]", "simply_supported_curve_error"),
 )
 OVERVIEW_INTRO = (
     "Every case, FE against the models: pre-slip stiffness and first slip relative to the "
@@ -146,41 +275,92 @@ def markdown_studies(studies: Sequence[Study], out: Path) -> list[str]:
     return lines
 
 
+def _stamp(content: ReportContent) -> Mapping[str, str]:
+    return content.stamp if content.stamp is not None else stamp()
+
+
+def _source_counts(content: ReportContent) -> str:
+    counts: dict[str, int] = {}
+    for r in content.records:
+        key = fe_source(r, content.fe_dirs) or "no FE result"
+        counts[key] = counts.get(key, 0) + 1
+    return ", ".join(f"{v} {k}" for k, v in counts.items())
+
+
 def markdown(content: ReportContent, out_dir: Path) -> str:
     records, title, notes = content.records, content.title, list(content.notes)
     studies, overview = content.studies, content.overview
     ok = verdict(records)
     n_pass = sum(r.status == "pass" for r in records)
+    st = _stamp(content)
     out = [
         f"# {title}",
         "",
+        f"Written {st['date']} by revision `{st['revision']}`; software: {st['software']}. "
+        f"FE curves: {_source_counts(content)}.",
+        "",
         f"**Verdict: {'PASS' if ok else 'FAIL'}** - {n_pass}/{len(records)} cases pass.",
+        "",
+        "Contents: "
+        + " · ".join(
+            f"[{t}](#{t.lower()})"
+            for t, shown in (
+                ("Findings", True),
+                ("Legend", True),
+                ("Overview", bool(overview)),
+                ("Studies", bool(studies)),
+                ("Cases", True),
+            )
+            if shown
+        ),
+        "",
+        '<a id="legend"></a>',
+        "",
+        "## Legend",
+        "",
+        *legend_lines(),
         "",
     ]
     findings = _findings(records)
     if findings or notes:
-        out += ["## Findings", ""] + [f"- {f}" for f in notes + findings] + [""]
+        out += ['<a id="findings"></a>', "", "## Findings", ""]
+        out += [f"- {f}" for f in notes + findings] + [""]
     if overview:
-        out += ["## Overview", "", OVERVIEW_INTRO, ""] + markdown_overview(overview) + [""]
+        out += ['<a id="overview"></a>', "", "## Overview", "", OVERVIEW_INTRO, ""]
+        out += markdown_overview(overview, link=anchor) + [""]
+    if studies:
+        out += ['<a id="studies"></a>', ""]
     out += markdown_studies(studies, out_dir)
-    out += ["## Cases", "", "| case | study | status | time [s] |", "|---|---|---|---|"]
+    out += [
+        '<a id="cases"></a>',
+        "",
+        "## Cases",
+        "",
+        "| case | study | status | time [s] | FE curve | FE files |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in records:
-        out.append(f"| {r.name} | {r.study} | {r.status} | {_fmt(r.seconds)} |")
+        files = fe_files(r, content.fe_dirs)
+        out.append(
+            f"| [{r.name}](#{anchor(r.name)}) | {r.study} | {r.status} | {_fmt(r.seconds)} "
+            f"| {fe_source(r, content.fe_dirs) or '-'} | {f'`{files}`' if files else '-'} |"
+        )
     out.append("")
     for r in records:
-        out += [f"### {r.name} ({r.status})", "", f"Claim: {r.claim}", ""]
+        out += [f'<a id="{anchor(r.name)}"></a>', "", f"### {r.name} ({r.status})", ""]
+        out += [f"Claim: {r.claim}", ""]
+        source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs)
+        if source:
+            out += [
+                f"FE curve: {FE_SOURCE.get(source, source)}"
+                + (f"; files: `{files}`" if files else ""),
+                "",
+            ]
         if r.message:
             out += [f"Message: `{r.message}`", ""]
         if r.checks:
-            out += [
-                "| check | FE | model | error | tolerance | status |",
-                "|---|---|---|---|---|---|",
-            ]
-            for c in r.checks:
-                out.append(
-                    f"| {c.label} | {_fmt(c.fe)} | {_fmt(c.model)} | {_fmt(c.error)} "
-                    f"({c.kind}) | {_fmt(c.tolerance)} | {c.status} |"
-                )
+            out += ["| " + " | ".join(CHECK_HEADER) + " |", "|" + "---|" * len(CHECK_HEADER)]
+            out += ["| " + " | ".join(check_cells(c)) + " |" for c in r.checks]
             out.append("")
         for png in sorted((out_dir / "cases" / r.name).glob("*.png")):
             out += [f"![{png.stem}](cases/{r.name}/{png.name})", ""]
@@ -213,50 +393,120 @@ def html_studies(studies: Sequence[Study]) -> list[str]:
     return parts
 
 
+CSS = (
+    "body{font-family:sans-serif;max-width:1150px;margin:2em auto;padding:0 1em;color:#222}"
+    "table{border-collapse:collapse;margin:.5em 0;font-size:14px}"
+    "td,th{border:1px solid #ccc;padding:3px 8px;vertical-align:top}th{background:#f3f3f3}"
+    ".pass,.finding-ok{color:#176317}"
+    ".FAIL,.error,.missing,.unexpected-pass{color:#b00020;font-weight:bold}"
+    ".finding,.known-disagreement{color:#a55a00}"
+    "img{max-width:100%;margin:.3em 0}code{font-size:13px}"
+    ".stamp{color:#555;font-size:14px}.toc{columns:3;font-size:14px}"
+    "dl.legend dt{font-weight:bold;float:left;clear:left;width:13em}"
+    "dl.legend dd{margin:0 0 .25em 13.5em}td:first-child{white-space:nowrap}"
+)
+
+
+def _dl(items: Mapping[str, str], classes: bool = True) -> str:
+    e = html.escape
+    rows = "".join(
+        f"<dt class='{e(k) if classes else ''}'>{e(k)}</dt><dd>{e(v)}</dd>"
+        for k, v in items.items()
+    )
+    return f"<dl class='legend'>{rows}</dl>"
+
+
+def html_legend() -> list[str]:
+    return [
+        "<h2 id='legend'>Legend</h2>",
+        "<h3>Case status</h3>",
+        _dl(CASE_STATUS),
+        "<h3>Check status</h3>",
+        _dl(CHECK_STATUS),
+        "<h3>Check kinds (error and tolerance columns)</h3>",
+        _dl(CHECK_KIND, classes=False),
+        "<h3>FE curve</h3>",
+        _dl(FE_SOURCE, classes=False),
+        "<p>Interfaces are numbered j = 1 .. n-1 from the top (as in the analytical tables), in "
+        "every table, field file and image.</p>",
+    ]
+
+
 def html_page(content: ReportContent, out: Path) -> str:
     records, title, notes = content.records, content.title, list(content.notes)
     studies, overview = content.studies, content.overview
     ok = verdict(records)
     e = html.escape
+    st = _stamp(content)
+    n_pass = sum(r.status == "pass" for r in records)
+    toc = [("findings", "Findings"), ("legend", "Legend")]
+    toc += [("overview", "Overview")] if overview else []
+    toc += [("studies", "Studies")] if studies else []
+    toc += [("cases", "Cases")] + [(anchor(r.name), r.name) for r in records]
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
-        f"<title>{e(title)}</title><style>",
-        "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}",
-        "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 8px}",
-        ".pass,.finding-ok{color:#176317}.FAIL,.error,.missing{color:#b00020;font-weight:bold}",
-        ".finding{color:#a55a00}img{max-width:100%;margin:.3em 0}",
-        "</style></head><body>",
+        f"<title>{e(title)}</title><style>{CSS}</style></head><body>",
         f"<h1>{e(title)}</h1>",
-        f"<p class='{'pass' if ok else 'FAIL'}'>Verdict: {'PASS' if ok else 'FAIL'}</p>",
+        f"<p class='stamp'>Written {e(st['date'])} by revision <code>{e(st['revision'])}</code>"
+        f"<br>Software: {e(st['software'])}<br>FE curves: {e(_source_counts(content))}</p>",
+        f"<p class='{'pass' if ok else 'FAIL'}'>Verdict: {'PASS' if ok else 'FAIL'} - "
+        f"{n_pass}/{len(records)} cases pass</p>",
+        "<h2>Contents</h2><ul class='toc'>"
+        + "".join(f"<li><a href='#{e(a)}'>{e(t)}</a></li>" for a, t in toc)
+        + "</ul>",
     ]
     findings = notes + _findings(records)
-    if findings:
-        parts.append("<h2>Findings</h2><ul>")
-        parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
-        parts.append("</ul>")
+    parts.append("<h2 id='findings'>Findings</h2><ul>")
+    parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
+    parts.append("</ul>")
+    parts += html_legend()
     if overview:
-        parts += ["<h2>Overview</h2>", f"<p>{e(OVERVIEW_INTRO)}</p>"] + html_overview(overview)
-    parts += html_studies(studies)
+        parts += ["<h2 id='overview'>Overview</h2>", f"<p>{e(OVERVIEW_INTRO)}</p>"]
+        parts += html_overview(overview, link=anchor)
+    if studies:
+        parts += ["<div id='studies'></div>"] + html_studies(studies)
+    parts.append("<h2 id='cases'>Cases</h2>")
+    parts.append(
+        "<table><tr><th>case</th><th>study</th><th>status</th><th>time [s]</th>"
+        "<th>FE curve</th><th>FE files</th></tr>"
+    )
     for r in records:
-        parts.append(f"<h2>{e(r.name)} <span class='{e(r.status)}'>{e(r.status)}</span></h2>")
+        files = fe_files(r, content.fe_dirs)
+        parts.append(
+            f"<tr><td><a href='#{anchor(r.name)}'>{e(r.name)}</a></td><td>{e(r.study)}</td>"
+            f"<td class='{e(r.status)}'>{e(r.status)}</td><td>{_fmt(r.seconds)}</td>"
+            f"<td>{e(fe_source(r, content.fe_dirs) or '-')}</td>"
+            f"<td><code>{e(files) if files else '-'}</code></td></tr>"
+        )
+    parts.append("</table>")
+    for r in records:
+        parts.append(
+            f"<h2 id='{anchor(r.name)}'>{e(r.name)} <span class='{e(r.status)}'>"
+            f"{e(r.status)}</span></h2>"
+        )
         parts.append(f"<p><b>{e(r.study)}</b> {e(r.claim)}</p>")
+        source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs)
+        if source:
+            where = f"; files: <code>{e(files)}</code>" if files else ""
+            parts.append(
+                f"<p class='stamp'>FE curve: {e(FE_SOURCE.get(source, source))}{where}</p>"
+            )
         if r.message:
             parts.append(f"<pre>{e(r.message)}</pre>")
         if r.checks:
-            parts.append(
-                "<table><tr><th>check</th><th>FE</th><th>model</th><th>error</th>"
-                "<th>tolerance</th><th>status</th></tr>"
-            )
+            parts.append("<table><tr>" + "".join(f"<th>{h}</th>" for h in CHECK_HEADER) + "</tr>")
             for c in r.checks:
+                cells = check_cells(c)
                 parts.append(
-                    f"<tr><td>{e(c.label)}</td><td>{_fmt(c.fe)}</td><td>{_fmt(c.model)}</td>"
-                    f"<td>{_fmt(c.error)} ({c.kind})</td><td>{_fmt(c.tolerance)}</td>"
-                    f"<td class='{e(c.status)}'>{e(c.status)}</td></tr>"
+                    "<tr>"
+                    + "".join(f"<td>{e(x)}</td>" for x in cells[:-1])
+                    + f"<td class='{e(c.status)}'>{e(c.status)}</td></tr>"
                 )
             parts.append("</table>")
         folder = out / "cases" / r.name
         for png in sorted(folder.glob("*.png")):
             parts.append(_img(png))
+        parts.append("<p><a href='#legend'>legend</a> · <a href='#cases'>cases</a></p>")
     parts.append("</body></html>")
     return "\n".join(parts)
 

@@ -215,23 +215,60 @@ def _save(fig: Any, png: Path) -> Path:
 
 
 def plot_sweep_curves(png: Path, sweep: Sweep, curves: Mapping[str, FECurve], title: str) -> Path:
-    """Overlaid load-unload curves: FE solid, clamped model dashed, simply supported dotted."""
+    """Overlaid load-unload curves, one colour per member on a colormap of the swept parameter
+    (colorbar): FE solid, clamped model dashed, simply supported dotted; loading branches
+    thick, unloading branches thin and faint."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
     axis = AXIS[sweep.field]
-    fig, ax = plt.subplots(figsize=(7.0, 4.8), dpi=110)
-    for i, r in enumerate(m for m in sweep.members if m.name in curves):
-        fe, color = curves[r.name], f"C{i}"
-        value = f"{axis.symbol} = {axis.show(sweep_value(r, sweep.field))}"
-        ax.plot(fe.w, fe.force, "-", color=color, lw=1.6, label=f"FE, {value}")
+    members = [m for m in sweep.members if m.name in curves]
+    values = np.array([sweep_value(r, sweep.field) * axis.scale for r in members])
+    norm = Normalize(
+        values.min(), values.max() if values.max() > values.min() else values.min() + 1
+    )
+    cmap = plt.get_cmap("viridis")
+    fig, ax = plt.subplots(figsize=(7.6, 4.8), dpi=110)
+    for r, value in zip(members, values, strict=True):
+        fe, color = curves[r.name], cmap(0.9 * norm(value))
+        load = ~fe.unloading
+        ax.plot(fe.w[load], fe.force[load], "-", color=color, lw=2.0)
+        if fe.unloading.any():
+            i = np.flatnonzero(fe.unloading)
+            i = np.concatenate([[i[0] - 1], i]) if i[0] > 0 else i
+            ax.plot(fe.w[i], fe.force[i], "-", color=color, lw=0.9, alpha=0.6)
         for hyp, style in zip(HYPOTHESES, ("--", ":"), strict=True):
             cycle = analytic.load_unload_cycle(r.specimen, float(fe.loading[0].max()), hyp)  # type: ignore[arg-type]
-            w, f, _ = cycle.as_table()
-            ax.plot(w, f, style, color=color, lw=1.1)
+            w, f, branch = cycle.as_table()
+            ax.plot(w[branch == 0], f[branch == 0], style, color=color, lw=1.1)
+            ax.plot(
+                cycle.unload_deflection, cycle.unload_force, style, color=color, lw=0.6, alpha=0.45
+            )
+        ax.annotate(
+            f"{axis.symbol} = {axis.show(sweep_value(r, sweep.field))}",
+            xy=(fe.w[load][-1], fe.force[load][-1]),
+            xytext=(4, 0),
+            textcoords="offset points",
+            fontsize=7,
+            va="center",
+            color=color,
+        )
+    ax.plot([], [], "k-", lw=2.0, label="FE, loading")
+    ax.plot([], [], "k-", lw=0.9, alpha=0.6, label="FE, unloading (thin)")
     ax.plot([], [], "k--", lw=1.1, label="model, clamped")
     ax.plot([], [], "k:", lw=1.1, label="model, simply supported")
     ax.set(xlabel="deflection w [mm]", ylabel="load F [N]", xlim=(0, None), ylim=(0, None))
+    ax.set_xlim(right=ax.get_xlim()[1] * 1.08)  # room for the end labels
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left")
+    # the members' colours are cmap(0.9 x norm): the bar spans the same part of the map
+    low, high = float(values.min()), float(values.max())
+    top = low + ((high - low) if high > low else 1.0) / 0.9
+    cb = fig.colorbar(ScalarMappable(Normalize(low, top), cmap), ax=ax, pad=0.02)
+    cb.set_label(f"swept parameter {axis.label}", fontsize=8)
+    cb.set_ticks(values.tolist())
+    cb.ax.tick_params(labelsize=7)
     fig.tight_layout()
     return _save(fig, png)
 

@@ -51,7 +51,7 @@ def test_one_row_per_case_with_every_column(report):
     assert all(list(r) == list(COLUMNS) for r in rows.values())
     text = (out / "summary.md").read_text()
     assert "## Overview" in text and text.index("## Overview") < text.index("## Studies")
-    assert "<h2>Overview</h2>" in (out / "index.html").read_text()
+    assert "<h2 id='overview'>Overview</h2>" in (out / "index.html").read_text()
 
 
 def test_loads_are_the_stored_curve_and_the_models(report):
