@@ -23,7 +23,8 @@ for name, table in tables.items():
         spec["span"],
         spec["overhang"],
         vmax=vmax,
-        title=f"{name}: n = {spec['n_layers']}, p = {spec['pressure'] * 1e3:g} kPa, mu = {spec['friction']:g}, "
+        title=f"{name}: n = {spec['n_layers']}, p = {spec['pressure'] * 1e3:g} kPa, "
+        f"mu = {spec['friction']:g}, "
         f"L_h = {spec['overhang']:g} mm: interface slip at w_max = {w:g} mm (stored FE fields)",
         scale_note=f"rows on one scale shared by all {len(tables)} stored paper cases "
         f"(max |slip| {vmax:.3g} mm, in {top}); this case's own max "
