@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from analytic.specimen import DEFAULT_W_MAX, Specimen
-from analytic.specimen_options import add_specimen_arguments, specimen_from_args
+from analytic.specimen_options import add_specimen_arguments, check_deflection, specimen_from_args
 from fem.settings import (
     ContactSettings,
     ConvergenceError,
@@ -133,10 +133,12 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     """The checked inputs of a run; ``OptionError``, ``SettingsError``, ``SpecimenError`` or
     ``MeshError`` (all ``ValueError``, each naming the option or field) when a value is bad."""
     from meshes.resolution import Resolution, check_against
+    from verify.io import check_output_dir
 
     w_max = args.w_max
     if not (math.isfinite(w_max) and w_max > 0):
         raise OptionError(f"--w-max must be a finite deflection > 0 [mm], got {w_max}")
+    check_output_dir(args.out, "--out")  # before the solve, not after it
     fields_at = tuple(args.fields_at)
     bad = [w for w in fields_at if not 0.0 < w < w_max]  # nan fails too
     if bad:
@@ -154,6 +156,7 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
         flat[key] = value
     settings = SolverSettings.from_flat(**flat)
     specimen = specimen_from_args(args)
+    check_deflection(specimen, w_max)
     resolution = Resolution(
         elements_per_layer=args.elements_per_layer,
         element_length=args.element_length,
@@ -178,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     stack = build_stack(inputs.specimen, inputs.resolution)
-    progress = None if args.quiet else _ProgressBar(inputs.w_max, t0)
+    progress = None if args.quiet else _ProgressBar(inputs.w_max, t0, unload=inputs.unload)
     try:
         result = solve_cycle(
             stack,
@@ -203,18 +206,36 @@ def run(args: argparse.Namespace) -> int:
 
 
 class _ProgressBar:
-    """One line per step: a bar of the deflection, the load, iterations and cuts."""
+    """One line per step: a bar of the path done (loading to w_max, then unloading, so it never
+    runs backwards), the phase, the deflection, the load, iterations, cuts, time and an ETA."""
 
-    def __init__(self, w_max: float, t0: float, width: int = 30) -> None:
-        self.w_max, self.t0, self.width = w_max, t0, width
+    def __init__(self, w_max: float, t0: float, width: int = 30, unload: bool = True) -> None:
+        self.w_max, self.t0, self.width, self.unload = w_max, t0, width, unload
+        self.done = 0.0
+
+    def fraction(self, phase: str, w: float) -> float:
+        """Share of the path done, monotonic: loading is the first half when unloading
+        follows (the unloading stops at zero load, short of w = 0: the bar ends there)."""
+        x = min(max(w / self.w_max, 0.0), 1.0)
+        if phase == "unload":
+            now = 0.5 + 0.5 * (1.0 - x)
+        elif phase == "load":
+            now = 0.5 * x if self.unload else x
+        else:  # the vacuum step
+            now = 0.0
+        self.done = max(self.done, now)
+        return self.done
 
     def __call__(self, step: Step) -> None:
-        filled = int(round(self.width * min(max(step.w / self.w_max, 0.0), 1.0)))
+        frac = self.fraction(step.phase, step.w)
+        elapsed = time.perf_counter() - self.t0
+        eta = f"ETA {elapsed * (1 - frac) / frac:6.0f} s" if frac > 0.02 else "ETA      ? s"
+        filled = int(round(self.width * frac))
         bar = "#" * filled + "." * (self.width - filled)
         print(
-            f"[{bar}] {step.phase:6s} step {step.index:4d}  w = {step.w:8.4f} mm  "
-            f"F = {step.F:10.4g} N  its {step.iterations:2d}  cuts {step.cuts}  "
-            f"{time.perf_counter() - self.t0:7.1f} s",
+            f"[{bar}] {100 * frac:3.0f}% {step.phase:6s} step {step.index:4d}  "
+            f"w = {step.w:8.4f} mm  F = {step.F:10.4g} N  its {step.iterations:2d}  "
+            f"cuts {step.cuts}  {elapsed:7.1f} s  {eta}",
             flush=True,
         )
 

@@ -70,7 +70,7 @@ class ContactLaw(Protocol):
         ...
 
     def fields(self, u: np.ndarray, state: Any) -> dict[str, np.ndarray]:
-        """Per-pair output fields along x (see ``fem.output`` for names and units)."""
+        """Per-pair output fields along x (``fem.fields`` gives their file names and units)."""
         ...
 
 

@@ -7,7 +7,8 @@ Run from the checkout: MPLBACKEND=Agg .venv/bin/python scripts/regenerate-refere
 import json
 from pathlib import Path
 
-from fem.output import plot_slip_profiles, read_fields_csv, slip_scale
+from fem.fields import read_fields_csv
+from fem.images import plot_slip_profiles, slip_scale
 
 ref = Path("reference")
 tables = {p.parent.name: read_fields_csv(p) for p in sorted(ref.glob("*/slip_fields_wmax.csv.gz"))}

@@ -93,7 +93,7 @@ def test_json_record(run_dir):
 
 
 def test_fields_and_xdmf(run_dir):
-    from fem.output import FIELD_COLUMNS
+    from fem.fields import FIELD_COLUMNS
 
     fields = sorted(run_dir.glob("fields_step*.csv"))
     assert len(fields) == 3  # w = 0.1, w_max, end of unloading
@@ -108,7 +108,7 @@ def test_fields_and_xdmf(run_dir):
 
 def test_read_fields_reads_the_old_column_names(tmp_path, run_dir):
     """Files written before the units (``interface`` k from the bottom) read as the new ones."""
-    from fem.output import read_fields_csv
+    from fem.fields import read_fields_csv
 
     old = tmp_path / "old.csv.gz"
     text = (
@@ -173,7 +173,8 @@ def test_profiles_from_stored_fields(tmp_path):
     """The stacked slip-along-x plot renders from a stored reference's fields alone."""
     import matplotlib.image
 
-    from fem.output import plot_slip_profiles, read_fields_csv
+    from fem.fields import read_fields_csv
+    from fem.images import plot_slip_profiles
 
     ref = (
         Path(__file__).resolve().parents[2] / "reference" / "fig4b-n12" / "slip_fields_wmax.csv.gz"

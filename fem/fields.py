@@ -1,0 +1,101 @@
+"""Per-pair interface fields as files: one numbering, units in every column name.
+
+Interfaces are numbered **j = 1 .. n-1 from the top** (interface j lies between layers j and
+j+1, layers i = 1 .. n from the top), as in the analytical model's tables; the mesh numbers them
+k = 0 .. n-2 from the bottom (``meshes.tags``): j = n - 1 - k.
+"""
+
+from __future__ import annotations
+
+import csv
+import gzip
+import io
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fem.files import atomic_write_text
+from fem.result import FEResult
+
+# per-pair field (``ContactLaw.fields``) -> column of the field CSVs, with its unit
+FIELD_COLUMNS = {
+    "interface": "interface_from_top",
+    "x": "x_mm",
+    "slip": "slip_mm",
+    "plastic_slip": "plastic_slip_mm",
+    "traction_ratio": "traction_ratio",
+    "pressure": "pressure_MPa",
+    "gap_n": "gap_n_mm",
+    "status": "status",
+}
+STATUS = {0: "stick", 1: "slip", 2: "open"}
+
+
+def interface_from_top(k: np.ndarray | int, n_interfaces: int) -> Any:
+    """Interface j from the top (1 .. n-1) of the mesh's interface k from the bottom (0 .. n-2)."""
+    return n_interfaces - np.asarray(k) if not isinstance(k, int) else n_interfaces - k
+
+
+def n_interfaces(result: FEResult) -> int:
+    return int(result.slip_fraction.shape[1])
+
+
+def csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    buf = io.StringIO()
+    out = csv.writer(buf, lineterminator="\n")
+    out.writerow(header)
+    out.writerows(rows)
+    return buf.getvalue()
+
+
+def fields_table(fields: Mapping[str, np.ndarray], n_int: int) -> dict[str, np.ndarray]:
+    """The per-pair fields under their CSV column names, interfaces from the top, sorted by
+    interface (from the top) and x."""
+    table = {FIELD_COLUMNS.get(k, k): np.asarray(v) for k, v in fields.items()}
+    table["interface_from_top"] = interface_from_top(np.asarray(fields["interface"]), n_int)
+    order = np.lexsort((table["x_mm"], table["interface_from_top"]))
+    return {k: v[order] for k, v in table.items()}
+
+
+def write_fields_csv(
+    fields: Mapping[str, np.ndarray], path: str | os.PathLike[str], n_int: int | None = None
+) -> None:
+    """The per-pair fields of one step (``FIELD_COLUMNS``); ``n_int``: the number of
+    interfaces (default: from the fields' largest interface index)."""
+    n = int(np.max(fields["interface"])) + 1 if n_int is None else n_int
+    table = fields_table(fields, n)
+    keys = list(table)
+    rows = [[cell(table[k][i]) for k in keys] for i in range(len(table["x_mm"]))]
+    atomic_write_text(path, csv_text(keys, rows))
+
+
+def read_fields_csv(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
+    """A field CSV (``.csv`` or ``.csv.gz``) under the ``FIELD_COLUMNS`` names.
+
+    Also reads the files written before the columns had units (``interface, x, slip, ...``
+    with interfaces k from the bottom, e.g. the stored ``reference/*/slip_fields_wmax.csv.gz``):
+    renamed, and ``interface_from_top`` computed from k (every interface is in such a file).
+    """
+    path = Path(path)
+    opener: Any = gzip.open if path.suffix == ".gz" else open
+    with opener(path, "rt", newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], rows[1:]
+    columns = {name: np.array([float(r[c]) for r in data]) for c, name in enumerate(header)}
+    if "interface_from_top" not in columns:  # the old names
+        k = columns.pop("interface").astype(int)
+        columns = {FIELD_COLUMNS.get(c, c): v for c, v in columns.items()}
+        columns["interface_from_top"] = interface_from_top(k, int(k.max()) + 1 if k.size else 0)
+    for name in ("interface_from_top", "status"):
+        if name in columns:
+            columns[name] = columns[name].astype(int)
+    return columns
+
+
+def cell(v: Any) -> Any:
+    if isinstance(v, np.integer | int):
+        return int(v)
+    return repr(float(v))

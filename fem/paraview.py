@@ -1,0 +1,185 @@
+"""The ParaView series of a run (VTU per step + PVD, time = w [mm]) and the XDMF for DOLFINx."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from fem.fields import FIELD_COLUMNS, interface_from_top, n_interfaces
+from fem.files import atomic_files, atomic_write_text
+from fem.result import FEResult
+
+
+def write_xdmf(result: FEResult, path: str | os.PathLike[str]) -> None:
+    """Mesh and displacement at the steps the result holds one for (time = w [mm])."""
+    from dolfinx import fem, io
+
+    stack = result.stack
+    mesh = stack.mesh
+    V = fem.VectorFunctionSpace(mesh, ("CG", stack.resolution.order))
+    u = fem.Function(V, name="displacement_mm")
+    path = Path(path)
+    with atomic_files(path.parent) as tmp:
+        with io.XDMFFile(mesh.comm, str(tmp / path.name), "w") as xdmf:
+            xdmf.write_mesh(mesh)
+            for step, values in sorted(result.displacements.items()):
+                u.x.array[:] = values
+                xdmf.write_function(u, float(result.w[step]))
+
+
+def nodal_slip(result: FEResult, step: int, n_nodes: int) -> np.ndarray:
+    """|relative slip| of each interface node (both sides of a pair), 0 elsewhere."""
+    out = np.zeros(n_nodes)
+    if result.pair_nodes is None or step not in result.fields:
+        return out
+    lower, upper = result.pair_nodes
+    s = np.abs(result.fields[step]["slip"])
+    np.maximum.at(out, lower, s)
+    np.maximum.at(out, upper, s)
+    return out
+
+
+# --- the stack's geometry for the series and the images --------------------------------
+
+
+def stack_geometry(result: FEResult) -> dict[str, np.ndarray]:
+    """Points (the displacement's dof coordinates), linear quads (the cells' corners, counter-
+    clockwise), each cell's layer from the top, and per pair its lower/upper point."""
+    from dolfinx import fem, plot
+
+    stack = result.stack
+    S = fem.FunctionSpace(stack.mesh, ("CG", stack.resolution.order))
+    topology, cell_types, geometry = plot.create_vtk_mesh(S)
+    n_cells = len(cell_types)
+    cells = np.asarray(topology).reshape(n_cells, -1)[:, 1:5]
+    n = stack.specimen.n_layers
+    layer = np.zeros(n_cells, dtype=np.int32)
+    tags = stack.cell_tags
+    owned = tags.indices < n_cells
+    layer[tags.indices[owned]] = n - (tags.values[owned] - 100)  # meshes.tags.layer(k) = 100 + k
+    lower, upper = result.pair_nodes if result.pair_nodes is not None else (np.zeros(0, int),) * 2
+    return {
+        "points": np.asarray(geometry, dtype=float)[:, :2],
+        "quads": cells.astype(np.int64),
+        "layer_from_top": layer,
+        "lower": np.asarray(lower, dtype=np.int64),
+        "upper": np.asarray(upper, dtype=np.int64),
+    }
+
+
+def interface_segments(
+    geometry: Mapping[str, np.ndarray], interface: np.ndarray, x: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per interface, consecutive pairs along x joined: (pair a, pair b, interface from top)."""
+    a, b, j = [], [], []
+    for value in np.unique(interface):
+        idx = np.flatnonzero(interface == value)
+        idx = idx[np.argsort(x[idx])]
+        a.append(idx[:-1])
+        b.append(idx[1:])
+        j.append(np.full(idx.size - 1, value))
+    if not a:
+        return (np.zeros(0, int),) * 3
+    return np.concatenate(a), np.concatenate(b), np.concatenate(j)
+
+
+# --- ParaView series: one VTU per step, a PVD collection per phase --------------------------
+
+
+def _data_array(name: str, values: np.ndarray, components: int = 1) -> str:
+    kind = "Int32" if np.issubdtype(values.dtype, np.integer) else "Float64"
+    if kind == "Int32":
+        text = " ".join(map(str, values.astype(np.int64).ravel().tolist()))
+    else:
+        text = " ".join(format(v, ".10g") for v in values.astype(float).ravel().tolist())
+    comps = f' NumberOfComponents="{components}"' if components > 1 else ""
+    return f'<DataArray type="{kind}" Name="{name}"{comps} format="ascii">\n{text}\n</DataArray>\n'
+
+
+def vtu_text(result: FEResult, step: int, geometry: Mapping[str, np.ndarray], n_int: int) -> str:
+    """One step as a VTK XML unstructured grid (ASCII): reference points, displacement and
+    interface fields at points, quads with their layer and one line per interface segment."""
+    points = geometry["points"]
+    n_pts = points.shape[0]
+    u = np.asarray(result.displacements[step]).reshape(n_pts, 2)
+    quads = geometry["quads"]
+    fields = result.fields.get(step)
+    point_data = [_data_array("displacement_mm", np.column_stack([u, np.zeros(n_pts)]), 3)]
+    lines = np.zeros((0, 2), dtype=np.int64)
+    line_j = np.zeros(0, dtype=np.int32)
+    if fields is not None and geometry["lower"].size:
+        table = {FIELD_COLUMNS[k]: np.asarray(v) for k, v in fields.items() if k in FIELD_COLUMNS}
+        j = interface_from_top(np.asarray(fields["interface"]), n_int)
+        for name in ("slip_mm", "plastic_slip_mm", "traction_ratio", "pressure_MPa", "status"):
+            values = table[name]
+            integer = name == "status"
+            out = np.full(n_pts, -1 if integer else np.nan)
+            out[geometry["lower"]] = values
+            out[geometry["upper"]] = values
+            point_data.append(_data_array(name, out.astype(np.int32) if integer else out))
+        a, b, seg_j = interface_segments(geometry, j, np.asarray(fields["x"]))
+        lines = np.column_stack([geometry["lower"][a], geometry["lower"][b]])
+        line_j = seg_j.astype(np.int32)
+    n_q, n_l = quads.shape[0], lines.shape[0]
+    connectivity = np.concatenate([quads.ravel(), lines.ravel()])
+    offsets = np.concatenate([4 * np.arange(1, n_q + 1), 4 * n_q + 2 * np.arange(1, n_l + 1)])
+    types = np.concatenate([np.full(n_q, 9), np.full(n_l, 3)]).astype(np.int32)  # QUAD, LINE
+    layer = np.concatenate([geometry["layer_from_top"], np.zeros(n_l, dtype=np.int32)])
+    interface = np.concatenate([np.zeros(n_q, dtype=np.int32), line_j])
+    pts3 = np.column_stack([points, np.zeros(n_pts)])
+    return (
+        '<?xml version="1.0"?>\n'
+        '<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">\n'
+        "<UnstructuredGrid>\n"
+        f'<Piece NumberOfPoints="{n_pts}" NumberOfCells="{n_q + n_l}">\n'
+        "<PointData>\n" + "".join(point_data) + "</PointData>\n"
+        "<CellData>\n"
+        + _data_array("layer_from_top", layer.astype(np.int32))
+        + _data_array("interface_from_top", interface.astype(np.int32))
+        + "</CellData>\n"
+        "<Points>\n" + _data_array("reference_position_mm", pts3, 3) + "</Points>\n"
+        "<Cells>\n"
+        + _data_array("connectivity", connectivity.astype(np.int32))
+        + _data_array("offsets", offsets.astype(np.int32))
+        + _data_array("types", types)
+        + "</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n"
+    )
+
+
+def pvd_text(entries: Sequence[tuple[float, str]]) -> str:
+    """A ParaView collection: (time, file relative to the PVD) per dataset."""
+    rows = "".join(
+        f'<DataSet timestep="{t!r}" group="" part="0" file="{name}"/>\n' for t, name in entries
+    )
+    return (
+        '<?xml version="1.0"?>\n'
+        '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
+        f"<Collection>\n{rows}</Collection>\n</VTKFile>\n"
+    )
+
+
+def write_series(result: FEResult, folder: str | os.PathLike[str]) -> list[Path]:
+    """``vtu/step{i:04d}.vtu`` for every step with a displacement and the two collections
+    ``stack_load.pvd`` (vacuum and loading, and the peak) and ``stack_unload.pvd`` (the peak
+    and unloading), time = w [mm]."""
+    folder = Path(folder)
+    geometry = stack_geometry(result)
+    n_int = n_interfaces(result)
+    steps = sorted(result.displacements)
+    written = []
+    for step in steps:
+        vtu = folder / "vtu" / f"step{step:04d}.vtu"
+        written.append(atomic_write_text(vtu, vtu_text(result, step, geometry, n_int)))
+    phase = np.asarray(result.phase)
+    load = [s for s in steps if phase[s] != "unload"]
+    unload = [s for s in steps if phase[s] == "unload"]
+    if unload and load:
+        unload = [load[-1], *unload]
+    for name, chosen in (("stack_load.pvd", load), ("stack_unload.pvd", unload)):
+        if chosen:
+            entries = [(float(result.w[s]), f"vtu/step{s:04d}.vtu") for s in chosen]
+            written.append(atomic_write_text(folder / name, pvd_text(entries)))
+    return written
