@@ -114,14 +114,29 @@ def _deflections(
 
 
 def first_slip_load(spec: Specimen) -> float:
-    """Total load at the first slip, 2 F_0 = 4 mu p b h n / 3 [N] (Eqs. 1, 8); any n."""
-    return 4.0 * spec.slip_stress * spec.width * spec.thickness * spec.n_layers / 3.0
+    """Total load at the first slip [N]: 2 F_0 = 4 mu p b h n / 3 (Eqs. 1, 8) for even n; for
+    odd n the pair next to the middle layer slips first, at 4 mu p b h n^3 / (3 (n^2 - 1)).
+    Any n >= 2 (``ClosedFormError`` for n = 1: a single layer has no interface)."""
+    n = _check_interfaces(spec)
+    mpbh = spec.slip_stress * spec.width * spec.thickness
+    return 4.0 * mpbh * n / 3.0 if n % 2 == 0 else 4.0 * mpbh * n**3 / (3.0 * (n * n - 1))
 
 
 def first_slip_deflection(spec: Specimen, plane_strain: bool = True) -> float:
-    """w_0 = mu p L^3 / (3 E h^2 n^2) [mm] (Eq. 12); any n."""
+    """Deflection at the first slip [mm]: w_0 = mu p L^3 / (3 E h^2 n^2) (Eq. 12) for even n,
+    n^2 - 1 in place of n^2 for odd n (the pair next to the middle layer). Any n >= 2."""
+    n = _check_interfaces(spec)
     e = _modulus(spec, plane_strain)
-    return spec.slip_stress * spec.span**3 / (3.0 * e * spec.thickness**2 * spec.n_layers**2)
+    n2 = n * n if n % 2 == 0 else n * n - 1
+    return spec.slip_stress * spec.span**3 / (3.0 * e * spec.thickness**2 * n2)
+
+
+def _check_interfaces(spec: Specimen) -> int:
+    if spec.n_layers < 2:
+        raise ClosedFormError(
+            f"n_layers must be >= 2 for a first slip, got {spec.n_layers} (no interface)"
+        )
+    return spec.n_layers
 
 
 def critical_points(

@@ -25,7 +25,9 @@ and needs none of the closed forms, which are checked against it in the tests.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -114,14 +116,16 @@ def cohesive_blocks(slipped: np.ndarray) -> list[tuple[int, int]]:
     ``slipped[j]`` tells whether interface j (0-based, between layers j and j+1 from the top)
     has slipped.
     """
-    blocks = []
-    start = 0
-    for j, s in enumerate(slipped):
-        if s:
-            blocks.append((start, j + 1 - start))
-            start = j + 1
-    blocks.append((start, len(slipped) + 1 - start))
-    return blocks
+    starts, sizes = _blocks(np.asarray(slipped, dtype=bool))
+    return [(int(a), int(m)) for a, m in zip(starts, sizes, strict=True)]
+
+
+def _blocks(slipped: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(first layer, number of layers) of every cohesive block, as arrays."""
+    n = slipped.size + 1
+    starts = np.concatenate([[0], np.flatnonzero(slipped) + 1])
+    sizes = np.diff(np.concatenate([starts, [n]]))
+    return starts, sizes
 
 
 def shear_rates(spec: Specimen, slipped: np.ndarray) -> tuple[np.ndarray, float]:
@@ -129,19 +133,21 @@ def shear_rates(spec: Specimen, slipped: np.ndarray) -> tuple[np.ndarray, float]
 
     Returns ``(rate, EI)``: ``rate[j]`` = d tau_j / dV (1/mm^2; zero at slipped interfaces)
     by Jourawski's formula in each cohesive block, the increment shared by the blocks in
-    proportion to their stiffness; ``EI`` = sum of the blocks' E_bar I [N mm^2].
+    proportion to their stiffness; ``EI`` = sum of the blocks' E_bar I [N mm^2]. Vectorised:
+    O(n) array operations per phase, so the whole sequence of n = 10 000 takes about a second.
     """
+    slipped = np.asarray(slipped, dtype=bool)
     h, b, e_bar = spec.thickness, spec.width, spec.plane_strain_modulus
-    blocks = cohesive_blocks(slipped)
-    ei_blocks = np.array([e_bar * b * (m * h) ** 3 / 12.0 for _, m in blocks])
+    starts, sizes = _blocks(slipped)
+    ei_blocks = e_bar * b * (sizes * h) ** 3 / 12.0
     ei_total = float(ei_blocks.sum())
-    rate = np.zeros(len(slipped))
-    for (first, m), ei in zip(blocks, ei_blocks, strict=True):
-        t = m * h
-        share = ei / ei_total
-        for j in range(first, first + m - 1):  # intact interfaces inside the block
-            d = (j + 1 - first) * h
-            rate[j] = share * 6.0 * d * (t - d) / (b * t**3)
+    block = np.cumsum(np.concatenate([[0], slipped[:-1]])) if slipped.size else np.zeros(0, int)
+    # interface j lies below layer j, whose block is the number of slipped interfaces above it
+    first, m = starts[block], sizes[block]
+    t = m * h
+    d = (np.arange(slipped.size) + 1 - first) * h
+    share = ei_blocks[block] / ei_total
+    rate = np.where(slipped, 0.0, share * 6.0 * d * (t - d) / (b * t**3))
     return rate, ei_total
 
 
@@ -157,13 +163,14 @@ class _Phase:
     slipping: np.ndarray  # interfaces that reach mu p at the phase's end
 
 
-def _virgin_phases(spec: Specimen) -> list[_Phase]:
-    """Phases of monotonic loading from the unloaded stack until every interface slipped."""
+def _virgin_phases(spec: Specimen) -> Iterator[_Phase]:
+    """Phases of monotonic loading from the unloaded stack until every interface slipped
+    (one at a time: the arrays of all phases of a large n would not fit in memory)."""
     n = spec.n_layers
     tau_limit = spec.slip_stress
     slipped = np.zeros(n - 1, dtype=bool)
     tau = np.zeros(n - 1)
-    phases: list[_Phase] = []
+    number = 0
     while not slipped.all():
         rate, ei = shear_rates(spec, slipped)
         intact = ~slipped
@@ -171,11 +178,21 @@ def _virgin_phases(spec: Specimen) -> list[_Phase]:
         needed[intact] = (tau_limit - tau[intact]) / rate[intact]
         d_v = float(needed.min())
         now = intact & (needed <= d_v * (1.0 + _SIMULTANEOUS) + 1e-300)
-        phases.append(_Phase(len(phases), rate, ei, tau.copy(), d_v, now))
+        yield _Phase(number, rate, ei, tau.copy(), d_v, now)
+        number += 1
         tau = tau + rate * d_v
         tau[now] = tau_limit
         slipped = slipped | now
-    return phases
+
+
+@lru_cache(maxsize=64)
+def _phase_summary(spec: Specimen) -> tuple[tuple[int, float, float, tuple[int, ...]], ...]:
+    """(number, bending EI, shear increment, slipping interfaces) of each virgin phase; cached
+    per specimen (both hypotheses and every curve of a specimen share it)."""
+    return tuple(
+        (ph.number, ph.bending_stiffness, ph.shear_increment, tuple(np.flatnonzero(ph.slipping)))
+        for ph in _virgin_phases(spec)
+    )
 
 
 def slip_sequence(spec: Specimen, hypothesis: Hypothesis = "clamped") -> SlipSequence:
@@ -185,20 +202,25 @@ def slip_sequence(spec: Specimen, hypothesis: Hypothesis = "clamped") -> SlipSeq
     ``analytic.closed_form`` for where the published equations differ.
     """
     check_hypothesis(hypothesis)
+    return _slip_sequence(spec, hypothesis)
+
+
+@lru_cache(maxsize=64)
+def _slip_sequence(spec: Specimen, hypothesis: Hypothesis) -> SlipSequence:
     span3 = spec.span**3
     events: list[SlipEvent] = []
     load = deflection = 0.0
-    phases = _virgin_phases(spec)
-    for ph in phases:
-        stiffness = beam_coefficient(hypothesis, ph.number) * ph.bending_stiffness / span3
-        d_w = 2.0 * ph.shear_increment / stiffness
-        load += 2.0 * ph.shear_increment
+    phases = _phase_summary(spec)
+    for number, bending, d_v, slipping in phases:
+        stiffness = beam_coefficient(hypothesis, number) * bending / span3
+        d_w = 2.0 * d_v / stiffness
+        load += 2.0 * d_v
         deflection += d_w
         events.append(
             SlipEvent(
-                index=ph.number,
-                interfaces=tuple(int(j) + 1 for j in np.flatnonzero(ph.slipping)),
-                load_increment=ph.shear_increment,
+                index=number,
+                interfaces=tuple(int(j) + 1 for j in slipping),
+                load_increment=d_v,
                 deflection_increment=d_w,
                 load=load,
                 deflection=deflection,

@@ -18,6 +18,22 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 DEFAULT_W_MAX = 8.0  # [mm] the peak deflection of the paper's Fig. 4 load-unload cycles
+# The largest stack the model takes: the slip sequence is n/2 phases of O(n) work each, about
+# a second for n = 2000 (n = 10 000: 20 s, and rounding splits some symmetric pairs).
+MAX_LAYERS = 2000
+# The range of each field the model computes in (a value outside over- or underflows in the
+# closed forms, e.g. h^3 for h = 1e-300 mm): (smallest, largest, unit). Overhang, friction and
+# pressure may also be 0 (no overhang, frictionless, no vacuum), but not a tiny non-zero value.
+LIMITS: dict[str, tuple[float, float, str]] = {
+    "thickness": (1e-6, 1e6, "mm"),
+    "width": (1e-6, 1e6, "mm"),
+    "span": (1e-6, 1e6, "mm"),
+    "overhang": (1e-6, 1e6, "mm"),
+    "youngs_modulus": (1e-6, 1e9, "MPa"),
+    "friction": (1e-6, 100.0, ""),
+    "pressure": (1e-9, 1e4, "MPa"),
+}
+MAY_BE_ZERO = ("overhang", "friction", "pressure")
 
 
 class SpecimenError(ValueError):
@@ -44,6 +60,8 @@ class Specimen:
             raise SpecimenError(f"n_layers must be an integer, got {n!r}")
         if n < 1:
             raise SpecimenError(f"n_layers must be >= 1, got {n}")
+        if n > MAX_LAYERS:
+            raise SpecimenError(f"n_layers must be <= {MAX_LAYERS} (the model's limit), got {n}")
         for name in ("thickness", "width", "span", "youngs_modulus"):
             value = getattr(self, name)
             _check_finite(name, value)
@@ -54,6 +72,14 @@ class Specimen:
             _check_finite(name, value)
             if value < 0:
                 raise SpecimenError(f"{name} must be >= 0, got {value}")
+        for name, (low, high, unit) in LIMITS.items():
+            value = getattr(self, name)
+            if not low <= value <= high and not (value == 0 and name in MAY_BE_ZERO):
+                zero = "0 or " if name in MAY_BE_ZERO else ""
+                raise SpecimenError(
+                    f"{name} must be {zero}in [{low:g}, {high:g}] {unit}".rstrip()
+                    + f" (the model's range), got {value:g}"
+                )
         _check_finite("poisson_ratio", self.poisson_ratio)
         if not 0.0 <= self.poisson_ratio < 0.5:
             raise SpecimenError(f"poisson_ratio must be in [0, 0.5), got {self.poisson_ratio}")

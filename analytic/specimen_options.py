@@ -9,10 +9,11 @@ raises ``SpecimenError`` naming the field). Units: mm, N, MPa.
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .specimen import PRESETS, Specimen, preset
+from .specimen import PRESETS, Specimen, SpecimenError, preset
 
 
 @dataclass(frozen=True)
@@ -80,4 +81,20 @@ def specimen_from_args(args: argparse.Namespace) -> Specimen:
     changes = {
         o.field: getattr(args, o.field) for o in OPTIONS if getattr(args, o.field, None) is not None
     }
+    for name, value in changes.items():  # one by one, so that the message names the option
+        try:
+            base.with_(**{name: value})
+        except SpecimenError as err:
+            raise SpecimenError(f"{BY_FIELD[name].flag}: {err}") from None
     return base.with_(**changes) if changes else base
+
+
+def check_deflection(spec: Specimen, w_max: float, option: str = "--w-max") -> float:
+    """``w_max`` [mm] if it is a finite deflection in (0, L]; ``SpecimenError`` naming
+    ``option`` otherwise (the model is a small-deflection beam model: past the span it means
+    nothing)."""
+    if not (isinstance(w_max, int | float) and math.isfinite(w_max) and 0 < w_max <= spec.span):
+        raise SpecimenError(
+            f"{option} must be a finite deflection in (0, L = {spec.span:g}] mm, got {w_max}"
+        )
+    return float(w_max)

@@ -10,10 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from analytic.specimen import SpecimenError
 from analytic.specimen_options import add_specimen_arguments, specimen_from_args
 from meshes.io import write_mesh
-from meshes.resolution import MeshError, Resolution
+from meshes.resolution import Resolution, check_against
 from meshes.stack import build_stack
 from meshes.summary import format_summary, mesh_summary
 
@@ -71,8 +70,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build (and write) the mesh; 0 on success, 2 for impossible parameters."""
+    from verify.io import check_output_dir, check_output_file
+
     try:
         specimen = specimen_from_args(args)
+        if args.out:
+            check_output_dir(args.out, "--out")
+        if args.png:
+            check_output_file(args.png, "--png")
         resolution = Resolution(
             elements_per_layer=args.elements_per_layer,
             element_length=args.element_length,
@@ -81,11 +86,12 @@ def run(args: argparse.Namespace) -> int:
             order=args.order,
             full_model=args.full_model,
         )
+        check_against(specimen, resolution)
         if args.out:
             stack = write_mesh(specimen, args.out, resolution)
         else:
             stack = build_stack(specimen, resolution)
-    except (MeshError, SpecimenError) as error:
+    except ValueError as error:  # MeshError, SpecimenError, OutputPathError: name the option
         print(f"layerjam mesh: error: {error}", file=sys.stderr)
         return 2
     summary = mesh_summary(stack)

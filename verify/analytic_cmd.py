@@ -25,11 +25,12 @@ from analytic import (
 )
 from analytic.design import STUDY_PARAMETERS
 from analytic.specimen import DEFAULT_W_MAX
-from analytic.specimen_options import add_specimen_arguments, specimen_from_args
+from analytic.specimen_options import add_specimen_arguments, check_deflection, specimen_from_args
 
-from .io import write_csv
+from .io import check_output_dir, write_csv
 from .plots import Series, plot_curves
 
+MAX_STUDY_VALUES = 200  # values of one --study (each a whole slip sequence)
 LABELS = {
     "clamped": "clamped after first slip (this paper)",
     "simply_supported": "simply supported [71]",
@@ -81,11 +82,18 @@ def events_table(seq: SlipSequence) -> str:
 
 def closed_form_check(spec: Specimen) -> str:
     """How Eqs. 8-15 compare with the derivation for this specimen (even n only)."""
+    if spec.slip_stress == 0:
+        return "closed forms: not applicable (mu p = 0: every interface slips at w = 0)"
     try:
         f = critical_loads(spec)
     except ClosedFormError as err:
         return f"closed forms: not applicable ({err})"
     seq = slip_sequence(spec)
+    if len(seq.events) != f.size:
+        return (
+            f"closed forms: Eqs. 8-15 give {f.size} slips, the derivation {len(seq.events)} "
+            "(symmetric pairs split by rounding)"
+        )
     lines = [
         "closed forms (Eqs. 8-15) vs derivation: max rel. difference "
         f"F: {np.max(np.abs(f / seq.load_increments - 1)):.1e}, "
@@ -103,12 +111,21 @@ def closed_form_check(spec: Specimen) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    # every option checked (and the study and design computed) before anything is written
     spec = specimen_from_args(args)
-    out: Path = args.out
+    w_max = args.w_max = check_deflection(spec, args.w_max)
+    out: Path = check_output_dir(args.out, "--out")
+    rows = run_study(spec, args.study, w_max) if args.study else None
+    design = None
+    if args.thickness_budget is not None:
+        try:
+            design = design_for_thickness(args.thickness_budget, spec)
+        except ValueError as err:
+            raise ValueError(f"--thickness-budget: {err}") from None
     print(f"specimen: {spec}")
     print(f"stiffness ratio jammed/unjammed = {stiffness_ratio(spec):.4g} (n^2)")
     series = []
-    grid = np.linspace(0.0, max(args.w_max, 1e-9), 401)
+    grid = np.linspace(0.0, w_max, 401)
     columns: dict[str, np.ndarray] = {"w_mm": grid}
     for hyp in HYPOTHESES:
         print(f"\n{LABELS[hyp]}:")
@@ -161,14 +178,13 @@ def run(args: argparse.Namespace) -> int:
         )
         print(f"plot: {png}")
     print(f"curves: {out / 'curve.csv'}, events_*.csv, cycle_*.csv")
-    if args.study:
-        rows = run_study(spec, args.study, args.w_max)
+    if rows is not None:
         write_csv(out / "study.csv", rows=rows)
         print(f"study ({len(rows)} rows): {out / 'study.csv'}")
         for r in rows:
             print("  " + ", ".join(f"{k}={_short(v)}" for k, v in list(r.items())[:8]))
-    if args.thickness_budget is not None:
-        d = design_for_thickness(args.thickness_budget, spec)
+    if design is not None:
+        d = design
         print(
             f"design for {args.thickness_budget:g} mm of {spec.thickness:g} mm layers: "
             f"n = {d.n_layers}, stiffness ratio {d.stiffness_ratio:.4g}, jammed stiffness "
@@ -191,7 +207,17 @@ def run_study(spec: Specimen, text: str, w_max: float) -> list[dict[str, object]
         raise ValueError(f"--study: values of {name} must be {kind.__name__}s: {values}") from None
     if not parsed:
         raise ValueError("--study: no values given")
-    return parameter_study(spec, name, parsed, w_max=w_max)
+    if len(parsed) > MAX_STUDY_VALUES:
+        raise ValueError(f"--study: at most {MAX_STUDY_VALUES} values, got {len(parsed)}")
+    for value in parsed:  # each specimen checked before any is computed
+        try:
+            check_deflection(spec.with_(**{name: value}), w_max)
+        except ValueError as err:
+            raise ValueError(f"--study: {name} = {value}: {err}") from None
+    try:
+        return parameter_study(spec, name, parsed, w_max=w_max)
+    except ValueError as err:  # ClosedFormError, e.g. n_layers = 1
+        raise ValueError(f"--study: {err}") from None
 
 
 def _short(v: object) -> str:

@@ -6,6 +6,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 # subcommand -> (module with add_arguments/run, one-line help). Imported lazily, so that
 # `layerjam analytic` works without DOLFINx or gmsh.
@@ -20,8 +21,16 @@ COMMANDS = {
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (``layerjam solve: error: argument --w-max: ...``,
+    exit 2) instead of the usage block and the error."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="layerjam",
         description="Verification suite for layer-jamming mechanics (Caruso et al. 2023). "
         "Units: mm, N, MPa.",
@@ -41,15 +50,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:  # --help (0) or a bad option (2, one line already printed)
+        return exit_.code if isinstance(exit_.code, int) else 2
     if getattr(args, "_unavailable", None):
         print(args._unavailable, file=sys.stderr)
         return 2
     try:
         return int(args._run(args))
     except ValueError as err:  # bad input: SpecimenError, MeshError, ... name the parameter
-        print(f"layerjam {args.command}: error: {err}", file=sys.stderr)
+        print(f"layerjam {args.command}: error: {_one_line(err)}", file=sys.stderr)
         return 2
+
+
+def _one_line(err: Exception) -> str:
+    return " ".join(str(err).split())
 
 
 if __name__ == "__main__":

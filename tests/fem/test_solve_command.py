@@ -125,3 +125,28 @@ def test_help_documents_the_units():
     text = parser.format_help()
     for unit in ("[mm]", "[MPa]", "[N/mm^3]", "--w-max", "--fields-at", "--preset"):
         assert unit in text
+
+
+def test_the_progress_bar_never_runs_backwards_and_shows_phase_and_eta(capsys):
+    from types import SimpleNamespace
+
+    bar = cli._ProgressBar(w_max=2.0, t0=0.0, unload=True)
+    path = [("vacuum", 0.0)] + [("load", w) for w in (0.5, 1.0, 1.5, 2.0)]
+    path += [("unload", w) for w in (1.8, 1.2, 0.6, 0.3)]
+    shown = []
+    for i, (phase, w) in enumerate(path):
+        bar(SimpleNamespace(index=i, phase=phase, w=w, F=1.0, iterations=3, cuts=0))
+        shown.append(bar.done)
+    assert shown == sorted(shown) and shown[-1] < 1.0 and shown[4] == 0.5
+    lines = capsys.readouterr().out.splitlines()
+    assert "unload" in lines[-1] and "ETA" in lines[-1] and "%" in lines[-1]
+    only_loading = cli._ProgressBar(w_max=2.0, t0=0.0, unload=False)
+    assert only_loading.fraction("load", 2.0) == 1.0
+
+
+def test_an_unwritable_out_is_refused_before_the_solve(tmp_path, capsys, no_work):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    for out in (blocker, blocker / "sub"):
+        assert cli.main(["--out", str(out)]) == 2
+        assert "--out" in capsys.readouterr().err

@@ -260,6 +260,8 @@ def test_a_change_of_the_fe_code_does_not_reuse_the_cache(tmp_path, cases_dir, m
         calls.append(case.name)
         return model_fe(case)
 
+    # a fixed fingerprint first: the real one changes whenever someone edits fem/ meanwhile
+    monkeypatch.setattr(verify.suite, "fe_code_fingerprint", lambda: "c0de")
     out, cache = tmp_path / "out", tmp_path / "cache"
     run_cases(cases, out, cache, solve, progress=lambda m: None)
     run_cases(cases, out, cache, solve, progress=lambda m: None)
@@ -288,3 +290,57 @@ def test_slip_fields_of_the_peak_step_are_kept_rounded(tmp_path):
     with gzip.open(dest / SLIP_FIELDS, "rt") as f:
         assert f.read() == "interface,x,slip,status\n0,0.5,0.123457,1\n"
     assert (dest / SLIP_IMAGE).read_bytes() == b"png"
+
+
+def test_expected_failures_are_known_disagreements_until_they_pass(tmp_path):
+    """expect = "fail": a violated check is a known disagreement (the case passes); a check
+    that holds is an unexpected pass (the case fails, like a strict xfail)."""
+    from verify.suite import console_line, run_case
+
+    text = CASE.format(name="x", n=20).replace(
+        'rtol = 0.02\nexpect = "finding"', 'rtol = 0.02\nexpect = "fail"\nreason = "the paper"'
+    )
+    p = tmp_path / "x.toml"
+    p.write_text(text)
+    case = load_case(p)
+    # the simply supported model at 6 mm is 9% below the clamped one: violated, as declared
+    out = tmp_path / "out"
+    outcome = run_case(case, out, tmp_path / "c", lambda c, w, s: model_fe(c), lambda m: None)
+    known = [r for r in outcome.checks if r.check.expect == "fail"]
+    assert [r.status for r in known] == ["known-disagreement"] and outcome.status == "pass"
+    assert known[0].message == "expected to fail: the paper"
+    line = console_line(outcome, "solved")
+    assert line.startswith("[x] pass (") and "known disagreement: load_at @ 6 mm" in line
+    record = json.loads((out / "cases" / "x" / "case.json").read_text())
+    assert "known-disagreement" in [c["status"] for c in record["checks"]]
+    # the same check made to hold: an unexpected pass fails the case and names the check
+    holds = text.replace(
+        'against = "simply_supported"\nrtol = 0.02', 'against = "clamped"\nrtol = 0.02', 1
+    )
+    p.write_text(holds)
+    case2 = load_case(p)
+    outcome = run_case(case2, out, tmp_path / "c", lambda c, w, s: model_fe(c), lambda m: None)
+    assert outcome.status == "FAIL"
+    assert [r.status for r in outcome.checks if r.check.expect == "fail"] == ["unexpected-pass"]
+    line = console_line(outcome)
+    assert "unexpected-pass load_at @ 6 mm vs clamped: FE" in line and "tolerance 0.02" in line
+
+
+def test_a_failing_case_prints_the_check_with_value_reference_and_tolerance(tmp_path):
+    from verify.suite import run_case
+
+    p = tmp_path / "a.toml"
+    p.write_text(CASE.format(name="a", n=20))
+    lines: list[str] = []
+    steps: list[str] = []
+
+    def solve(case, work, step_lines):
+        step_lines("a step line")
+        return model_fe(case, scale=1.1)
+
+    outcome = run_case(load_case(p), tmp_path / "o", tmp_path / "c", solve, lines.append)
+    assert outcome.status == "FAIL" and len(lines) == 1  # no step lines by default
+    assert "FAIL pre_slip_stiffness vs clamped: FE" in lines[0] and "vs model" in lines[0]
+    assert "rtol error 0.1, tolerance 0.01" in lines[0]
+    run_case(load_case(p), tmp_path / "o", tmp_path / "c2", solve, lines.append, None, steps.append)
+    assert steps == ["a step line"]  # with --verbose
