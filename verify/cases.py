@@ -226,6 +226,11 @@ def load_case(path: str | Path) -> Case:
     mesh = _mesh(_optional_table(data, "mesh", where), specimen, where)
     solver = dict(_optional_table(data, "solver", where))
     load_path = CasePath.from_table(solver, where)
+    if load_path.w_max > specimen.span:
+        raise CaseError(
+            f"{where}: [solver] w_max: must be <= the span L = {specimen.span:g} mm (a small-"
+            f"deflection model), got {load_path.w_max:g}"
+        )
     settings = solver_settings(solver, where)
     raw_checks = data.get("check", [])
     if not isinstance(raw_checks, list) or not all(isinstance(c, dict) for c in raw_checks):
