@@ -132,6 +132,7 @@ class SolveInputs:
 def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     """The checked inputs of a run; ``OptionError``, ``SettingsError``, ``SpecimenError`` or
     ``MeshError`` (all ``ValueError``, each naming the option or field) when a value is bad."""
+    from meshes.cli import check_mesh_size
     from meshes.resolution import Resolution, check_against
     from verify.io import check_output_dir
 
@@ -164,6 +165,7 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
         order=args.order,
     )
     check_against(specimen, resolution)
+    check_mesh_size(specimen, resolution)
     return SolveInputs(specimen, resolution, settings, w_max, fields_at, unload=not args.no_unload)
 
 

@@ -304,6 +304,7 @@ def _mesh(table: dict[str, Any], specimen: Specimen, where: str) -> dict[str, An
     """The [mesh] table as written, checked as a ``meshes.Resolution`` against the specimen."""
     from dataclasses import fields as dc_fields
 
+    from meshes.cli import check_mesh_size
     from meshes.resolution import MeshError, Resolution, check_against
 
     _known(table, tuple(f.name for f in dc_fields(Resolution)), where, "[mesh] ", "key")
@@ -319,7 +320,9 @@ def _mesh(table: dict[str, Any], specimen: Specimen, where: str) -> dict[str, An
         except MeshError as err:
             raise CaseError(f"{where}: [mesh] {key}: {err}") from None
     try:
-        check_against(specimen, Resolution(**table))
+        resolution = Resolution(**table)
+        check_against(specimen, resolution)
+        check_mesh_size(specimen, resolution)
     except MeshError as err:
         raise CaseError(f"{where}: [mesh] {err}") from None
     return dict(table)

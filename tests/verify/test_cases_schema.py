@@ -58,6 +58,7 @@ BAD = [
     ("element_length = 1.0", 'element_length = "fine"', r"\[mesh\] element_length"),
     ("element_length = 1.0", "element_length = inf", r"\[mesh\] element_length"),
     ("element_length = 1.0", "order = 3", r"\[mesh\] order"),
+    ("element_length = 1.0", "element_length = 1e-5", r"\[mesh\] element_length.*cells"),
     ("element_length = 1.0", "elements_per_layer = 0", r"\[mesh\] elements_per_layer"),
     ("element_length = 1.0", "full_model = 1", r"\[mesh\] full_model"),
     ("unload = true", 'unload = "no"', r"\[solver\] unload"),

@@ -203,3 +203,11 @@ def test_verify_refuses_a_bad_case_file_before_any_solve(old, new, match, mode, 
     )
     assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
     assert str(cases / "bad.toml") in err and re.search(match, err), err
+
+
+@pytest.mark.parametrize("command", ["mesh", "solve"])
+def test_a_mesh_too_large_to_build_is_refused(command, tmp_path, capsys):
+    argv = [command, "--element-length", "1e-5", "--n-layers", "800"]
+    if command == "solve":
+        argv += ["--out", str(tmp_path / "o")]
+    assert_one_line(*run(argv, capsys), "element_length")
