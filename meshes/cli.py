@@ -26,6 +26,8 @@ def estimated_cells(specimen: Specimen, resolution: Resolution) -> float:
     half = 0.5 * specimen.span + specimen.overhang
     length = 2.0 * half if resolution.full_model else half
     zones = (4.0 if resolution.full_model else 2.0) * resolution.refinement_radius
+    if min(resolution.element_length, resolution.fine_length) < 1e-12:  # 5e-324 / 4 == 0
+        return math.inf
     along = length / resolution.element_length + zones / resolution.fine_length
     return specimen.n_layers * resolution.elements_per_layer * along
 

@@ -285,6 +285,8 @@ def _specimen(table: dict[str, Any], where: str) -> Specimen:
     known = ("preset", *(f.name for f in dc_fields(Specimen)))
     _known(table, known, where, "[specimen] ", "key")
     data = dict(table)
+    if not isinstance(data.get("preset", ""), str):
+        raise CaseError(f"{where}: [specimen] preset: must be a name, got {data['preset']!r}")
     try:
         base = preset(data.pop("preset")) if "preset" in data else Specimen()
     except SpecimenError as err:
@@ -333,7 +335,7 @@ def _check(raw: dict[str, Any], where: str, load_path: CasePath) -> Check:
 
     _known(raw, CHECK_KEYS, where, "", "key")
     metric = raw.get("metric")
-    if metric not in METRICS:
+    if not isinstance(metric, str) or metric not in METRICS:
         raise CaseError(
             f"{where}: metric: unknown metric {metric!r}; known: {', '.join(sorted(METRICS))}"
         )

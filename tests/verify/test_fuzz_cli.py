@@ -211,3 +211,42 @@ def test_a_mesh_too_large_to_build_is_refused(command, tmp_path, capsys):
     if command == "solve":
         argv += ["--out", str(tmp_path / "o")]
     assert_one_line(*run(argv, capsys), "element_length")
+
+
+TOML_VALUES = st.one_of(
+    st.sampled_from(
+        ["nan", "inf", "-inf", "0", "-1", "1e300", "5e-324", "true", "false", '""', '"x"', "[]"]
+    ),
+    st.integers(-(10**6), 10**6).map(str),
+    st.floats(allow_nan=False, allow_infinity=False).map(repr),
+    st.text(alphabet="ab./_- ", max_size=8).map(lambda t: '"' + t + '"'),
+    st.lists(st.floats(-10, 10, allow_nan=False), max_size=3).map(
+        lambda xs: "[" + ", ".join(map(repr, xs)) + "]"
+    ),
+    st.just("{ a = 1 }"),
+)
+GOOD_KEYS = [line.split(" = ")[0] for line in GOOD.splitlines() if " = " in line]
+
+
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(line=st.sampled_from(range(len(GOOD.splitlines()))), value=TOML_VALUES)
+def test_any_value_of_any_key_loads_or_is_a_case_error(line, value, tmp_path):
+    """Hypothesis over the case file: a key's value replaced by any TOML value either loads
+    or is a one-line CaseError naming the file and the key; nothing else escapes."""
+    from verify.cases import CaseError, load_case
+
+    lines = GOOD.splitlines()
+    if " = " not in lines[line]:
+        return
+    key = lines[line].split(" = ")[0]
+    lines[line] = f"{key} = {value}"
+    p = tmp_path / "fuzz.toml"
+    p.write_text("\n".join(lines) + "\n")
+    try:
+        load_case(p)
+    except CaseError as err:
+        message = str(err)
+        assert message.startswith(str(p)) and "\n" not in message, message
+        assert key in message or "TOML" in message, (key, value, message)
