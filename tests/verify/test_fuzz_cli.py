@@ -250,3 +250,63 @@ def test_any_value_of_any_key_loads_or_is_a_case_error(line, value, tmp_path):
         message = str(err)
         assert message.startswith(str(p)) and "\n" not in message, message
         assert key in message or "TOML" in message, (key, value, message)
+
+
+class _WorkStarted(Exception):
+    pass
+
+
+@settings(
+    max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    command=st.sampled_from(["solve", "mesh"]),
+    option=st.sampled_from(
+        [
+            "--w-max",
+            "--k-normal",
+            "--k-tangent",
+            "--max-increment",
+            "--element-length",
+            "--refined-length",
+            "--thickness",
+            "--span",
+            "--overhang",
+            "--pressure",
+            "--friction",
+        ]
+    ),
+    value=st.floats(allow_nan=True, allow_infinity=True)
+    | st.sampled_from([0.0, -0.0, 5e-324, 1e-300, 1e300]),
+)
+def test_solve_and_mesh_any_float_is_refused_or_reaches_the_mesh(
+    command, option, value, tmp_path, capsys, monkeypatch
+):
+    """Any float for any numeric option: exit 2 with one line, or the run starts (meshing,
+    replaced here by a sentinel): never a traceback or a hang before it."""
+    import meshes
+    import meshes.io
+    import meshes.stack
+
+    def started(*args, **kwargs):
+        raise _WorkStarted
+
+    for module in (meshes, meshes.stack):
+        monkeypatch.setattr(module, "build_stack", started)
+    monkeypatch.setattr(meshes.io, "write_mesh", started)
+    if command == "mesh" and option in ("--w-max", "--k-normal", "--k-tangent", "--max-increment"):
+        return  # not options of mesh
+    if command == "mesh" and option in ("--pressure", "--friction"):
+        return
+    argv = [command, option, repr(value)]
+    if command == "solve":
+        argv += ["--out", str(tmp_path / "o"), "--quiet"]
+    try:
+        code, err = run(argv, capsys)
+    except _WorkStarted:
+        return
+    if code == 2:
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert len(lines) == 1 and "Traceback" not in err, err
+    else:
+        pytest.fail(f"{argv}: exit {code} without starting: {err}")
