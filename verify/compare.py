@@ -205,7 +205,7 @@ def evaluate(check: Check, fe: FECurve, spec: Specimen) -> CheckResult:
         status = "finding-ok" if ok else "finding"
     elif check.expect == "fail":
         status = "unexpected-pass" if ok else "known-disagreement"
-        message = f"expected to fail: {check.reason}"
+        message = check.reason  # why it is expected to fail (the report shows it)
     else:
         status = "pass" if ok else "FAIL"
     return CheckResult(check, fe_value, model_value, error, tol, status, message)

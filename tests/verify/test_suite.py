@@ -308,7 +308,7 @@ def test_expected_failures_are_known_disagreements_until_they_pass(tmp_path):
     outcome = run_case(case, out, tmp_path / "c", lambda c, w, s: model_fe(c), lambda m: None)
     known = [r for r in outcome.checks if r.check.expect == "fail"]
     assert [r.status for r in known] == ["known-disagreement"] and outcome.status == "pass"
-    assert known[0].message == "expected to fail: the paper"
+    assert known[0].message == "the paper"
     line = console_line(outcome, "solved")
     assert line.startswith("[x] pass (") and "known disagreement: load_at @ 6 mm" in line
     record = json.loads((out / "cases" / "x" / "case.json").read_text())
