@@ -32,10 +32,24 @@ from .design import (
     stiffness_ratio,
     unjammed_stiffness,
 )
+from .identify import Identification, IdentificationError, identify
+from .scaling import ShapeCurve, scales, shape
 from .slip import HYPOTHESES, Hypothesis, SlipEvent, SlipSequence, interface_shear, slip_sequence
 from .specimen import PRESETS, Specimen, SpecimenError, preset
+from .uncertainty import Bands, Scatter, ScatterError, bands, parse_scatter
 
 __all__ = [
+    "Bands",
+    "Identification",
+    "IdentificationError",
+    "Scatter",
+    "ScatterError",
+    "ShapeCurve",
+    "bands",
+    "identify",
+    "parse_scatter",
+    "scales",
+    "shape",
     "HYPOTHESES",
     "PRESETS",
     "ClosedFormError",

@@ -1,0 +1,193 @@
+"""Uncertainty bands of the model's curves from scatter in mu, E, p and h (Monte Carlo).
+
+A scatter is given per parameter as a distribution and a width, relative to the nominal value
+or absolute (in the field's unit: MPa for E and p, mm for h):
+
+    mu=normal:0.05        normal, standard deviation 5% of the nominal mu
+    p=uniform:0.1         uniform on nominal * (1 +- 0.1)
+    E=normal:100:abs      normal, standard deviation 100 MPa
+    h=uniform:0.005:abs   uniform on nominal +- 0.005 mm
+
+Normal draws are truncated at zero (redrawn: a parameter must stay > 0). Vectorised with
+``analytic.scaling``: n is fixed, so every sample is the same dimensionless curve scaled by its
+own F_s = mu p b h and w_s = mu p L^3 / (E_bar h^2); 10^4 samples of a 400-point loop take well
+under a second. The bands are the 5%, 50% and 95% quantiles (``quantiles``) pointwise in w of
+the loading branch, of Masing's unloading branch from ``w_max`` and of the hysteresis energy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scaling import deflection_scale, load_scale, shape
+from .slip import Hypothesis, check_hypothesis
+from .specimen import Specimen
+
+SCATTER_ALIASES: dict[str, str] = {
+    "mu": "friction",
+    "friction": "friction",
+    "E": "youngs_modulus",
+    "youngs_modulus": "youngs_modulus",
+    "p": "pressure",
+    "pressure": "pressure",
+    "h": "thickness",
+    "thickness": "thickness",
+}
+DISTRIBUTIONS = ("normal", "uniform")
+MAX_SAMPLES = 10**6
+
+
+class ScatterError(ValueError):
+    """A scatter specification that cannot be used; the message names it."""
+
+
+@dataclass(frozen=True)
+class Scatter:
+    """One parameter's distribution: ``width`` is the standard deviation (normal) or the
+    half-width (uniform), a fraction of the nominal value if ``relative``."""
+
+    field: str
+    distribution: str
+    width: float
+    relative: bool = True
+
+    def sample(self, nominal: float, size: int, rng: np.random.Generator) -> np.ndarray:
+        scale = self.width * nominal if self.relative else self.width
+        if self.distribution == "uniform":
+            if scale >= nominal:
+                raise ScatterError(
+                    f"{self.text()}: the uniform range reaches 0 or below (nominal {nominal:g})"
+                )
+            return nominal + scale * rng.uniform(-1.0, 1.0, size)
+        if scale > nominal / 2.0:
+            raise ScatterError(
+                f"{self.text()}: a standard deviation above half the nominal ({nominal:g}) "
+                "truncates the normal too much"
+            )
+        out = nominal + scale * rng.standard_normal(size)
+        bad = out <= 0
+        while bad.any():  # truncated at zero (rare: more than 2 sd below the nominal)
+            out[bad] = nominal + scale * rng.standard_normal(int(bad.sum()))
+            bad = out <= 0
+        return out
+
+    def text(self) -> str:
+        return f"{self.field}={self.distribution}:{self.width:g}" + (
+            "" if self.relative else ":abs"
+        )
+
+
+def parse_scatter(items: Sequence[str]) -> tuple[Scatter, ...]:
+    """``PARAM=DIST:WIDTH[:abs|:rel]`` items (see the module doc) to ``Scatter``s."""
+    out: dict[str, Scatter] = {}
+    for item in items:
+        name, sep, rest = item.partition("=")
+        name = name.strip()
+        if not sep or name not in SCATTER_ALIASES:
+            raise ScatterError(
+                f"scatter {item!r}: expected PARAM=DIST:WIDTH[:abs] with PARAM one of mu, E, p, h"
+            )
+        parts = rest.split(":")
+        if len(parts) not in (2, 3) or parts[0] not in DISTRIBUTIONS:
+            raise ScatterError(
+                f"scatter {item!r}: expected {name}=normal:WIDTH or {name}=uniform:WIDTH "
+                "(optionally :abs)"
+            )
+        try:
+            width = float(parts[1])
+        except ValueError:
+            raise ScatterError(f"scatter {item!r}: width {parts[1]!r} is not a number") from None
+        if not np.isfinite(width) or width < 0:
+            raise ScatterError(f"scatter {item!r}: width must be finite and >= 0")
+        mode = parts[2] if len(parts) == 3 else "rel"
+        if mode not in ("abs", "rel"):
+            raise ScatterError(f"scatter {item!r}: the third part must be abs or rel")
+        fld = SCATTER_ALIASES[name]
+        if fld in out:
+            raise ScatterError(f"scatter {item!r}: {name} given twice")
+        out[fld] = Scatter(fld, parts[0], width, mode == "rel")
+    return tuple(out.values())
+
+
+def sample_parameters(
+    spec: Specimen, scatter: Sequence[Scatter], samples: int, seed: int = 0
+) -> dict[str, np.ndarray]:
+    """Arrays of ``samples`` values of mu, E, p, h (nominal where no scatter is given)."""
+    if not 1 <= samples <= MAX_SAMPLES:
+        raise ScatterError(f"samples must be in [1, {MAX_SAMPLES}], got {samples}")
+    rng = np.random.default_rng(seed)
+    values = {f: np.full(samples, float(getattr(spec, f))) for f in set(SCATTER_ALIASES.values())}
+    for s in scatter:
+        values[s.field] = s.sample(float(getattr(spec, s.field)), samples, rng)
+    return values
+
+
+@dataclass(frozen=True)
+class Bands:
+    """Pointwise quantiles of the model's loop over the samples (rows: ``quantiles``)."""
+
+    hypothesis: Hypothesis
+    quantiles: tuple[float, ...]
+    w: np.ndarray  # [mm] grid of the loading branch, 0 .. w_max
+    loading: np.ndarray  # [len(quantiles), len(w)] N
+    w_unload: np.ndarray  # [mm] grid of the unloading branch, w_max .. 0
+    unloading: np.ndarray  # [len(quantiles), len(w_unload)] N (0 below the residual)
+    energy: np.ndarray  # [len(quantiles)] N mm
+    nominal_loading: np.ndarray  # the nominal specimen's curve on ``w``
+    nominal_energy: float
+    samples: int
+
+
+def scaled_samples(spec: Specimen, values: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(F_s, w_s) of every sample (b, L, nu and n from ``spec``)."""
+    e_bar = values["youngs_modulus"] / (1.0 - spec.poisson_ratio**2)
+    f_s = load_scale(values["friction"], values["pressure"], spec.width, values["thickness"])
+    w_s = deflection_scale(
+        values["friction"], values["pressure"], spec.span, e_bar, values["thickness"]
+    )
+    return f_s, w_s
+
+
+def bands(
+    spec: Specimen,
+    scatter: Sequence[Scatter],
+    w_max: float,
+    hypothesis: Hypothesis = "clamped",
+    samples: int = 10_000,
+    points: int = 401,
+    quantiles: Sequence[float] = (0.05, 0.5, 0.95),
+    seed: int = 0,
+) -> Bands:
+    """Monte Carlo bands of F-w (loading and unloading to ``w_max``) and of the loop energy."""
+    check_hypothesis(hypothesis)
+    if spec.slip_stress <= 0:
+        raise ScatterError("bands need friction * pressure > 0")
+    if not (np.isfinite(w_max) and w_max > 0):
+        raise ScatterError(f"w_max must be > 0, got {w_max}")
+    curve = shape(spec.n_layers, hypothesis)
+    values = sample_parameters(spec, scatter, samples, seed)
+    f_s, w_s = scaled_samples(spec, values)
+    f_s, w_s = f_s[:, None], w_s[:, None]
+    w = np.linspace(0.0, w_max, points)
+    w_un = w[::-1]
+    q = np.asarray(quantiles, dtype=float)
+    loading = np.quantile(curve.load(w[None, :], f_s, w_s), q, axis=0)
+    unloading = np.quantile(curve.unload(w_un[None, :], w_max, f_s, w_s), q, axis=0)
+    energy = np.quantile(curve.energy(w_max, f_s[:, 0], w_s[:, 0]), q)
+    nominal = {f: np.array([float(getattr(spec, f))]) for f in values}
+    nf, nw = scaled_samples(spec, nominal)
+    return Bands(
+        hypothesis=hypothesis,
+        quantiles=tuple(float(x) for x in q),
+        w=w,
+        loading=loading,
+        w_unload=w_un,
+        unloading=unloading,
+        energy=energy,
+        nominal_loading=curve.load(w, nf[0], nw[0]),
+        nominal_energy=float(curve.energy(w_max, nf[0], nw[0])),
+        samples=samples,
+    )
