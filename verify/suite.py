@@ -40,6 +40,8 @@ class CaseOutcome:
     message: str
     seconds: float
     cached: bool
+    source: str = ""  # where the FE curve came from: solved | cached | reference ("" if none)
+    fe_output: str = ""  # the folder of the FE result (and of the FE run's files)
 
 
 def case_dir(out: Path, case: Case) -> Path:
@@ -98,7 +100,9 @@ def run_case(
         return outcome
     results = tuple(compare_case(case, fe))
     status = "FAIL" if any(r.failed for r in results) else "pass"
-    outcome = CaseOutcome(case, status, results, "", time.perf_counter() - t0, cached)
+    folder = reference / case.name if reference is not None else work
+    seconds = time.perf_counter() - t0
+    outcome = CaseOutcome(case, status, results, "", seconds, cached, source, str(folder))
     _write_record(outcome, out, fe, "")
     plot_case(case, fe, case_dir(out, case) / "curve.png")
     copy_images(reference / case.name if reference is not None else work, case_dir(out, case))
@@ -183,6 +187,8 @@ def case_record(outcome: CaseOutcome, fe: FECurve | None, trace: str = "") -> Ca
         inputs=CaseInputs.of(c),
         checks=tuple(CheckRecord.of(r) for r in outcome.checks),
         fe_meta=dict(fe.meta) if fe is not None else {},
+        fe_source=outcome.source,
+        fe_output=outcome.fe_output,
     )
 
 

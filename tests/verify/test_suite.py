@@ -313,6 +313,7 @@ def test_expected_failures_are_known_disagreements_until_they_pass(tmp_path):
     assert line.startswith("[x] pass (") and "known disagreement: load_at @ 6 mm" in line
     record = json.loads((out / "cases" / "x" / "case.json").read_text())
     assert "known-disagreement" in [c["status"] for c in record["checks"]]
+    assert record["fe_source"] == "solved" and record["fe_output"].startswith(str(tmp_path / "c"))
     # the same check made to hold: an unexpected pass fails the case and names the check
     holds = text.replace(
         'against = "simply_supported"\nrtol = 0.02', 'against = "clamped"\nrtol = 0.02', 1
