@@ -132,9 +132,9 @@ class SolveInputs:
 def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     """The checked inputs of a run; ``OptionError``, ``SettingsError``, ``SpecimenError`` or
     ``MeshError`` (all ``ValueError``, each naming the option or field) when a value is bad."""
+    from analytic.files import check_output_dir
     from meshes.cli import check_mesh_size
     from meshes.resolution import Resolution, check_against
-    from verify.io import check_output_dir
 
     w_max = args.w_max
     if not (math.isfinite(w_max) and w_max > 0):

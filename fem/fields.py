@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from fem.files import atomic_write_text
+from analytic.files import atomic_write_text
 from fem.result import FEResult
 
 # per-pair field (``ContactLaw.fields``) -> column of the field CSVs, with its unit

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from analytic.files import atomic_path
 from fem.fields import fields_table, interface_from_top, n_interfaces
-from fem.files import atomic_path
 from fem.paraview import interface_segments, stack_geometry
 from fem.result import FEResult
 

@@ -5,7 +5,7 @@ between layers j and j+1, layers i = 1 .. n from the top: layer 1 carries the lo
 analytical model's tables. The mesh numbers them k = 0 .. n-2 from the bottom (``meshes.tags``);
 j = n - 1 - k.
 
-Files written by ``write_result(result, folder)`` (each atomically, ``fem.files``; the files of
+Files written by ``write_result(result, folder)`` (each atomically, ``analytic.files``; the files of
 an earlier run in a reused folder are removed first, ``OUTPUT_PATTERNS``):
 
 - ``curve.csv``: one row per converged step (pandas reads it): step, phase, w [mm], F [N]
@@ -43,11 +43,11 @@ from typing import Any
 
 import numpy as np
 
-from fem.fields import csv_text, fields_table, n_interfaces, write_fields_csv
-from fem.files import (
+from analytic.files import (
     atomic_write_text,
     remove_outputs,
 )
+from fem.fields import csv_text, fields_table, n_interfaces, write_fields_csv
 from fem.images import plot_slip, slip_scale
 from fem.paraview import stack_geometry, write_series, write_xdmf
 from fem.result import FEResult

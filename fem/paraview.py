@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analytic.files import atomic_files, atomic_write_text
 from fem.fields import FIELD_COLUMNS, interface_from_top, n_interfaces
-from fem.files import atomic_files, atomic_write_text
 from fem.result import FEResult
 
 

@@ -96,7 +96,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build (and write) the mesh; 0 on success, 2 for impossible parameters."""
-    from verify.io import check_output_dir, check_output_file
+    from analytic.files import check_output_dir, check_output_file
 
     try:
         specimen = specimen_from_args(args)

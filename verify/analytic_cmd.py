@@ -24,10 +24,11 @@ from analytic import (
     stiffness_ratio,
 )
 from analytic.design import STUDY_PARAMETERS
+from analytic.files import check_output_dir
 from analytic.specimen import DEFAULT_W_MAX
 from analytic.specimen_options import add_specimen_arguments, check_deflection, specimen_from_args
 
-from .io import check_output_dir, write_csv
+from .io import write_csv
 from .plots import Series, plot_curves
 
 MAX_STUDY_VALUES = 200  # values of one --study (each a whole slip sequence)

@@ -18,6 +18,10 @@ COMMANDS = {
     "mesh": ("meshes.cli", "build a stacked-layer mesh with gmsh and print its size"),
     "solve": ("fem.cli", "run one FE load-unload case with DOLFINx"),
     "verify": ("verify.suite_cmd", "run a verification suite and write its report"),
+    "compare": (
+        "verify.compare_cmd",
+        "a measured curve against the model and FE: metrics, mu fit, scatter bands",
+    ),
 }
 
 

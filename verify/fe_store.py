@@ -23,8 +23,10 @@ from typing import Any
 
 import numpy as np
 
+from analytic.files import atomic_write_bytes
+
 from .compare import FECurve
-from .io import atomic_write_bytes, write_csv, write_json
+from .io import write_csv, write_json
 
 CURVE = "fe_curve.csv"
 RECORD = "fe_record.json"

@@ -16,8 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from analytic.files import atomic_write_text
+
 from .compare import METRICS
-from .io import atomic_write_text
 from .overview import html_overview, markdown_overview
 from .records import CaseRecord, CheckRecord
 from .studies import AXIS, Study

@@ -17,10 +17,11 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from analytic.files import check_output_dir
+
 from .cases import CASES_DIR, SUITES, Case, load_suite
 from .fe_store import RECORD, DamagedResult, has_fe, load_fe, save_fe, save_slip_fields
 from .findings import analytic_findings
-from .io import check_output_dir
 from .overview import overview_rows, write_overview
 from .provenance import provenance
 from .report import ReportContent, read_records, write_report

@@ -187,7 +187,7 @@ def test_profiles_from_stored_fields(tmp_path):
 
 def test_reused_folder_holds_only_this_runs_files(tmp_path):
     """An earlier run's outputs are removed before writing; the user's files are kept."""
-    from fem.files import atomic_write_bytes, remove_outputs
+    from analytic.files import atomic_write_bytes, remove_outputs
     from fem.output import OUTPUT_PATTERNS
 
     for name in ("fields_step0999.csv", "slip_step0999.png", "vtu/step0999.vtu", "notes.txt"):
@@ -208,7 +208,7 @@ def test_reused_folder_holds_only_this_runs_files(tmp_path):
 
 @pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
 def test_atomic_files_respect_the_umask(tmp_path, umask, mode):
-    from fem.files import atomic_files, atomic_write_text
+    from analytic.files import atomic_files, atomic_write_text
 
     old = os.umask(umask)
     try:
@@ -223,7 +223,7 @@ def test_atomic_files_respect_the_umask(tmp_path, umask, mode):
 
 
 def test_a_failed_write_leaves_the_old_file(tmp_path):
-    from fem.files import atomic_path
+    from analytic.files import atomic_path
 
     (tmp_path / "curve.csv").write_text("whole")
     with pytest.raises(RuntimeError), atomic_path(tmp_path / "curve.csv") as tmp:

@@ -277,7 +277,7 @@ if given is not None:
     @settings(max_examples=150, deadline=None)
     @given(
         span=st.floats(0.5, 200.0),
-        overhang=st.floats(0.0, 100.0),
+        overhang=st.one_of(st.just(0.0), st.floats(1e-6, 100.0)),  # the specimen's range
         coarse_fraction=st.floats(0.01, 1.0),
         fine_fraction=st.floats(0.05, 1.0),
         radius=st.floats(0.0, 50.0),

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from test_suite import CASE, model_fe  # tests/verify on sys.path (rootdir-relative imports)
 
+from analytic.files import atomic_write_text
 from verify.cases import load_case
 from verify.compare import FECurve
 from verify.fe_store import (
@@ -29,7 +30,7 @@ from verify.fe_store import (
     load_fe,
     save_fe,
 )
-from verify.io import atomic_write_text, write_csv
+from verify.io import write_csv
 from verify.suite import fe_dir, run_case
 
 REFERENCE = Path(__file__).resolve().parents[2] / "reference"

@@ -1,12 +1,14 @@
-"""Files of an FE output folder written atomically, and a reused folder emptied of a past run.
+"""Files that survive a killed run, output paths checked before any work (stdlib only).
 
 Every file goes to a temporary name in its own folder, is flushed to disk (fsync) and renamed
 over the final name (``os.replace``), so a reader or a killed run never sees half a file. Files
 get mode 0666 less the process umask (0644 under the usual umask 022), like ``open()`` would
-give them; ``tempfile.mkstemp`` alone would leave them 0600.
+give them; ``tempfile.mkstemp`` alone would leave them 0600. ``check_output_dir`` and
+``check_output_file`` let a command refuse a bad ``--out`` or ``--png`` before any work, with
+one line naming the option.
 
-``fem`` does not import ``verify`` (data flows analytic -> meshes -> fem -> verify), hence this
-small writer of its own beside ``verify.io``.
+The one writer of every package (``meshes``, ``fem``, ``verify``): it sits here, at the bottom
+of the data flow analytic -> meshes -> fem -> verify, so that none of them imports upwards.
 """
 
 from __future__ import annotations
@@ -120,3 +122,40 @@ def remove_outputs(folder: str | os.PathLike[str], patterns: Iterable[str]) -> l
         if parent != folder and parent.is_dir() and not any(parent.iterdir()):
             parent.rmdir()
     return removed
+
+
+class OutputPathError(ValueError):
+    """An output path that cannot be written; the message names the option."""
+
+
+def check_output_dir(path: str | os.PathLike[str], option: str = "--out") -> Path:
+    """Raise ``OutputPathError`` naming ``option`` unless ``path`` is (or can be made) a writable
+    folder: not an existing file, not under a file, its first existing ancestor writable."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise OutputPathError(f"{option}: {path} exists and is not a folder")
+    _check_parents(path if path.is_dir() else path.parent, option, path)
+    return path
+
+
+def check_output_file(path: str | os.PathLike[str], option: str) -> Path:
+    """Raise ``OutputPathError`` naming ``option`` unless a file can be written at ``path``."""
+    path = Path(path)
+    if path.is_dir():
+        raise OutputPathError(f"{option}: {path} is a folder, not a file")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise OutputPathError(f"{option}: {path} is not writable")
+    _check_parents(path.parent, option, path)
+    return path
+
+
+def _check_parents(folder: Path, option: str, path: Path) -> None:
+    probe = folder
+    while not probe.exists():
+        if probe.is_symlink():  # a dangling link
+            raise OutputPathError(f"{option}: {path}: {probe} is a broken link")
+        probe = probe.parent
+    if not probe.is_dir():
+        raise OutputPathError(f"{option}: {path} is under {probe}, which is a file")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise OutputPathError(f"{option}: {path}: {probe} is not writable")
