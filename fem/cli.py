@@ -112,8 +112,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also keep interface fields at these deflections, each in (0, w_max) [mm] "
         "(at w_max and at the end of unloading they are always kept)",
     )
+    parser.add_argument(
+        "--every",
+        type=int,
+        default=0,
+        metavar="K",
+        help="also keep fields and displacement every K-th converged step, for the ParaView "
+        "series (1: every step; default 0: only the steps above)",
+    )
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument("--images", action="store_true", help="pyvista images of the slip")
+    parser.add_argument("--images", action="store_true", help="slip images (PNG) of the kept steps")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
 
 
@@ -127,6 +135,7 @@ class SolveInputs:
     w_max: float
     field_deflections: tuple[float, ...]
     unload: bool
+    keep_every: int = 0
 
 
 def solve_inputs(args: argparse.Namespace) -> SolveInputs:
@@ -147,6 +156,8 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
             f"--fields-at: each deflection must be in (0, w_max = {w_max:g}) [mm], got "
             f"{', '.join(f'{w:g}' for w in bad)}"
         )
+    if args.every < 0:
+        raise OptionError(f"--every must be >= 0 (0: off), got {args.every}")
     flat = {}
     for option, key in SOLVER_OPTIONS.items():
         value = getattr(args, key)
@@ -166,7 +177,15 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     )
     check_against(specimen, resolution)
     check_mesh_size(specimen, resolution)
-    return SolveInputs(specimen, resolution, settings, w_max, fields_at, unload=not args.no_unload)
+    return SolveInputs(
+        specimen,
+        resolution,
+        settings,
+        w_max,
+        fields_at,
+        unload=not args.no_unload,
+        keep_every=args.every,
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -192,6 +211,7 @@ def run(args: argparse.Namespace) -> int:
             progress=progress,
             field_deflections=inputs.field_deflections,
             unload=inputs.unload,
+            keep_every=inputs.keep_every,
         )
     except ConvergenceError as err:
         print(f"\nlayerjam solve: {err}", file=sys.stderr)

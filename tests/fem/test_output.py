@@ -34,6 +34,8 @@ def run_dir(tmp_path_factory):
             "0.05",
             "--fields-at",
             "0.1",
+            "--every",
+            "2",
             "--out",
             str(out),
             "--images",
@@ -42,6 +44,14 @@ def run_dir(tmp_path_factory):
     )
     assert cli.run(args) == 0
     return out
+
+
+def _kept_steps(run_dir) -> list[int]:
+    """w = 0.1 (--fields-at), w_max and the end of unloading, and every 2nd step (--every 2)."""
+    steps = json.load(open(run_dir / "run.json"))["steps"]
+    w, n = np.array(steps["w_mm"]), steps["n"]
+    named = {int(np.argmin(np.abs(w - 0.1))), int(np.argmax(w)), n - 1}
+    return sorted(named | set(range(0, n, 2)))
 
 
 def test_curve_csv(run_dir):
@@ -96,7 +106,7 @@ def test_fields_and_xdmf(run_dir):
     from fem.fields import FIELD_COLUMNS
 
     fields = sorted(run_dir.glob("fields_step*.csv"))
-    assert len(fields) == 3  # w = 0.1, w_max, end of unloading
+    assert [int(p.stem[11:]) for p in fields] == _kept_steps(run_dir)
     rows = list(csv.DictReader(open(fields[0])))
     assert list(rows[0]) == list(FIELD_COLUMNS.values())  # every column with its unit
     assert {int(r["interface_from_top"]) for r in rows} == {1}  # 2 layers: interface j = 1
@@ -134,6 +144,7 @@ def test_paraview_series_time_is_the_deflection(run_dir):
     assert times[0] < times[-1] == pytest.approx(0.2) and np.all(np.diff(times) > 0)
     vtus = sorted((run_dir / "vtu").glob("step*.vtu"))
     steps = [int(p.stem[4:]) for p in vtus]
+    assert set(range(0, record["steps"]["n"], 2)) <= set(steps)  # --every 2
     unload = pyvista.get_reader(str(run_dir / "stack_unload.pvd")).time_values
     assert set(w[steps].tolist()) == set(times.tolist()) | set(unload)  # the peak in both
     reader.set_active_time_value(times[-1])
@@ -157,7 +168,7 @@ def test_slip_image_has_a_colorbar_and_is_read_back(run_dir):
     import matplotlib.image
 
     pngs = sorted(run_dir.glob("slip_step*.png"))
-    assert len(pngs) == 3
+    assert [int(p.stem[9:]) for p in pngs] == _kept_steps(run_dir)
     img = matplotlib.image.imread(pngs[0])[..., :3]
     h, wid = img.shape[:2]
     assert wid == 1210 and 500 < h < 1000  # 11 in x 110 dpi; a stack and one profile row

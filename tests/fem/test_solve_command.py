@@ -47,6 +47,7 @@ BAD = [
     (["--fields-at", "0.5", "9"], "--fields-at"),  # beyond w_max = 8: not silently dropped
     (["--w-max", "2", "--fields-at", "2"], "--fields-at"),  # w_max itself: always kept
     (["--fields-at", "0"], "--fields-at"),
+    (["--every", "-1"], "--every"),
     (["--friction", "-1"], "friction"),
     (["--n-layers", "0"], "n_layers"),
     (["--pressure", "nan"], "pressure"),
