@@ -1,0 +1,202 @@
+"""Measured curves in (`verify.measured`, `layerjam compare`): reading exports, the metrics'
+fits on noisy curves, identification and bands from the CLI, and bad input (exit 2)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import analytic
+from analytic import load_unload_cycle, preset
+from verify.cli import main
+from verify.fe_store import load_fe
+from verify.measured import (
+    MeasuredError,
+    knee,
+    load_at,
+    loop_energy,
+    pre_slip_stiffness,
+    read_measured,
+    synthetic_export,
+)
+
+ROOT = Path(__file__).resolve().parents[2]
+SHIPPED = ROOT / "data" / "measured" / "synthetic-paper-n20.csv"
+SPEC = preset("paper-n20")
+
+
+def _cycle(spec=SPEC, points=300, noise=0.0, seed=0):
+    cyc = load_unload_cycle(spec, 8.0, "clamped")
+    wl = np.linspace(0.0, 8.0, points)
+    wu = np.linspace(8.0, cyc.residual_deflection, points // 3)[1:]
+    f = np.concatenate([cyc.loading(wl), cyc.unloading_load(wu)])
+    f = f + np.random.default_rng(seed).normal(0.0, noise, f.size)
+    return np.concatenate([wl, wu]), f, np.arange(f.size) >= wl.size
+
+
+def _write(path, header, rows):
+    path.write_text("\n".join(header + rows) + "\n")
+    return path
+
+
+def test_plain_csv_with_flag(tmp_path):
+    w, f, unl = _cycle()
+    rows = [f"{a!r},{b!r},{int(c)}" for a, b, c in zip(w, f, unl, strict=True)]
+    m = read_measured(_write(tmp_path / "c.csv", ["w_mm,F_N,unloading"], rows))
+    assert m.units == ("mm", "N") and m.w == pytest.approx(w) and m.force == pytest.approx(f)
+    assert (m.unloading == unl).all()
+
+
+def test_mts_export_units_row_and_split_at_peak(tmp_path):
+    w, f, unl = _cycle()
+    header = ['"Test:","x"', '"Date:","2026-01-01"', '"Time","Extension","Load"', "(s),(mm),(kN)"]
+    rows = [
+        f"{k * 0.1:.2f},{a:.6f},{b / 1000:.9f}" for k, (a, b) in enumerate(zip(w, f, strict=True))
+    ]
+    m = read_measured(_write(tmp_path / "m.csv", header, rows))
+    assert m.units == ("mm", "kN") and m.columns == ("Extension", "Load")
+    assert m.force == pytest.approx(f, abs=1e-5) and (m.unloading == unl).all()
+    assert m.notes[0].startswith("Test:")
+
+
+def test_instron_semicolon_inches_lbf_and_text_flags(tmp_path):
+    w, f, unl = _cycle(points=60)
+    header = ["Instron Bluehill", "Crosshead displacement [in];Load [lbf];Phase"]
+    rows = [
+        f"{a / 25.4:.8f};{b / 4.4482216152605:.8f};{'unload' if c else 'load'}"
+        for a, b, c in zip(w, f, unl, strict=True)
+    ]
+    m = read_measured(_write(tmp_path / "i.txt", header, rows))
+    assert m.units == ("in", "lbf")
+    assert m.w == pytest.approx(w, abs=1e-6) and m.force == pytest.approx(f, abs=1e-6)
+    assert (m.unloading == unl).all()
+
+
+def test_units_from_options_and_conflicts(tmp_path):
+    path = _write(tmp_path / "u.csv", ["deflection,force"], ["0,0", "0.001,1", "0.002,2"])
+    with pytest.raises(MeasuredError, match="no unit for the deflection column.*--w-unit"):
+        read_measured(path)
+    m = read_measured(path, w_unit="m", f_unit="kN")
+    assert m.w[-1] == pytest.approx(2.0) and m.force[-1] == pytest.approx(2000.0)
+    with pytest.raises(MeasuredError, match="states mm, the option says m"):
+        read_measured(_write(tmp_path / "v.csv", ["w_mm,F_N"], ["0,0", "1,1", "2,2"]), "m")
+    headerless = _write(tmp_path / "h.csv", [], ["0 0", "1 1", "2 2", "1 0.5"])
+    m = read_measured(headerless, "mm", "N")
+    assert m.unloading.tolist() == [False, False, False, True]
+
+
+@pytest.mark.parametrize(
+    "lines, message",
+    [
+        (["w_mm,F_N", "a,b"], "no numeric rows"),
+        (["Extension (mm),Load (kgf)", "0,0", "1,1", "2,2"], "unknown unit 'kgf'"),
+        (["w_mm,F_N", "0,0", "1,nan", "2,2"], "line 3: NaN"),
+        (["w_mm,F_N,unloading", "0,0,0", "2,1,0", "1,2,0", "0.5,0,1"], "line 4: w is not incr"),
+        (["w_mm,F_N", "0,0", "1,1", "2,1", "1,0.5", "1.5,0.2"], "line 6: w increases on the unl"),
+        (["w_mm,F_N", "0,0", "1,1", "x,2"], "line 4: not a row of numbers"),
+        (["Time (s),Strain (%),Stress (MPa),Temp", "0,0,0,1", "1,1,1,1"], "no deflection"),
+    ],
+)
+def test_bad_files(tmp_path, lines, message):
+    path = _write(tmp_path / "bad.csv", lines, [])
+    with pytest.raises(MeasuredError, match=message):
+        read_measured(path)
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--measured", "missing.csv"], "missing.csv: no such file"),
+        (["--measured", "bad"], "no numeric rows"),
+        (["--measured", "ok", "--w-unit", "ft"], "argument --w-unit: invalid choice"),
+        (["--measured", "ok", "--scatter", "mu=gauss:1"], "normal:WIDTH"),
+        (["--measured", "ok", "--fit", "nu"], "cannot fit 'nu'"),
+        (["--measured", "ok", "--at-w", "200"], "--at-w must be a finite deflection"),
+        (["--measured", "ok", "--fe-reference", "nowhere"], "--fe-reference: nowhere: no such"),
+    ],
+)
+def test_cli_bad_input_exit_2_one_line(tmp_path, capsys, monkeypatch, extra, message):
+    monkeypatch.chdir(tmp_path)
+    _write(tmp_path / "bad", ["w_mm,F_N", "x,y"], [])
+    _write(tmp_path / "ok", ["w_mm,F_N"], ["0,0", "1,3", "2,6", "3,7"])
+    rc = main(["compare", *extra, "--out", str(tmp_path / "out"), "--no-plot"])
+    err = capsys.readouterr().err
+    assert rc == 2 and message in err and err.count("\n") == 1, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_metrics_on_a_noisy_model_curve_are_the_model():
+    """sd 0.05 N noise on the clamped model: the fits give the model's values."""
+    w, f, unl = _cycle(points=400, noise=0.05, seed=4)
+    from verify.measured import MeasuredCurve
+
+    m = MeasuredCurve(w, f, unl)
+    w0, f0, unl0 = _cycle(points=400)
+    exact = knee(w0[~unl0], f0[~unl0])
+    kn = knee(*m.loading)
+    assert kn.load == pytest.approx(exact.load, rel=0.01)
+    k = pre_slip_stiffness(*m.loading, 0.5 * kn.load)
+    assert k == pytest.approx(analytic.jammed_stiffness(SPEC), rel=0.01)
+    assert load_at(*m.loading, 6.0, 0.24) == pytest.approx(
+        float(analytic.loading_curve(SPEC)(6.0)), abs=0.02
+    )
+    assert loop_energy(m) == pytest.approx(analytic.dissipated_energy(SPEC, 8.0), rel=0.01)
+
+
+def test_shipped_file_is_the_fe_reference_with_noise():
+    fe = load_fe(ROOT / "reference" / "fig4b-n20")
+    text = synthetic_export(fe.w, fe.force, fe.unloading, "reference/fig4b-n20/fe_curve.csv")
+    assert SHIPPED.read_text() == text
+    m = read_measured(SHIPPED)
+    assert m.units == ("mm", "kN") and m.w_max == 8.0
+    assert np.std(m.force[~m.unloading] - np.interp(m.loading[0], *fe.loading)) == pytest.approx(
+        0.02, rel=0.15
+    )
+
+
+def _read(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_compare_on_the_shipped_file(tmp_path, capsys):
+    out = tmp_path / "out"
+    rc = main(
+        [
+            "compare",
+            "--measured",
+            str(SHIPPED),
+            "--preset",
+            "paper-n20",
+            "--fe-reference",
+            str(ROOT / "reference" / "fig4b-n20"),
+            "--fit",
+            "mu",
+            "--bootstrap",
+            "50",
+            "--scatter",
+            "mu=normal:0.05",
+            "p=uniform:0.1",
+            "--samples",
+            "2000",
+            "--out",
+            str(out),
+        ]
+    )
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    rows = {r["metric"]: r for r in _read(out / "metrics.csv")}
+    assert float(rows["loop_energy"]["fe/measured"]) == pytest.approx(1.0, abs=0.005)
+    assert float(rows["F_at_8mm"]["fe/measured"]) == pytest.approx(1.0, abs=0.005)
+    assert float(rows["pre_slip_stiffness"]["clamped/measured"]) == pytest.approx(1.0, abs=0.01)
+    fit = {r["hypothesis"]: r for r in _read(out / "fit.csv")}
+    # FINDING: the clamped model fitted to the FE-made curve gives mu 5% above the true 0.55,
+    # and the interval (noise only) does not cover it: the model is softer than the FE.
+    mu = float(fit["clamped"]["friction"])
+    assert mu / 0.55 - 1 == pytest.approx(0.050, abs=0.005)
+    assert float(fit["clamped"]["friction_hi"]) < mu * 1.01
+    assert (out / "compare.png").stat().st_size > 10_000
+    assert (out / "bands.csv").is_file() and "| metric |" in (out / "metrics.md").read_text()

@@ -1,0 +1,416 @@
+"""`layerjam compare`: a measured load-unload curve against the model (and a stored FE curve).
+
+Reads the curve (``verify.measured.read_measured``), computes the metrics of a case on it and
+on the model's curves (both hypotheses) and the FE's with the same estimators (the fits of
+``verify.measured``), and optionally identifies mu (and E) from it (``analytic.identify``) and
+draws the model's Monte Carlo bands from scatter in mu, E, p, h (``analytic.uncertainty``).
+Writes ``metrics.csv``, ``metrics.md``, ``compare.png`` and, when asked, ``fit.csv`` and
+``bands.csv`` in ``--out``. Units: mm, N, MPa.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import analytic
+from analytic import HYPOTHESES, Identification, Specimen, identify
+from analytic.files import atomic_write_text, check_output_dir
+from analytic.identify import parse_parameters
+from analytic.scaling import scales, shape
+from analytic.specimen_options import add_specimen_arguments, check_deflection, specimen_from_args
+from analytic.uncertainty import Bands, bands, parse_scatter
+
+from .io import write_csv
+from .measured import (
+    F_UNITS,
+    LOCAL_WINDOW,
+    PRE_SLIP_FRACTION,
+    W_UNITS,
+    MeasuredCurve,
+    knee,
+    load_at,
+    loop_energy,
+    pre_slip_stiffness,
+    read_measured,
+)
+
+LABELS = {"clamped": "model, clamped (this paper)", "simply_supported": "model, simply supp. [71]"}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--measured", type=Path, required=True, metavar="CSV", help="measured load-unload curve"
+    )
+    parser.add_argument("--w-unit", choices=sorted(W_UNITS), help="unit of w if the file has none")
+    parser.add_argument("--f-unit", choices=sorted(F_UNITS), help="unit of F if the file has none")
+    add_specimen_arguments(parser)
+    parser.add_argument(
+        "--fe-reference",
+        type=Path,
+        metavar="FOLDER",
+        help="a stored FE result of the same specimen (reference/<case>/) to overlay",
+    )
+    parser.add_argument(
+        "--at-w",
+        metavar="MM,MM",
+        help="deflections for 'F at w' [mm] (default: half the measured peak and the peak)",
+    )
+    parser.add_argument(
+        "--fit",
+        metavar="mu|mu,E",
+        help="identify mu (and E) by least squares on the analytic model",
+    )
+    parser.add_argument(
+        "--fit-w-max",
+        type=float,
+        metavar="MM",
+        help="fit only the loading branch up to this deflection [mm] (no unloading)",
+    )
+    parser.add_argument(
+        "--bootstrap",
+        type=int,
+        default=200,
+        metavar="B",
+        help="residual-bootstrap refits "
+        "for the fit's second interval (default %(default)s; 0: none)",
+    )
+    parser.add_argument(
+        "--scatter",
+        nargs="+",
+        metavar="P=DIST:W",
+        help="Monte Carlo bands: e.g. mu=normal:0.05 p=uniform:0.1 E=normal:100:abs "
+        "(relative unless :abs; P one of mu, E, p, h)",
+    )
+    parser.add_argument("--samples", type=int, default=10_000, help="Monte Carlo samples")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (bootstrap, bands)")
+    parser.add_argument(
+        "--hypothesis",
+        choices=(*HYPOTHESES, "both"),
+        default="both",
+        help="model(s) for the fit and the bands (default both)",
+    )
+    parser.add_argument("--out", type=Path, default=Path("compare-out"), help="output folder")
+    parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
+
+
+def _at_w(text: str | None, spec: Specimen) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"--at-w must be deflections in mm separated by commas: {text}") from None
+    if not values:
+        raise ValueError("--at-w: no deflection given")
+    return [check_deflection(spec, v, "--at-w") for v in values]
+
+
+def run(args: argparse.Namespace) -> int:
+    # every option checked before the file is read and anything written
+    spec = specimen_from_args(args)
+    out = check_output_dir(args.out, "--out")
+    at_w = _at_w(args.at_w, spec)
+    params = parse_parameters(args.fit.split(",")) if args.fit else None
+    if args.fit_w_max is not None:
+        check_deflection(spec, args.fit_w_max, "--fit-w-max")
+    if not 0 <= args.bootstrap <= 10_000:
+        raise ValueError(f"--bootstrap must be in [0, 10000], got {args.bootstrap}")
+    scatter = parse_scatter(args.scatter) if args.scatter else None
+    if not 1 <= args.samples <= 10**6:
+        raise ValueError(f"--samples must be in [1, 1000000], got {args.samples}")
+    if spec.slip_stress <= 0 or spec.n_layers < 2:
+        raise ValueError("the comparison needs n_layers >= 2 and friction * pressure > 0")
+    hyps = HYPOTHESES if args.hypothesis == "both" else (args.hypothesis,)
+    fe = None
+    if args.fe_reference is not None:
+        if not args.fe_reference.is_dir():
+            raise ValueError(f"--fe-reference: {args.fe_reference}: no such folder")
+        from .fe_store import load_fe
+
+        fe = load_fe(args.fe_reference)
+    meas = read_measured(args.measured, args.w_unit, args.f_unit)
+    if meas.w_max > spec.span:
+        raise ValueError(f"the measured peak deflection {meas.w_max:g} mm exceeds the span")
+    if at_w is None:
+        at_w = [0.5 * meas.w_max, meas.w_max]
+
+    print(
+        f"measured: {meas.source}: {meas.w.size} rows ({(~meas.unloading).sum()} loading, "
+        f"{meas.unloading.sum()} unloading), columns {meas.columns[0]!r} [{meas.units[0]}], "
+        f"{meas.columns[1]!r} [{meas.units[1]}], peak w = {meas.w_max:g} mm"
+    )
+    print(f"specimen: {spec}")
+    rows = metrics(meas, spec, fe, at_w)
+    table = markdown(rows, fe is not None)
+    print("\n" + table)
+    write_csv(out / "metrics.csv", rows=rows)
+    atomic_write_text(out / "metrics.md", table + "\n\n" + METHODS + "\n")
+
+    fits: dict[str, Identification] = {}
+    if params is not None:
+        print(f"\nidentification of {', '.join(params)} (least squares on the analytic model):")
+        start = time.perf_counter()
+        for hyp in hyps:
+            fits[hyp] = identify(
+                spec,
+                meas.w,
+                meas.force,
+                meas.unloading,
+                parameters=params,
+                hypothesis=hyp,
+                w_fit_max=args.fit_w_max,
+                bootstrap=args.bootstrap,
+                seed=args.seed,
+            )
+            print(f"  {hyp}:\n    " + fits[hyp].summary().replace("\n", "\n    "))
+        print(f"  ({time.perf_counter() - start:.2f} s)")
+        write_csv(out / "fit.csv", rows=[_fit_row(h, r) for h, r in fits.items()])
+
+    band: dict[str, Bands] = {}
+    if scatter is not None:
+        start = time.perf_counter()
+        for hyp in hyps:
+            band[hyp] = bands(
+                spec, scatter, meas.w_max, hypothesis=hyp, samples=args.samples, seed=args.seed
+            )
+        took = time.perf_counter() - start
+        print(
+            f"\nbands ({args.samples} samples, {', '.join(s.text() for s in scatter)}; "
+            f"{took:.2f} s):"
+        )
+        columns: dict[str, Any] = {}
+        for hyp, b in band.items():
+            k = np.argmin(np.abs(b.w - meas.w_max))
+            lo, med, hi = b.loading[:, k]
+            elo, emed, ehi = b.energy
+            print(
+                f"  {hyp}: F({b.w[k]:g} mm) median {med:.4g} N, 5-95% [{lo:.4g}, {hi:.4g}]; "
+                f"loop energy median {emed:.4g} N mm, 5-95% [{elo:.4g}, {ehi:.4g}]"
+            )
+            columns["w_mm"] = b.w
+            for name, row in zip(("p05", "p50", "p95"), b.loading, strict=True):
+                columns[f"F_{hyp}_{name}_N"] = row
+            for name, row in zip(("p05", "p50", "p95"), b.unloading[:, ::-1], strict=True):
+                columns[f"F_unload_{hyp}_{name}_N"] = row
+        write_csv(out / "bands.csv", columns=columns)
+    if not args.no_plot:
+        png = plot(out / "compare.png", meas, spec, fe, fits, band)
+        print(f"\nplot: {png}")
+    print(f"tables: {out / 'metrics.csv'}, {out / 'metrics.md'}")
+    return 0
+
+
+METHODS = (
+    "Estimators (the same on every curve; `verify.measured`): knee = continuous two-segment "
+    "least-squares fit over the loading branch; pre-slip stiffness = least-squares line "
+    f"F = c + k w over the loading points with F <= {PRE_SLIP_FRACTION:g} x the measured knee "
+    f"load; F at w = local least-squares line within +-{LOCAL_WINDOW:g} w_max (FE: "
+    "interpolated); loop energy = trapezoid rule on the loop after a 5-point moving average "
+    "(model: Masing's loop to the measured peak, exact; FE: trapezoid). The model curves are "
+    "sampled at the measured deflections; 2F0 and w0 are Eqs. 8 and 12."
+)
+
+
+def _model_curve(spec: Specimen, hyp: str, meas: MeasuredCurve) -> np.ndarray:
+    """The model's F at the measured points: loading, then Masing's unloading from the peak."""
+    curve = shape(spec.n_layers, hyp)  # type: ignore[arg-type]
+    f_s, w_s = scales(spec)
+    f = np.asarray(curve.load(meas.w, f_s, w_s), dtype=float)
+    unl = meas.unloading
+    f[unl] = curve.unload(meas.w[unl], meas.w_max, f_s, w_s)
+    return f
+
+
+def metrics(
+    meas: MeasuredCurve, spec: Specimen, fe: Any | None, at_w: list[float]
+) -> list[dict[str, Any]]:
+    """Rows: metric, unit, measured, clamped, simply_supported (, fe) and ratios to measured."""
+    wl, fl = meas.loading
+    k_meas = knee(wl, fl)
+    f_limit = PRE_SLIP_FRACTION * k_meas.load
+    window = LOCAL_WINDOW * meas.w_max
+    curves: dict[str, tuple[np.ndarray, np.ndarray]] = {"measured": (wl, fl)}
+    full: dict[str, np.ndarray] = {}
+    for hyp in HYPOTHESES:
+        full[hyp] = _model_curve(spec, hyp, meas)
+        curves[hyp] = (wl, full[hyp][~meas.unloading])
+    if fe is not None:
+        curves["fe"] = fe.loading
+    values: dict[str, dict[str, float]] = {}
+
+    def add(name: str, key: str, fn: Any) -> None:
+        try:
+            values.setdefault(name, {})[key] = float(fn())
+        except ValueError:
+            values.setdefault(name, {})[key] = math.nan
+
+    for key, (w, f) in curves.items():
+        kn = k_meas if key == "measured" else knee(w, f)
+        add("pre_slip_stiffness", key, lambda w=w, f=f: pre_slip_stiffness(w, f, f_limit))
+        values.setdefault("knee_load", {})[key] = kn.load
+        values.setdefault("knee_deflection", {})[key] = kn.w
+        for x in at_w:
+            if key == "fe":
+                add(f"F_at_{x:g}mm", key, lambda x=x, c=fe: c.load_at(x))
+            else:
+                add(f"F_at_{x:g}mm", key, lambda w=w, f=f, x=x: load_at(w, f, x, window))
+    for hyp in HYPOTHESES:
+        values.setdefault("first_slip_load_2F0", {})[hyp] = analytic.first_slip_load(spec)
+        values.setdefault("first_slip_deflection_w0", {})[hyp] = analytic.first_slip_deflection(
+            spec
+        )
+    if fe is not None and fe.slip_onset:
+        w_first = min(fe.slip_onset.values())
+        values["first_slip_load_2F0"]["fe"] = fe.load_at(w_first)
+        values["first_slip_deflection_w0"]["fe"] = w_first
+    if meas.unloading.any():
+        add("loop_energy", "measured", lambda: loop_energy(meas))
+        for hyp in HYPOTHESES:
+            add(
+                "loop_energy",
+                hyp,
+                lambda hyp=hyp: analytic.dissipated_energy(spec, meas.w_max, hyp),  # type: ignore[arg-type]
+            )
+        if fe is not None and fe.unloading.any():
+            values["loop_energy"]["fe"] = fe.loop_area()
+    for hyp in HYPOTHESES:
+        values.setdefault("curve_rms", {})[hyp] = float(
+            np.sqrt(np.mean((full[hyp] - meas.force) ** 2))
+        )
+    if fe is not None:
+        f_fe = np.interp(meas.w, *fe.loading)
+        if fe.unloading.any():
+            wu, fu = fe.w[fe.unloading], fe.force[fe.unloading]
+            order = np.argsort(wu)
+            f_un = np.interp(meas.w, wu[order], fu[order], left=0.0)
+            f_fe = np.where(meas.unloading, f_un, f_fe)
+        values["curve_rms"]["fe"] = float(np.sqrt(np.mean((f_fe - meas.force) ** 2)))
+    units = {
+        "pre_slip_stiffness": "N/mm",
+        "knee_load": "N",
+        "knee_deflection": "mm",
+        "first_slip_load_2F0": "N",
+        "first_slip_deflection_w0": "mm",
+        "loop_energy": "N mm",
+        "curve_rms": "N",
+    }
+    keys = ["measured", *HYPOTHESES] + (["fe"] if fe is not None else [])
+    rows = []
+    for name, vals in values.items():
+        row: dict[str, Any] = {"metric": name, "unit": units.get(name, "N")}
+        for key in keys:
+            row[key] = vals.get(key, math.nan)
+        ref = vals.get("measured", math.nan)
+        for key in keys[1:]:
+            v = vals.get(key, math.nan)
+            row[f"{key}/measured"] = v / ref if ref and math.isfinite(ref) else math.nan
+        rows.append(row)
+    return rows
+
+
+def markdown(rows: list[dict[str, Any]], with_fe: bool) -> str:
+    keys = ["measured", *HYPOTHESES] + (["fe"] if with_fe else [])
+    head = ["metric", "unit", "measured", "clamped", "simply supp."] + (["FE"] if with_fe else [])
+    head += [f"{k}/meas." for k in ("clamped", "s.s.", "FE")[: len(keys) - 1]]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [r["metric"], r["unit"]] + [_fmt(r[k]) for k in keys]
+        cells += [_fmt(r[f"{k}/measured"], ratio=True) for k in keys[1:]]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _fmt(v: float, ratio: bool = False) -> str:
+    if not math.isfinite(v):
+        return ""
+    return f"{v:.4f}" if ratio else f"{v:.4g}"
+
+
+def _fit_row(hyp: str, r: Identification) -> dict[str, Any]:
+    row: dict[str, Any] = {"hypothesis": hyp, "points": r.n_points, "rms_N": r.rms_residual}
+    for p in r.parameters:
+        row[p] = r.estimate[p]
+        row[f"{p}_se"] = r.std_error[p]
+        row[f"{p}_lo"], row[f"{p}_hi"] = r.interval[p]
+        if p in r.bootstrap_interval:
+            row[f"{p}_boot_lo"], row[f"{p}_boot_hi"] = r.bootstrap_interval[p]
+    row["level"] = r.level
+    return row
+
+
+def plot(
+    path: Path,
+    meas: MeasuredCurve,
+    spec: Specimen,
+    fe: Any | None,
+    fits: dict[str, Identification],
+    band: dict[str, Bands],
+) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(7.0, 4.8), dpi=110)
+    colors = {"clamped": "C0", "simply_supported": "C1"}
+    for hyp, b in band.items():
+        ax.fill_between(
+            b.w,
+            b.loading[0],
+            b.loading[2],
+            color=colors[hyp],
+            alpha=0.18,
+            lw=0,
+            label=f"5-95% band, {hyp} ({b.samples} samples)",
+        )
+        ax.fill_between(
+            b.w_unload, b.unloading[0], b.unloading[2], color=colors[hyp], alpha=0.18, lw=0
+        )
+    ax.plot(meas.w, meas.force, ".", ms=2.0, color="0.35", label=f"measured ({meas.w.size} pts)")
+    for hyp in HYPOTHESES:
+        cyc = analytic.load_unload_cycle(spec, meas.w_max, hyp)
+        w, f, _ = cyc.as_table()
+        ax.plot(
+            w,
+            f,
+            "-" if hyp == "clamped" else "--",
+            color=colors[hyp],
+            lw=1.5,
+            label=f"{LABELS[hyp]}, mu = {spec.friction:g}",
+        )
+    for hyp, r in fits.items():
+        cyc = analytic.load_unload_cycle(r.specimen, meas.w_max, hyp)  # type: ignore[arg-type]
+        w, f, _ = cyc.as_table()
+        ax.plot(
+            w,
+            f,
+            ":",
+            color=colors[hyp],
+            lw=1.8,
+            label=f"fitted {hyp}: mu = {r.estimate['friction']:.4g}",
+        )
+    if fe is not None:
+        ax.plot(fe.w, fe.force, "-", color="C3", lw=1.2, label="FE (stored reference)")
+    ax.set_xlabel("deflection w [mm]")
+    ax.set_ylabel("load F [N]")
+    ax.set_title(
+        f"{Path(meas.source).name}: n = {spec.n_layers}, p = {spec.pressure * 1e3:g} kPa",
+        fontsize=10,
+    )
+    ax.grid(alpha=0.3)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(path)
+    return path

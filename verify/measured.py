@@ -1,0 +1,473 @@
+"""Measured load-unload curves: reading test-machine exports, and the metrics of a case on them.
+
+Reading (``read_measured``). A text file of rows of numbers, comma, semicolon or tab separated
+(quoted fields allowed), after any number of header lines (an MTS/Instron export's test name,
+date, ...; lines starting with ``#`` are comments). The last non-numeric line before the data
+names the columns; a line of units just above the data (``(s),(mm),(kN)``) is taken as the
+units row. Columns, by name (case-insensitive): the deflection ``w``, ``deflection``,
+``extension``, ``displacement``, ``position``, ``crosshead`` or ``stroke``; the load ``F``,
+``load`` or ``force``; optionally a branch flag ``unloading`` (1 = unloading), ``loading``
+(1 = loading) or ``branch``/``phase``/``direction`` (0/1 or text: load/unload, up/down). Other
+columns (time, strain) are ignored; a file of two or three unnamed columns is w, F (, flag).
+Units from the name (``w_mm``, ``Extension (mm)``, ``Load [kN]``) or the units row; w in mm, m
+or in, F in N, kN or lbf; ``w_unit``/``f_unit`` give a unit the file does not state (and must
+agree with one it does). Without a flag the loading branch runs to the largest deflection and
+the unloading branch follows. Bad input raises ``MeasuredError`` naming the problem (and the
+line): no numeric rows, a missing or unknown unit, NaN, w not increasing on loading, ...
+
+Metrics (noise handled by documented fits, so that a noisy curve gives stable numbers; the same
+estimators are applied to the model's and the FE's curves, so like is compared with like):
+
+* **knee** (``knee``): a continuous two-segment (piecewise-linear) least-squares fit
+  F = a + k1 w + (k2 - k1) max(w - w_b, 0) over the whole loading branch; the breakpoint w_b
+  by a grid search over the 2-98% range of w, refined by a bounded scalar minimisation. Its
+  load F_b is the "knee load". (For a stack that slips progressively the knee is not the first
+  slip: on the paper's n = 20 specimen it lies about 1.2 x 2 F0 for the FE and both models.)
+* **pre-slip stiffness** (``pre_slip_stiffness``): a least-squares line F = c + k w (the offset
+  absorbs a seating preload) over the loading points with F <= ``PRE_SLIP_FRACTION`` x the knee
+  load of the *measured* curve (the same load range for every curve).
+* **F at w** (``load_at``): a local least-squares line over the loading points within
+  ``LOCAL_WINDOW`` x w_max of w, evaluated at w.
+* **loop energy** (``loop_energy``): the trapezoid rule on the closed path (work in minus work
+  back), each branch first lightly smoothed by a centred moving average of ``SMOOTH_POINTS``
+  points (the ends kept).
+* **curve RMS** (``curve_rms``): RMS of F_measured - F_model on both branches (model's
+  unloading: Masing's from the measured peak deflection).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import optimize
+
+W_UNITS: dict[str, float] = {"mm": 1.0, "m": 1000.0, "in": 25.4}  # -> mm
+F_UNITS: dict[str, float] = {"N": 1.0, "kN": 1000.0, "lbf": 4.4482216152605}  # -> N
+_UNIT_SPELLINGS = {
+    "mm": "mm",
+    "m": "m",
+    "in": "in",
+    "inch": "in",
+    "inches": "in",
+    "n": "N",
+    "kn": "kN",
+    "lbf": "lbf",
+}
+W_NAMES = ("deflection", "extension", "displacement", "position", "crosshead", "stroke")
+F_NAMES = ("load", "force")
+FLAG_NAMES = ("unloading", "loading", "branch", "phase", "direction", "segment")
+FLAG_TEXT = {"load": 0, "loading": 0, "l": 0, "up": 0}
+FLAG_TEXT |= {"unload": 1, "unloading": 1, "u": 1, "down": 1}
+
+PRE_SLIP_FRACTION = 0.5
+LOCAL_WINDOW = 0.03
+SMOOTH_POINTS = 5
+MAX_BYTES = 200_000_000
+
+
+class MeasuredError(ValueError):
+    """A measured curve that cannot be read; the message names the file and the problem."""
+
+
+@dataclass(frozen=True)
+class MeasuredCurve:
+    """A measured cycle in mm and N; ``unloading`` marks the unloading branch."""
+
+    w: np.ndarray
+    force: np.ndarray
+    unloading: np.ndarray
+    source: str = ""
+    units: tuple[str, str] = ("mm", "N")  # as stated in the file (or given)
+    columns: tuple[str, str] = ("w", "F")  # the file's names of the columns used
+    notes: tuple[str, ...] = field(default_factory=tuple)  # header and comment lines
+
+    @property
+    def loading(self) -> tuple[np.ndarray, np.ndarray]:
+        keep = ~self.unloading
+        return self.w[keep], self.force[keep]
+
+    @property
+    def w_max(self) -> float:
+        return float(self.loading[0].max())
+
+
+# --- reading ----------------------------------------------------------------------------
+def _number(text: str) -> float | None:
+    try:
+        return float(text.strip())
+    except ValueError:
+        return None
+
+
+def _split_unit(name: str) -> tuple[str, str | None]:
+    """('Load (kN)' | 'Load [kN]' | 'F_kN' | 'Load kN') -> ('load', 'kN'); unit as written."""
+    text = name.strip().strip('"').strip()
+    m = re.match(r"^(.*?)\s*[\(\[]\s*([^\)\]]*?)\s*[\)\]]\s*$", text)
+    if m:
+        return m.group(1).strip().lower(), m.group(2)
+    m = re.match(r"^(.*?)[_\s]+([A-Za-z]+)$", text)
+    if m and m.group(2).lower() in _UNIT_SPELLINGS:
+        return m.group(1).strip().lower(), m.group(2)
+    return text.lower(), None
+
+
+def _kind(base: str) -> str | None:
+    tokens = [t for t in re.split(r"[^a-z0-9]+", base) if t]
+    if not tokens:
+        return None
+    if base in ("w", "u", "delta") or any(t in W_NAMES for t in tokens):
+        return "w"
+    if base in ("f", "p") or any(t in F_NAMES for t in tokens):
+        return "f"
+    if any(t in FLAG_NAMES for t in tokens):
+        return "flag"
+    return None
+
+
+def _rows(text: str) -> tuple[str | None, list[tuple[int, list[str]]]]:
+    """The delimiter that gives the most rows of >= 2 numbers, and every line split by it."""
+    lines = text.splitlines()
+    best: tuple[int, str | None] = (-1, None)
+    for delim in (",", ";", "\t", None):
+        count = 0
+        for line in lines:
+            if not line.strip() or line.lstrip().startswith("#"):
+                continue
+            cells = _cells(line, delim)
+            if sum(_number(c) is not None for c in cells) >= 2:
+                count += 1
+        if count > best[0]:
+            best = (count, delim)
+    delim = best[1]
+    return delim, [(i + 1, _cells(line, delim)) for i, line in enumerate(lines)]
+
+
+def _cells(line: str, delim: str | None) -> list[str]:
+    if delim is None:
+        return line.split()
+    return next(csv.reader(io.StringIO(line), delimiter=delim), [])
+
+
+def _unit(stated: str | None, given: str | None, table: dict[str, float], what: str) -> str:
+    """The canonical unit of a column from the file (``stated``) and the option (``given``)."""
+    known = ", ".join(table)
+    canon = None
+    if stated is not None and stated.strip():
+        canon = _UNIT_SPELLINGS.get(stated.strip().lower())
+        if canon not in table:
+            raise MeasuredError(f"unknown unit {stated.strip()!r} of {what}; known: {known}")
+    if given is not None:
+        if given not in table:
+            raise MeasuredError(f"unknown unit {given!r} for {what}; known: {known}")
+        if canon is not None and canon != given:
+            raise MeasuredError(f"{what}: the file states {canon}, the option says {given}")
+        return given
+    if canon is None:
+        option = "--w-unit" if table is W_UNITS else "--f-unit"
+        raise MeasuredError(f"no unit for {what}: state it in the header or give {option}")
+    return canon
+
+
+def read_measured(
+    path: str | Path, w_unit: str | None = None, f_unit: str | None = None
+) -> MeasuredCurve:
+    """Read a measured load-unload curve (see the module doc); w in mm and F in N."""
+    path = Path(path)
+    try:
+        if path.stat().st_size > MAX_BYTES:
+            raise MeasuredError(f"{path}: larger than {MAX_BYTES // 10**6} MB")
+        text = path.read_text(encoding="utf-8-sig", errors="replace")
+    except FileNotFoundError:
+        raise MeasuredError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise MeasuredError(f"{path}: is a folder, not a file") from None
+    except OSError as err:
+        raise MeasuredError(f"{path}: cannot be read ({err.strerror})") from None
+    try:
+        return _parse(text, str(path), w_unit, f_unit)
+    except MeasuredError as err:
+        raise MeasuredError(f"{path}: {err}") from None
+
+
+def _parse(text: str, source: str, w_unit: str | None, f_unit: str | None) -> MeasuredCurve:
+    _, rows = _rows(text)
+    first = None
+    for k, (_, cells) in enumerate(rows):
+        if cells and cells[0].lstrip().startswith("#"):
+            continue
+        if sum(_number(c) is not None for c in cells) >= 2:
+            first = k
+            break
+    if first is None:
+        raise MeasuredError("no numeric rows (a row of at least two numbers)")
+    width = len(rows[first][1])
+    header = [
+        cells
+        for _, cells in rows[:first]
+        if any(c.strip() for c in cells) and not cells[0].lstrip().startswith("#")
+    ]
+    notes = tuple(
+        ", ".join(c.strip() for c in cells if c.strip()) for _, cells in rows[:first] if cells
+    )
+    names_row: list[str] | None = None
+    units_row: list[str] | None = None
+    if header and len(header[-1]) == width:
+        last = header[-1]
+        if all(_is_unit_cell(c) for c in last) and any(c.strip() for c in last):
+            units_row = last
+            if len(header) >= 2 and len(header[-2]) == width:
+                names_row = header[-2]
+        else:
+            names_row = last
+    cols = _columns(names_row, units_row, width)
+    wi, fi, flag_i = cols["w"], cols["f"], cols.get("flag")
+    w_canon = _unit(cols["w_unit"], w_unit, W_UNITS, f"the deflection column {cols['w_name']!r}")
+    f_canon = _unit(cols["f_unit"], f_unit, F_UNITS, f"the load column {cols['f_name']!r}")
+    w_list: list[float] = []
+    f_list: list[float] = []
+    flags: list[int] = []
+    line_of: list[int] = []
+    flag_loading = cols.get("flag_name", "").lower().startswith("loading")
+    for line_no, cells in rows[first:]:
+        if not any(c.strip() for c in cells) or cells[0].lstrip().startswith("#"):
+            continue
+        values = [_number(cells[j]) if j < len(cells) else None for j in (wi, fi)]
+        if values[0] is None or values[1] is None:
+            raise MeasuredError(f"line {line_no}: not a row of numbers: {','.join(cells)!r}")
+        if not (math.isfinite(values[0]) and math.isfinite(values[1])):
+            raise MeasuredError(f"line {line_no}: NaN or infinite value")
+        w_list.append(values[0])
+        f_list.append(values[1])
+        line_of.append(line_no)
+        if flag_i is not None:
+            flags.append(_flag(cells[flag_i] if flag_i < len(cells) else "", line_no, flag_loading))
+    w = np.array(w_list) * W_UNITS[w_canon]
+    force = np.array(f_list) * F_UNITS[f_canon]
+    if w.size < 3:
+        raise MeasuredError(f"{w.size} numeric row(s): at least 3 needed")
+    if flag_i is not None:
+        unl = np.array(flags, dtype=bool)
+        first_unl = int(np.argmax(unl)) if unl.any() else unl.size
+        if (~unl[first_unl:]).any():
+            k = first_unl + int(np.argmax(~unl[first_unl:]))
+            raise MeasuredError(f"line {line_of[k]}: a loading row after the unloading began")
+    else:
+        peak = int(np.argmax(w))
+        unl = np.arange(w.size) > peak
+    _check_monotonic(w, unl, line_of)
+    return MeasuredCurve(
+        w=w,
+        force=force,
+        unloading=unl,
+        source=source,
+        units=(w_canon, f_canon),
+        columns=(cols["w_name"], cols["f_name"]),
+        notes=notes,
+    )
+
+
+_OTHER_UNITS = ("s", "sec", "min", "ms", "%", "-", "mpa", "kpa", "pa", "mm/mm", "c", "degc")
+
+
+def _is_unit_cell(cell: str) -> bool:
+    """An empty or bracketed cell ('(s)', '[kN]') or a bare unit ('kN', 's')."""
+    text = cell.strip().strip('"').strip()
+    c = text.strip("()[]").strip().lower()
+    bracketed = text[:1] in "([" and text[-1:] in ")]" if text else False
+    return _number(cell) is None and (
+        c == "" or bracketed or c in _UNIT_SPELLINGS or c in _OTHER_UNITS
+    )
+
+
+def _columns(names: list[str] | None, units: list[str] | None, width: int) -> dict[str, Any]:
+    found: dict[str, Any] = {}
+    if names is not None:
+        for j, name in enumerate(names):
+            base, unit = _split_unit(name)
+            kind = _kind(base)
+            if kind is None or kind in found:
+                continue
+            found[kind] = j
+            found[f"{kind}_name"] = name.strip()
+            if units is not None and units[j].strip().strip("()[]").strip():
+                unit = units[j].strip().strip("()[]").strip()
+            found[f"{kind}_unit"] = unit
+    if "w" not in found or "f" not in found:
+        if names is not None and width > 3:
+            missing = "deflection" if "w" not in found else "load"
+            raise MeasuredError(
+                f"no {missing} column among {[n.strip() for n in names]} (names: "
+                f"{'w, ' + ', '.join(W_NAMES) if missing == 'deflection' else 'F, load, force'})"
+            )
+        if width not in (2, 3):
+            raise MeasuredError(f"cannot tell the w and F columns among {width} unnamed columns")
+        found = {"w": 0, "f": 1, "w_name": "column 1", "f_name": "column 2"}
+        for k, kind in ((0, "w"), (1, "f")):
+            found[f"{kind}_unit"] = (
+                units[k].strip().strip("()[]").strip() if units is not None else None
+            )
+        if width == 3:
+            found.update({"flag": 2, "flag_name": "unloading"})
+    return found
+
+
+def _flag(cell: str, line_no: int, loading_means_one: bool) -> int:
+    text = cell.strip().lower()
+    value = _number(text)
+    if value is not None and value in (0.0, 1.0):
+        flag = int(value)
+        return 1 - flag if loading_means_one else flag
+    if text in FLAG_TEXT:
+        return FLAG_TEXT[text]
+    raise MeasuredError(f"line {line_no}: branch flag {cell!r} is not 0/1 or load/unload")
+
+
+def _check_monotonic(w: np.ndarray, unl: np.ndarray, line_of: Sequence[int]) -> None:
+    wl = w[~unl]
+    if wl.size < 3:
+        raise MeasuredError(f"{wl.size} loading row(s): at least 3 needed")
+    back = np.flatnonzero(np.diff(wl) < 0)
+    if back.size:
+        k = int(back[0]) + 1
+        raise MeasuredError(
+            f"line {line_of[k]}: w is not increasing on loading ({wl[k]:g} mm after "
+            f"{wl[k - 1]:g} mm)"
+        )
+    idx = np.flatnonzero(unl)
+    if idx.size:
+        wu = w[idx]
+        fwd = np.flatnonzero(np.diff(np.concatenate([[wl[-1]], wu])) > 0)
+        if fwd.size:
+            k = int(idx[fwd[0]])
+            raise MeasuredError(
+                f"line {line_of[k]}: w increases on the unloading branch (one cycle only)"
+            )
+
+
+# --- metrics ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Knee:
+    w: float  # breakpoint [mm]
+    load: float  # F at the breakpoint [N]
+    k1: float  # slope before [N/mm]
+    k2: float  # slope after [N/mm]
+
+
+def knee(w: np.ndarray, f: np.ndarray) -> Knee:
+    """Continuous two-segment least-squares fit over (w, f) (a loading branch)."""
+    w, f = np.asarray(w, float), np.asarray(f, float)
+    if w.size < 4:
+        raise ValueError("the knee fit needs at least 4 loading points")
+
+    def fit(wb: float) -> tuple[float, np.ndarray]:
+        a = np.column_stack([np.ones_like(w), w, np.maximum(w - wb, 0.0)])
+        c = np.linalg.lstsq(a, f, rcond=None)[0]
+        r = a @ c - f
+        return float(r @ r), c
+
+    grid = np.linspace(np.quantile(w, 0.02), np.quantile(w, 0.98), 201)
+    costs = [fit(float(g))[0] for g in grid]
+    j = int(np.argmin(costs))
+    lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
+    res = optimize.minimize_scalar(lambda x: fit(float(x))[0], bounds=(lo, hi), method="bounded")
+    wb = float(res.x) if res.fun <= costs[j] else float(grid[j])
+    c = fit(wb)[1]
+    return Knee(wb, float(c[0] + c[1] * wb), float(c[1]), float(c[1] + c[2]))
+
+
+def pre_slip_stiffness(w: np.ndarray, f: np.ndarray, f_limit: float) -> float:
+    """Slope of a least-squares line F = c + k w over the points with F <= f_limit."""
+    w, f = np.asarray(w, float), np.asarray(f, float)
+    sel = f <= f_limit
+    if sel.sum() < 3:
+        raise ValueError(f"fewer than 3 loading points below {f_limit:.3g} N for the pre-slip fit")
+    return float(np.polyfit(w[sel], f[sel], 1)[0])
+
+
+def load_at(w: np.ndarray, f: np.ndarray, at: float, window: float) -> float:
+    """A local least-squares line over the points within ``window`` of ``at``, at ``at``."""
+    w, f = np.asarray(w, float), np.asarray(f, float)
+    if at > w.max() * (1 + 1e-9) or at < w.min():
+        raise ValueError(f"w = {at:g} mm is outside the loading branch [0, {w.max():g}] mm")
+    sel = np.abs(w - at) <= window
+    if sel.sum() < 3:
+        order = np.argsort(np.abs(w - at))[:3]
+        sel = np.zeros(w.size, bool)
+        sel[order] = True
+    if np.ptp(w[sel]) == 0:
+        return float(np.mean(f[sel]))
+    k, c = np.polyfit(w[sel], f[sel], 1)
+    return float(c + k * at)
+
+
+def smooth(f: np.ndarray, points: int = SMOOTH_POINTS) -> np.ndarray:
+    """Centred moving average of ``points`` (odd) points; the ends keep shorter windows."""
+    f = np.asarray(f, float)
+    half = points // 2
+    if f.size < points or half == 0:
+        return f.copy()
+    c = np.concatenate([[0.0], np.cumsum(f)])
+    i = np.arange(f.size)
+    lo, hi = np.maximum(i - half, 0), np.minimum(i + half + 1, f.size)
+    return (c[hi] - c[lo]) / (hi - lo)
+
+
+def loop_energy(curve: MeasuredCurve, points: int = SMOOTH_POINTS) -> float:
+    """Work in minus work back [N mm]: trapezoid rule on the lightly smoothed loop."""
+    if not curve.unloading.any():
+        raise ValueError("the measured curve has no unloading branch")
+    fl = smooth(curve.force[~curve.unloading], points)
+    fu = smooth(curve.force[curve.unloading], points)
+    w = np.concatenate([curve.w[~curve.unloading], curve.w[curve.unloading]])
+    f = np.concatenate([fl, fu])
+    return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(w)))
+
+
+# --- a synthetic "measured" export ------------------------------------------------------
+def synthetic_export(
+    w: np.ndarray,
+    force: np.ndarray,
+    unloading: np.ndarray,
+    source: str,
+    step: float = 0.02,
+    noise: float = 0.02,
+    seed: int = 2026,
+    rate: float = 5.0,
+) -> str:
+    """An MTS-style export (Time (s), Extension (mm), Load (kN)) of an FE curve: the FE points
+    linearly interpolated every ``step`` mm along the loading and the unloading branch (rate
+    ``rate`` mm/min), normal noise of sd ``noise`` N on the load, loads rounded to 1e-6 kN."""
+    wl, fl = w[~unloading], force[~unloading]
+    wu, fu = w[unloading], force[unloading]
+    w_max, w_end = float(wl.max()), float(wu.min())
+    grid_l = np.arange(0.0, w_max + 1e-9, step)
+    grid_u = np.arange(w_max - step, w_end, -step)
+    load = np.interp(grid_l, wl, fl)
+    back_w = np.concatenate([[w_max], wu])
+    back_f = np.concatenate([[fl[np.argmax(wl)]], fu])
+    unload = np.interp(grid_u, back_w[::-1], back_f[::-1])
+    ext = np.concatenate([grid_l, grid_u])
+    f = np.concatenate([load, unload])
+    f = f + np.random.default_rng(seed).normal(0.0, noise, f.size)
+    f[0] = 0.0
+    time = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(ext)))]) / (rate / 60.0)
+    lines = [
+        '"Test Method:","Three-point bend, layer jamming (synthetic)"',
+        '"Sample:","synthetic-paper-n20"',
+        f'"Rate:","{rate:g} mm/min"',
+        f"# made by verify.measured.synthetic_export from {source}: the FE curve linearly "
+        f"interpolated every {step:g} mm, normal noise sd {noise:g} N (seed {seed}) on the load, "
+        "load in kN rounded to 1e-6 kN; not a measurement",
+        '"Time","Extension","Load"',
+        '"(s)","(mm)","(kN)"',
+    ]
+    lines += [f"{t:.2f},{e:.4f},{x / 1000.0:.6f}" for t, e, x in zip(time, ext, f, strict=True)]
+    return "\n".join(lines) + "\n"
