@@ -8,6 +8,7 @@ and reported as "unavailable" when it is absent, so any part of layerjam (``veri
 from __future__ import annotations
 
 import importlib
+import importlib.metadata
 import platform
 from pathlib import Path
 
@@ -23,6 +24,20 @@ PACKAGES = (
     "gmsh",
     "mpi4py",
 )
+
+
+# import name -> distribution name, where they differ (Debian's python3-dolfinx is
+# "fenics-dolfinx"), for reading a version from the installed metadata
+DISTRIBUTIONS = {"dolfinx": "fenics-dolfinx", "ufl": "fenics-ufl", "basix": "fenics-basix"}
+
+
+def installed_version(name: str) -> str:
+    """A package's version from its installed metadata, without importing it (DOLFINx takes
+    seconds to import), else from ``__version__`` (gmsh has no metadata), else "unavailable"."""
+    try:
+        return importlib.metadata.version(DISTRIBUTIONS.get(name, name))
+    except importlib.metadata.PackageNotFoundError:
+        return _version_of(name)
 
 
 def software_versions() -> dict[str, str]:

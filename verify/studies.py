@@ -20,19 +20,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import analytic
 
-import analytic  # noqa: E402
-
-from .cases import Check  # noqa: E402
-from .compare import METRICS, FECurve  # noqa: E402
-from .fe_store import has_fe, load_fe  # noqa: E402
-from .io import write_csv  # noqa: E402
-from .records import CaseRecord  # noqa: E402
+from .cases import Check
+from .compare import METRICS, FECurve
+from .fe_store import has_fe, load_fe
+from .io import write_csv
+from .plots import pyplot
+from .records import CaseRecord
 
 HYPOTHESES = ("clamped", "simply_supported")
 
@@ -209,7 +206,7 @@ def _save(fig: Any, png: Path) -> Path:
     png.parent.mkdir(parents=True, exist_ok=True)
     tmp = png.with_name(f".{png.stem}.tmp.png")
     fig.savefig(tmp)
-    plt.close(fig)
+    pyplot().close(fig)
     tmp.replace(png)
     return png
 
@@ -227,6 +224,7 @@ def plot_sweep_curves(png: Path, sweep: Sweep, curves: Mapping[str, FECurve], ti
     norm = Normalize(
         values.min(), values.max() if values.max() > values.min() else values.min() + 1
     )
+    plt = pyplot()
     cmap = plt.get_cmap("viridis")
     fig, ax = plt.subplots(figsize=(7.6, 4.8), dpi=110)
     for r, value in zip(members, values, strict=True):
@@ -279,7 +277,7 @@ def plot_sweep_parameters(
     """Load at w_max, loop energy and curve error against the parameter: FE and both models."""
     axis = AXIS[field]
     x = np.array([r[field] for r in rows]) * axis.scale
-    fig, axes = plt.subplots(1, 3, figsize=(12.0, 3.8), dpi=110)
+    fig, axes = pyplot().subplots(1, 3, figsize=(12.0, 3.8), dpi=110)
     styles = {
         "fe": ("ko-", "FE"),
         "clamped": ("s--", "model, clamped"),

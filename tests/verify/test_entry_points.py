@@ -1,0 +1,117 @@
+"""The ways in: `layerjam`, `python -m layerjam`, --help without the FE stack, --version, a
+closed pipe, no library chatter (issue 15)."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+import layerjam
+from verify.cli import COMMANDS, build_parser, main
+
+REPO = Path(__file__).resolve().parents[2]
+LAYERJAM = Path(sys.executable).parent / "layerjam"
+# what building a parser must not import (DOLFINx takes seconds, PETSc installs signal handlers)
+HEAVY = ("dolfinx", "petsc4py", "gmsh", "ufl", "ffcx", "basix", "pyvista", "mpi4py")
+
+HELP_SCRIPT = textwrap.dedent(
+    """
+    import json, sys
+
+    from verify.cli import main
+
+    try:
+        code = main({argv!r})
+    except SystemExit as exit_:
+        code = exit_.code
+    print(json.dumps({{"code": code, "loaded": sorted(m for m in {heavy!r} if m in sys.modules)}}))
+    """
+)
+
+
+def _run(*args: str, **kwargs: object) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        args, capture_output=True, text=True, cwd=REPO, timeout=300, check=False, **kwargs
+    )
+
+
+@pytest.mark.parametrize("argv", [["--help"], *([c, "--help"] for c in COMMANDS)])
+def test_help_imports_no_fe_stack(argv):
+    script = HELP_SCRIPT.format(argv=argv, heavy=HEAVY)
+    run = _run(sys.executable, "-c", script)
+    result = json.loads(run.stdout.strip().splitlines()[-1])
+    assert result == {"code": 0, "loaded": []}, run.stderr
+
+
+def test_top_level_help_imports_no_command_module():
+    """`layerjam --help` needs only the one-line help of each command: not even numpy."""
+    script = (
+        "import sys; from verify.cli import main; main(['--help']); "
+        "print([m for m in ('numpy', 'verify.suite_cmd', 'analytic') if m in sys.modules])"
+    )
+    run = _run(sys.executable, "-c", script)
+    assert run.stdout.strip().splitlines()[-1] == "[]", run.stderr
+
+
+def test_every_command_parses_in_the_full_parser():
+    """build_parser() without a selection (the README test's parser) has every command."""
+    parser = build_parser()
+    for name in COMMANDS:
+        args = parser.parse_args([name, *_required(name)])
+        assert args.command == name
+
+
+def _required(name: str) -> list[str]:
+    return {"solve": ["--out", "run"], "compare": ["--measured", "m.csv"]}.get(name, [])
+
+
+def test_verbose_before_or_after_the_command():
+    parser = build_parser()
+    assert parser.parse_args(["--verbose", "analytic"]).verbose_global
+    assert parser.parse_args(["analytic", "--verbose"]).verbose
+    assert not parser.parse_args(["analytic"]).verbose
+
+
+def test_version_names_code_revision_and_fe_stack():
+    run = _run(str(LAYERJAM), "--version")
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    assert lines[0] == f"layerjam {layerjam.__version__}"
+    fields = dict(line.split(" ", 1) for line in lines)
+    assert set(fields) >= {"layerjam", "revision", "python", "DOLFINx", "PETSc"}
+    assert len(fields["revision"].removesuffix("-dirty")) == 40  # a git checkout
+    assert fields["DOLFINx"].startswith("0.")
+    assert fields["PETSc"].split()[0].count(".") == 2  # the library, e.g. 3.18.5
+    assert "unavailable" not in run.stdout
+
+
+def test_python_m_layerjam_is_the_same_command():
+    run = _run(sys.executable, "-m", "layerjam", "--version")
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.splitlines()[0] == f"layerjam {layerjam.__version__}"
+    run = _run(sys.executable, "-m", "layerjam", "analytic", "--help")
+    assert run.returncode == 0 and "usage: layerjam analytic" in run.stdout
+
+
+def test_one_version():
+    """pyproject reads the version from layerjam.__version__ (the installed metadata agrees)."""
+    assert importlib.metadata.version("layerjam") == layerjam.__version__
+    assert 'attr = "layerjam.__version__"' in (REPO / "pyproject.toml").read_text()
+
+
+def test_main_returns_help_exit_code(capsys):
+    assert main(["--help"]) == 0
+    assert "COMMAND" in capsys.readouterr().out
+    assert main(["no-such-command"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+
+
+def _env_without_display() -> dict[str, str]:
+    return {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "LAYERJAM_VERBOSE")}
