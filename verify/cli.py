@@ -114,6 +114,7 @@ def _commands(argv: Sequence[str]) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    no_petsc_signal_handlers()
     try:
         return _main(argv)
     except BrokenPipeError:  # `layerjam ... | head -1`: the reader has gone, so say nothing
@@ -159,6 +160,19 @@ def quiet_libraries(verbose: bool = False) -> None:
         logging.getLogger(name).setLevel(level)
     if verbose:
         os.environ["LAYERJAM_VERBOSE"] = "1"
+
+
+def no_petsc_signal_handlers() -> None:
+    """Keep PETSc from installing its signal handlers when the FE modules load it.
+
+    PETSc catches SIGPIPE (which Python ignores, to raise BrokenPipeError instead): with its
+    handler, ``layerjam mesh ... | head -1`` ends in "Caught signal number 13 Broken Pipe" and
+    MPI_ABORT. ``PETSC_OPTIONS`` is read when PETSc initialises, so this must run before
+    petsc4py is imported; a user's own signal-handler option is kept.
+    """
+    options = os.environ.get("PETSC_OPTIONS", "")
+    if "signal_handler" not in options:
+        os.environ["PETSC_OPTIONS"] = f"{options} -no_signal_handler".strip()
 
 
 def _drop_stdout() -> None:

@@ -115,3 +115,67 @@ def test_main_returns_help_exit_code(capsys):
 
 def _env_without_display() -> dict[str, str]:
     return {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "LAYERJAM_VERBOSE")}
+
+
+def _closed_pipe(*argv: str, cwd: Path = REPO) -> tuple[int, str]:
+    """Run with stdout a pipe whose reader has gone before the first write (`| head -1`
+    that has already exited): exit status and stderr."""
+    proc = subprocess.Popen(
+        argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=cwd, env=_env_without_display()
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    return proc.wait(timeout=300), err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["analytic", "--preset", "paper-n12", "--w-max", "8"],
+        ["verify", "--suite", "paper", "--list"],
+        ["--version"],  # PETSc initialised (petsc4py) before the write
+        ["mesh", "--n-layers", "2", "--span", "20", "--overhang", "2"],  # DOLFINx and PETSc
+    ],
+    ids=["analytic", "verify-list", "version", "mesh"],
+)
+def test_closed_pipe_ends_quietly(tmp_path, argv):
+    code, err = _closed_pipe(str(LAYERJAM), *argv, cwd=tmp_path if argv[0] == "analytic" else REPO)
+    assert code in (0, 141), err
+    for text in ("Traceback", "PETSC ERROR", "MPI_ABORT", "Exception ignored", "BrokenPipe"):
+        assert text not in err
+
+
+def test_closed_pipe_in_process(monkeypatch):
+    """main() turns a BrokenPipeError into exit 141 (128 + SIGPIPE) without a traceback."""
+
+    def broken(args: object) -> int:
+        raise BrokenPipeError
+
+    parser = build_parser(["analytic"])
+    args = parser.parse_args(["analytic"])
+    monkeypatch.setattr("verify.cli.build_parser", lambda only=None: _Fixed(args, broken))
+    dropped = []  # not the real one: it would point this process's stdout at /dev/null
+    monkeypatch.setattr("verify.cli._drop_stdout", lambda: dropped.append(True))
+    assert main(["analytic"]) == 141
+    assert dropped == [True]
+
+
+class _Fixed:
+    def __init__(self, args: object, run: object) -> None:
+        self.args, self.run = args, run
+
+    def parse_args(self, argv: object) -> object:
+        self.args._run = self.run  # type: ignore[attr-defined]
+        return self.args
+
+
+def test_petsc_options_keep_a_users_choice(monkeypatch):
+    from verify.cli import no_petsc_signal_handlers
+
+    monkeypatch.setenv("PETSC_OPTIONS", "-log_view")
+    no_petsc_signal_handlers()
+    assert os.environ["PETSC_OPTIONS"] == "-log_view -no_signal_handler"
+    monkeypatch.setenv("PETSC_OPTIONS", "-no_signal_handler -log_view")
+    no_petsc_signal_handlers()
+    assert os.environ["PETSC_OPTIONS"] == "-no_signal_handler -log_view"
