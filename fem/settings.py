@@ -44,13 +44,15 @@ class ContactSettings:
 class NewtonSettings:
     """Newton-Raphson with a backtracking line search on the residual norm."""
 
-    rtol: float = 1.0e-8  # residual tolerance relative to the problem's force scale
+    # residual tolerance relative to the problem's force scale: F and the dissipation no longer
+    # move at it (1e-6 gives them to 4e-9), while 1e-5 costs steps started from inexact states
+    rtol: float = 1.0e-8
     utol: float = 1.0e-10  # [mm] a correction this small with |R| < 100 rtol is converged too
-    max_iterations: int = 25  # per attempt, before the increment is cut
+    max_iterations: int = 25  # per attempt, before the increment is cut (hard steps need ~20)
     # an attempt whose residual exceeds this multiple of the smallest it reached after the
-    # predictor is cut at once (0: never)
+    # predictor is cut at once (0: never): a runaway attempt would spend every iteration
     divergence_ratio: float = 1.0e3
-    line_search: bool = True
+    line_search: bool = True  # backtracking on |R|: the stick/slip switches need damping
     line_search_max_halvings: int = 8
 
     def __post_init__(self) -> None:
@@ -62,12 +64,12 @@ class NewtonSettings:
 class PathSettings:
     """Adaptive increments of the prescribed deflection [mm]."""
 
-    initial_increment: float = 0.05  # first deflection increment [mm]
+    initial_increment: float = 0.05  # first deflection increment [mm], well before slip
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
-    max_increment: float = 0.5  # [mm]
-    grow_factor: float = 2.0  # increment growth after an easy step
+    max_increment: float = 0.5  # [mm]: longer steps mostly fail in the slip regime
+    grow_factor: float = 2.0  # increment growth after an easy step (back up fast after a cut)
     easy_iterations: int = 10  # a step converged in at most this many iterations is easy
-    max_cuts: int = 12  # bisections allowed within one step
+    max_cuts: int = 12  # bisections allowed within one step (0.5 mm -> 1.2e-4 mm)
     # the first loading step in which an interface slips over ``onset_fraction`` of its length
     # between load point and support is re-taken with halved increments until it is at most
     # ``onset_resolution`` [mm] long (0: off), locating the first slip to that resolution
