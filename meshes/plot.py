@@ -27,6 +27,7 @@ def plot_mesh(
 
     ``exaggerate_y`` multiplies y (None: ``default_exaggeration``); colours are layer tags.
     """
+    _quiet_vtk()
     import pyvista  # optional dependency (extra "viz")
 
     scale = default_exaggeration(stack) if exaggerate_y is None else float(exaggerate_y)
@@ -49,6 +50,18 @@ def plot_mesh(
     plotter.camera.tight(padding=0.05, adjust_render_window=False)
     plotter.screenshot(str(png_path))
     plotter.close()
+
+
+def _quiet_vtk() -> None:
+    """No X server: go straight to VTK's OSMesa window (else VTK first tries X and prints
+    ``bad X server connection`` in ANSI colours); and VTK's warnings only with ``--verbose``
+    (``verify.cli`` sets ``LAYERJAM_VERBOSE``)."""
+    if not os.environ.get("DISPLAY"):
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
+    if not os.environ.get("LAYERJAM_VERBOSE"):
+        from vtkmodules.vtkCommonCore import vtkLogger
+
+        vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
 
 
 def _corner_grid(pyvista: Any, topology: Any, cell_types: Any, geometry: Any) -> Any:

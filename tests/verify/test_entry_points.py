@@ -179,3 +179,30 @@ def test_petsc_options_keep_a_users_choice(monkeypatch):
     monkeypatch.setenv("PETSC_OPTIONS", "-no_signal_handler -log_view")
     no_petsc_signal_handlers()
     assert os.environ["PETSC_OPTIONS"] == "-no_signal_handler -log_view"
+
+
+MESH = ["mesh", "--n-layers", "2", "--span", "20", "--overhang", "2"]
+
+
+def _fresh_run(tmp_path: Path, *argv: str) -> str:
+    """stdout and stderr of a run without DISPLAY and with an empty JIT cache (FFCx compiles
+    the mesh's element on first use: the compiler's lines are what must stay out)."""
+    env = {**_env_without_display(), "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    run = _run(str(LAYERJAM), *argv, env=env)
+    assert run.returncode == 0, run.stderr
+    return run.stdout + run.stderr
+
+
+def test_no_escape_codes_or_compiler_lines(tmp_path):
+    pytest.importorskip("pyvista")
+    out = _fresh_run(tmp_path, *MESH, "--png", str(tmp_path / "x.png"))
+    assert (tmp_path / "x.png").stat().st_size > 0
+    assert "\x1b[" not in out
+    assert "INFO" not in out
+    assert "X server" not in out
+    assert out.splitlines()[-1] == f"wrote {tmp_path / 'x.png'}"
+
+
+def test_verbose_shows_the_compiler_lines(tmp_path):
+    out = _fresh_run(tmp_path, "--verbose", *MESH)
+    assert "INFO:root:" in out  # cffi's build lines (running build_ext, gcc ...)
