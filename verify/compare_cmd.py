@@ -39,6 +39,7 @@ from .measured import (
     pre_slip_stiffness,
     read_measured,
 )
+from .plots import finish_load_axes, pyplot, save_figure
 
 LABELS = {"clamped": "model, clamped (this paper)", "simply_supported": "model, simply supp. [71]"}
 
@@ -352,13 +353,7 @@ def plot(
     fits: dict[str, Identification],
     band: dict[str, Bands],
 ) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig, ax = plt.subplots(figsize=(7.0, 4.8), dpi=110)
+    fig, ax = pyplot().subplots(figsize=(7.0, 4.8), dpi=110)
     colors = {"clamped": "C0", "simply_supported": "C1"}
     for hyp, b in band.items():
         ax.fill_between(
@@ -398,19 +393,6 @@ def plot(
         )
     if fe is not None:
         ax.plot(fe.w, fe.force, "-", color="C3", lw=1.2, label="FE (stored reference)")
-    ax.set_xlabel("deflection w [mm]")
-    ax.set_ylabel("load F [N]")
-    ax.set_title(
-        f"{Path(meas.source).name}: n = {spec.n_layers}, p = {spec.pressure * 1e3:g} kPa",
-        fontsize=10,
-    )
-    ax.grid(alpha=0.3)
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    title = f"{Path(meas.source).name}: n = {spec.n_layers}, p = {spec.pressure * 1e3:g} kPa"
+    finish_load_axes(ax, title, legend_size=7)
+    return save_figure(fig, path)

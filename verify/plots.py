@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from analytic.files import atomic_path
+
 
 def pyplot() -> Any:
     """``matplotlib.pyplot`` on the Agg backend, imported on first use: half a second that
@@ -47,16 +49,25 @@ def plot_curves(path: str | Path, series: Sequence[Series], title: str) -> Path:
             marked = True
     if marked:  # one legend entry for the dots of every curve
         ax.plot([], [], "o", ms=3.5, color="0.4", label="slip events of the model (dots)")
+    finish_load_axes(ax, title, legend_size=8)
+    return save_figure(fig, path)
+
+
+def finish_load_axes(ax: Any, title: str, legend_size: float) -> None:
+    """Labels with units, grid, the first quadrant and the legend of an F-w plot."""
     ax.set_xlabel("deflection w [mm]")
     ax.set_ylabel("load F [N]")
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=legend_size)
+
+
+def save_figure(fig: Any, path: str | Path) -> Path:
+    """Write ``fig`` as PNG atomically (``analytic.files``) and close it."""
     fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    pyplot().close(fig)
+    return Path(path)
