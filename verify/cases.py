@@ -378,13 +378,29 @@ def _check(raw: dict[str, Any], where: str, load_path: CasePath) -> Check:
     return Check(metric=metric, against=against, expect=expect, reason=reason, **number)
 
 
+def not_installed(option: str, folder: Path, default: Path) -> str:
+    """The error for a missing data folder; for the default one, where it is expected: the
+    case files and stored references live in a source checkout, next to ``verify/``, and a
+    non-editable ``pip install .`` copies the code only."""
+    message = f"{option}: no such folder: {folder}"
+    if folder != default:
+        return message
+    return (
+        f"{message}. The case files (cases/) and stored FE references (reference/) are not "
+        "installed with the package (`pip install .` copies the code only): they are expected "
+        f"next to the code, as in a source checkout ({default}). Run from a checkout "
+        "(`pip install -e <checkout>`) or point at one: --cases-dir <checkout>/cases (and "
+        "--reference-dir <checkout>/reference)"
+    )
+
+
 def load_suite(suite: str, cases_dir: Path = CASES_DIR) -> list[Case]:
     """All cases of a suite, in file-name order (stable across ranks and runs); ``CaseError``
     if the folder does not exist or holds no case of the suite."""
     if suite not in SUITES:
         raise CaseError(f"unknown suite {suite!r}; known: {SUITES}")
     if not cases_dir.is_dir():
-        raise CaseError(f"--cases-dir: no such folder: {cases_dir}")
+        raise CaseError(not_installed("--cases-dir", cases_dir, CASES_DIR))
     cases = [load_case(p) for p in sorted(cases_dir.glob("*.toml"))]
     selected = [c for c in cases if suite in c.suites]
     if not selected:

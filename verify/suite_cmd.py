@@ -19,7 +19,7 @@ from typing import Any
 
 from analytic.files import check_output_dir
 
-from .cases import CASES_DIR, SUITES, Case, load_suite
+from .cases import CASES_DIR, SUITES, Case, load_suite, not_installed
 from .fe_store import RECORD, DamagedResult, has_fe, load_fe, save_fe, save_slip_fields
 from .findings import analytic_findings
 from .overview import overview_rows, write_overview
@@ -139,7 +139,7 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     check_output_dir(args.out, "--out")
     reference_dir = args.reference_dir if args.reference_dir is not None else REFERENCE_DIR
     if args.use_reference and not reference_dir.is_dir():
-        raise ValueError(f"--reference-dir: no such folder: {reference_dir}")
+        raise ValueError(not_installed("--reference-dir", reference_dir, REFERENCE_DIR))
     if not args.use_reference and not args.report_only:
         check_output_dir(args.cache, "--cache")
     failure = None

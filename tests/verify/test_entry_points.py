@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib.metadata
 import json
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -36,9 +37,9 @@ HELP_SCRIPT = textwrap.dedent(
 )
 
 
-def _run(*args: str, **kwargs: object) -> subprocess.CompletedProcess[str]:
+def _run(*args: str, cwd: Path = REPO, **kwargs: object) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        args, capture_output=True, text=True, cwd=REPO, timeout=300, check=False, **kwargs
+        args, capture_output=True, text=True, cwd=cwd, timeout=300, check=False, **kwargs
     )
 
 
@@ -188,7 +189,7 @@ def _fresh_run(tmp_path: Path, *argv: str) -> str:
     """stdout and stderr of a run without DISPLAY and with an empty JIT cache (FFCx compiles
     the mesh's element on first use: the compiler's lines are what must stay out)."""
     env = {**_env_without_display(), "XDG_CACHE_HOME": str(tmp_path / "cache")}
-    run = _run(str(LAYERJAM), *argv, env=env)
+    run = _run(str(LAYERJAM), *argv, env=env, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     return run.stdout + run.stderr
 
@@ -206,3 +207,51 @@ def test_no_escape_codes_or_compiler_lines(tmp_path):
 def test_verbose_shows_the_compiler_lines(tmp_path):
     out = _fresh_run(tmp_path, "--verbose", *MESH)
     assert "INFO:root:" in out  # cffi's build lines (running build_ext, gcc ...)
+
+
+def _installed_copy(tmp_path: Path) -> Path:
+    """What `pip install .` (not editable) puts in site-packages: the packages, no cases/ or
+    reference/. On PYTHONPATH it comes before the editable install's finder."""
+    site = tmp_path / "site-packages"
+    for package in ("layerjam", "analytic", "meshes", "fem", "verify"):
+        shutil.copytree(
+            REPO / package, site / package, ignore=shutil.ignore_patterns("__pycache__")
+        )
+    return site
+
+
+def test_an_install_without_the_cases_says_where_they_are_expected(tmp_path):
+    site = _installed_copy(tmp_path)
+    out = str(tmp_path / "report")
+
+    def verify(*argv: str) -> subprocess.CompletedProcess[str]:
+        # from tmp_path: `python -c` puts the working folder first on sys.path
+        script = "import sys, verify.cli; sys.exit(verify.cli.main(sys.argv[1:]))"
+        env = {**os.environ, "PYTHONPATH": str(site)}
+        return _run(sys.executable, "-c", script, "verify", *argv, env=env, cwd=tmp_path)
+
+    run = verify("--suite", "quick", "--out", out)
+    assert run.returncode == 2 and run.stdout == ""
+    (line,) = run.stderr.splitlines()  # one line
+    assert f"--cases-dir: no such folder: {site / 'cases'}" in line
+    assert "not installed with the package" in line
+    assert "--cases-dir <checkout>/cases" in line and "--reference-dir <checkout>/reference" in line
+    assert "FAIL" not in line
+    cases = ("--cases-dir", str(REPO / "cases"))
+    run = verify("--suite", "paper", "--use-reference", "--out", out, *cases)
+    assert run.returncode == 2
+    assert f"--reference-dir: no such folder: {site / 'reference'}" in run.stderr
+    assert "not installed with the package" in run.stderr
+    # pointed at the checkout, as the message says: the suite runs
+    reference = ("--reference-dir", str(REPO / "reference"))
+    run = verify("--suite", "paper", "--use-reference", "--out", out, *cases, *reference)
+    assert (tmp_path / "report" / "summary.md").is_file(), run.stdout + run.stderr
+    assert run.returncode in (0, 1)  # 1: a check fails (the stored reference's known FAILs)
+
+
+def test_a_folder_given_by_hand_keeps_the_short_message(tmp_path):
+    from verify.cases import CaseError, load_suite
+
+    with pytest.raises(CaseError) as err:
+        load_suite("quick", tmp_path / "none")
+    assert str(err.value) == f"--cases-dir: no such folder: {tmp_path / 'none'}"
