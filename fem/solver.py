@@ -126,7 +126,11 @@ class NewtonSolver:
                 changes.append(int(np.count_nonzero(new_status != status)))
             status = new_status
             u_old = u
-            u, R = self._line_search(u, state, R, dx, free)
+            if np.any(remaining):  # the predictor: imposes the rest of the prescribed increment
+                u = u + dx
+                R = self._residual(u, state)
+            else:
+                u, R = self._line_search(u, state, R, dx, free)
             step_norm = float(np.max(np.abs(u - u_old), initial=0.0))
             u[bc_dofs] = np.where(
                 np.abs(bc_values - u[bc_dofs]) <= 1e-14 * (1 + np.abs(bc_values)),
@@ -161,7 +165,11 @@ class NewtonSolver:
     def _line_search(
         self, u: np.ndarray, state: Any, R: np.ndarray, dx: np.ndarray, free: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Backtracking on |R_free|: the first step length giving a sufficient decrease."""
+        """Backtracking on |R_free|: the first step length giving a sufficient decrease.
+
+        Not for the predictor, which must impose the whole prescribed increment (a partial
+        step would leave it unreached while lowering an already converged residual).
+        """
         s = self.settings
         r0 = float(np.linalg.norm(R[free]))
         best = None

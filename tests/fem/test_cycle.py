@@ -131,3 +131,18 @@ def test_keep_every_stores_fields_and_displacements_at_every_kth_step(stack4):
 def test_a_bad_path_is_refused_before_any_solve(stack4, kwargs, message):
     with pytest.raises(ValueError, match=message):
         solve_cycle(stack4, SolverSettings(), **kwargs)
+
+
+def test_an_elastic_stack_unloads_to_zero_load():
+    """No slip, so no residual deflection: the last unloading steps are tiny increments near
+    w = 0 from an already converged residual; the predictor imposes each whole increment (a
+    line search on it once lowered the residual with a partial step and never reached it)."""
+    s = Specimen(n_layers=2, span=20.0, overhang=2.0)  # 68 kPa: w0 is far beyond 0.2 mm
+    r = solve_cycle(
+        build_stack(s, Resolution(element_length=2.0)),
+        SolverSettings.from_flat(initial_increment=0.05),
+        0.2,
+    )
+    assert r.phase[-1] == "unload" and abs(r.F[-1]) <= 1e-4 * r.F.max()
+    assert abs(r.w[-1]) < 1e-3  # elastic: back to (almost) w = 0
+    assert r.dissipation[-1] == pytest.approx(0.0, abs=1e-9)
