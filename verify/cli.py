@@ -116,7 +116,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     no_petsc_signal_handlers()
     try:
-        return _main(argv)
+        code = _main(argv)
+        sys.stdout.flush()  # here, not at exit, where a closed pipe would be reported
+        return code
     except BrokenPipeError:  # `layerjam ... | head -1`: the reader has gone, so say nothing
         _drop_stdout()
         return EXIT_BROKEN_PIPE
@@ -150,16 +152,23 @@ def quiet_libraries(verbose: bool = False) -> None:
     drops them whatever level the logger is set to. VTK (``meshes.plot``) reads
     ``LAYERJAM_VERBOSE``.
     """
+    global _handler
     level = logging.INFO if verbose else logging.WARNING
     root = logging.getLogger()
-    if not root.handlers:
+    if not root.handlers:  # else someone (a test's capture) logs already: theirs to set
         logging.basicConfig()  # the format FFCx would install
-    for handler in root.handlers:
-        handler.setLevel(level)
+        _handler = root.handlers[0]
+    if _handler is not None:
+        _handler.setLevel(level)
     for name in ("ffcx", "UFL"):
         logging.getLogger(name).setLevel(level)
     if verbose:
         os.environ["LAYERJAM_VERBOSE"] = "1"
+    else:
+        os.environ.pop("LAYERJAM_VERBOSE", None)
+
+
+_handler: logging.Handler | None = None  # the root handler quiet_libraries installed
 
 
 def no_petsc_signal_handlers() -> None:

@@ -102,6 +102,11 @@ def run(args: argparse.Namespace) -> int:
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD
+    if comm.size > 1:
+        # PETSc's initialisation is collective: on every rank now, not on rank 0 alone when
+        # its report asks for the PETSc version (that hung when no rank solved: stored or
+        # cached FE curves)
+        from petsc4py import PETSc  # noqa: F401
     try:
         return _run(args, comm)
     except ValueError:  # a bad option or case file: the same on every rank, exit 2 on each

@@ -161,3 +161,17 @@ def test_the_pandas_lines():
     assert "fig4b-n20" in overview.index and "status" in overview.columns  # type: ignore[attr-defined]
     assert list(curve.columns) == ["w_mm", "F_N", "unloading"]  # type: ignore[attr-defined]
     assert curve["w_mm"].max() == pytest.approx(8.0)  # type: ignore[index]
+
+
+@pytest.mark.mpi
+def test_the_mpirun_line_on_stored_curves(tmp_path, mpi_env):
+    """The README's `mpirun -n 2 ... verify --suite paper`, on the stored FE curves (no rank
+    solves, so none starts PETSc through DOLFINx: rank 0's report used to hang in PETSc's
+    collective initialisation)."""
+    (line,) = [c for c in INLINE if c.startswith("mpirun ")]
+    (tmp_path / ".venv").symlink_to(Path(sys.executable).parents[1])
+    argv = [*shlex.split(line), "--use-reference", "--out", "report"]
+    env = {**mpi_env, "OPENBLAS_NUM_THREADS": "1"}
+    run = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=300, env=env)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert (tmp_path / "report" / "index.html").is_file()
