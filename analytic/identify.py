@@ -31,7 +31,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import optimize, stats
 
 from .scaling import ShapeCurve, deflection_scale, load_scale, shape
 from .slip import Hypothesis, check_hypothesis
@@ -190,6 +189,8 @@ def identify(
     nominal = np.array([getattr(spec, p) for p in params], dtype=float)
     lower = np.array([LIMITS[p][0] for p in params])
     upper = np.array([LIMITS[p][1] for p in params])
+
+    from scipy import optimize, stats  # here, not at import: 0.6 s every command would pay
 
     def fit(target: np.ndarray, start: np.ndarray) -> np.ndarray:
         res = optimize.least_squares(

@@ -47,7 +47,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
 W_UNITS: dict[str, float] = {"mm": 1.0, "m": 1000.0, "in": 25.4}  # -> mm
 F_UNITS: dict[str, float] = {"N": 1.0, "kN": 1000.0, "lbf": 4.4482216152605}  # -> N
@@ -377,6 +376,8 @@ def knee(w: np.ndarray, f: np.ndarray) -> Knee:
     costs = [fit(float(g))[0] for g in grid]
     j = int(np.argmin(costs))
     lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
+    from scipy import optimize  # here, not at import (``layerjam --help`` stays quick)
+
     res = optimize.minimize_scalar(lambda x: fit(float(x))[0], bounds=(lo, hi), method="bounded")
     wb = float(res.x) if res.fun <= costs[j] else float(grid[j])
     c = fit(wb)[1]

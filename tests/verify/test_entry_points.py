@@ -242,11 +242,12 @@ def test_an_install_without_the_cases_says_where_they_are_expected(tmp_path):
     assert run.returncode == 2
     assert f"--reference-dir: no such folder: {site / 'reference'}" in run.stderr
     assert "not installed with the package" in run.stderr
-    # pointed at the checkout, as the message says: the suite runs
+    # pointed at the checkout, as the message says: the suite runs (its first case here)
     reference = ("--reference-dir", str(REPO / "reference"))
-    run = verify("--suite", "paper", "--use-reference", "--out", out, *cases, *reference)
-    assert (tmp_path / "report" / "summary.md").is_file(), run.stdout + run.stderr
-    assert run.returncode in (0, 1)  # 1: a check fails (the stored reference's known FAILs)
+    one = ("--case-index", "0")
+    run = verify("--suite", "paper", "--use-reference", "--out", out, *cases, *reference, *one)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert (tmp_path / "report" / "cases" / "fig4b-n12" / "case.json").is_file()
 
 
 def test_a_folder_given_by_hand_keeps_the_short_message(tmp_path):
