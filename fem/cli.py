@@ -24,6 +24,7 @@ from fem.settings import (
     SettingsError,
     SolverSettings,
 )
+from meshes.cli import add_resolution_arguments, check_mesh_size, resolution_from_args
 
 if TYPE_CHECKING:
     from fem.path import Step
@@ -44,35 +45,7 @@ class OptionError(ValueError):
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``layerjam solve``."""
     add_specimen_arguments(parser, default=None)
-    m = parser.add_argument_group("mesh")
-    m.add_argument(
-        "--element-length",
-        type=float,
-        default=1.0,
-        metavar="MM",
-        help="element length along x [mm] (default %(default)g)",
-    )
-    m.add_argument(
-        "--refined-length",
-        type=float,
-        default=None,
-        metavar="MM",
-        help="at the load point and the support [mm] (default element-length / 4)",
-    )
-    m.add_argument(
-        "--elements-per-layer",
-        type=int,
-        default=1,
-        metavar="N",
-        help="quads through each layer's thickness (default %(default)s)",
-    )
-    m.add_argument(
-        "--order",
-        type=int,
-        default=2,
-        choices=(1, 2),
-        help="1: 4-node, 2: 9-node quadrilaterals (default %(default)s)",
-    )
+    add_resolution_arguments(parser, full_model=False)
     s = parser.add_argument_group("solver")
     s.add_argument(
         "--k-normal",
@@ -142,8 +115,7 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     """The checked inputs of a run; ``OptionError``, ``SettingsError``, ``SpecimenError`` or
     ``MeshError`` (all ``ValueError``, each naming the option or field) when a value is bad."""
     from analytic.files import check_output_dir
-    from meshes.cli import check_mesh_size
-    from meshes.resolution import Resolution, check_against
+    from meshes.resolution import check_against
 
     w_max = args.w_max
     if not (math.isfinite(w_max) and w_max > 0):
@@ -169,12 +141,7 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     settings = SolverSettings.from_flat(**flat)
     specimen = specimen_from_args(args)
     check_deflection(specimen, w_max)
-    resolution = Resolution(
-        elements_per_layer=args.elements_per_layer,
-        element_length=args.element_length,
-        refined_length=args.refined_length,
-        order=args.order,
-    )
+    resolution = resolution_from_args(args)
     check_against(specimen, resolution)
     check_mesh_size(specimen, resolution)
     return SolveInputs(

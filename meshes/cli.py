@@ -47,9 +47,9 @@ GEOMETRY = ("n_layers", "thickness", "span", "overhang")
 DESCRIPTION = "mesh a preset or custom specimen, print its size, write files / a PNG"
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``layerjam mesh``."""
-    add_specimen_arguments(parser, fields=GEOMETRY)
+def add_resolution_arguments(parser: argparse.ArgumentParser, full_model: bool = True) -> None:
+    """The ``meshes.Resolution`` options (``layerjam mesh`` and ``solve``); ``full_model``:
+    offer ``--full-model`` too (the FE runs on the half model)."""
     default = Resolution()
     res = parser.add_argument_group("resolution")
     res.add_argument(
@@ -87,9 +87,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=(1, 2),
         help="1: 4-node, 2: 9-node quadrilaterals (default %(default)s)",
     )
-    res.add_argument(
-        "--full-model", action="store_true", help="mesh the whole length (no symmetry edge)"
+    if full_model:
+        res.add_argument(
+            "--full-model", action="store_true", help="mesh the whole length (no symmetry edge)"
+        )
+
+
+def resolution_from_args(args: argparse.Namespace) -> Resolution:
+    """The resolution the options give (``MeshError`` naming a bad field)."""
+    return Resolution(
+        elements_per_layer=args.elements_per_layer,
+        element_length=args.element_length,
+        refined_length=args.refined_length,
+        refinement_radius=args.refinement_radius,
+        order=args.order,
+        full_model=getattr(args, "full_model", False),
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``layerjam mesh``."""
+    add_specimen_arguments(parser, fields=GEOMETRY)
+    add_resolution_arguments(parser)
     parser.add_argument("--out", metavar="DIR", help="write stack.msh, stack.xdmf/.h5, meta.json")
     parser.add_argument("--png", metavar="FILE", help="write a picture of the mesh")
 
@@ -104,14 +123,7 @@ def run(args: argparse.Namespace) -> int:
             check_output_dir(args.out, "--out")
         if args.png:
             check_output_file(args.png, "--png")
-        resolution = Resolution(
-            elements_per_layer=args.elements_per_layer,
-            element_length=args.element_length,
-            refined_length=args.refined_length,
-            refinement_radius=args.refinement_radius,
-            order=args.order,
-            full_model=args.full_model,
-        )
+        resolution = resolution_from_args(args)
         check_against(specimen, resolution)
         check_mesh_size(specimen, resolution)
         from meshes.io import write_mesh
