@@ -129,12 +129,25 @@ def test_the_docker_job_options_are_verify_options():
             build_parser().parse_args(["verify", "--out", "/report", *options])
 
 
-# run as written, from a scratch folder with .venv linked: cheap lines only (no FE suite)
+# run as written, from a scratch folder with .venv linked: cheap lines only (no FE suite);
+# those that take seconds (a mesh, a solve, the stored paper suite) are marked slow: the
+# default run keeps them parsed, CI (`.ci/run`) runs them too
 CHEAP = ("--help", "--version", "analytic ", "mesh ", "solve --preset paper-n8 ", "--use-reference")
+SECONDS = ("mesh ", "solve --preset paper-n8 ", "--use-reference")
+
+
+def _cheap_line(line: str) -> object:
+    marks = [pytest.mark.slow] if any(c in line for c in SECONDS) else []
+    return pytest.param(line, marks=marks, id=line)
 
 
 @pytest.mark.parametrize(
-    "line", [b for b in BASH if b.startswith(".venv/bin/layerjam") and any(c in b for c in CHEAP)]
+    "line",
+    [
+        _cheap_line(b)
+        for b in BASH
+        if b.startswith(".venv/bin/layerjam") and any(c in b for c in CHEAP)
+    ],
 )
 def test_cheap_lines_run_as_written(line, tmp_path):
     (tmp_path / ".venv").symlink_to(Path(sys.executable).parents[1])
@@ -164,6 +177,7 @@ def test_the_pandas_lines():
 
 
 @pytest.mark.mpi
+@pytest.mark.slow
 def test_the_mpirun_line_on_stored_curves(tmp_path, mpi_env):
     """The README's `mpirun -n 2 ... verify --suite paper`, on the stored FE curves (no rank
     solves, so none starts PETSc through DOLFINx: rank 0's report used to hang in PETSc's

@@ -287,6 +287,7 @@ def test_a_suite_without_sweeps_has_no_studies_section(tmp_path):
     assert "Studies" not in (tmp_path / "index.html").read_text()
 
 
+@pytest.mark.slow  # the whole stored paper suite through the command (CI runs it)
 def test_verify_command_writes_the_studies_from_the_reference(tmp_path, monkeypatch):
     """The hook in ``layerjam verify``: sweeps from the case files, FE from reference/."""
     import verify.suite_cmd as cmd
