@@ -21,6 +21,7 @@ case "$what" in
     echo "[test] ruff"; "$PY" -m ruff check analytic meshes fem verify tests benchmarks
     "$PY" -m ruff format --check analytic meshes fem verify tests benchmarks
     echo "[test] mypy"; "$PY" -m mypy
-    echo "[test] pytest"; exec "$PY" -m pytest "$@" ;;
+    # one worker per core (pytest-xdist): the FE tests are serial, the machine has more cores
+    echo "[test] pytest"; exec "$PY" -m pytest -n auto "$@" ;;
   *) sed -n '2,6p' "$0"; exit 2 ;;
 esac
