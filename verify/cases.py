@@ -1,45 +1,8 @@
-"""Verification cases: one TOML file per study, read into plain frozen descriptions.
+"""Verification cases: one TOML file per study, read and checked into frozen descriptions.
 
-A case states the claim of the paper it checks, the specimen (a preset and overrides, mm N MPa),
-the mesh resolution, the solver settings and path (w_max, unloading), and the checks: which
-quantity, against which analytical hypothesis, with which tolerance, and whether a violation
-fails the run (``expect = "pass"``), is a finding reported with its size and never failing
-(``expect = "finding"``, e.g. the underestimated stiffness at high n and p of Section 5.1), or is
-a known disagreement of the paper (``expect = "fail"`` with a ``reason``): reported as
-"known-disagreement" while it fails, and failing the run as "unexpected-pass" once it passes
-(a strict xfail).
-
-The file has a schema (``load_case``): unknown tables and keys, wrong types, out-of-range
-values and unsafe names are ``CaseError``s naming the file, the table and the key, raised when
-the file is loaded (so also by ``--list`` and ``--use-reference``), before any solve.
-
-```toml
-[case]
-name = "n4-short-span"
-study = "Fig. 4b"
-claim = "pre-slip stiffness 48 E_bar I / L^3; first slip at 2 F0 (Eq. 8)"
-suites = ["quick"]
-sweep = "n_layers"    # optional: the Specimen field this case's study varies (see SWEEPS)
-
-[specimen]            # analytic.Specimen fields; `preset` first, then overrides
-preset = "paper-n20"
-n_layers = 4
-
-[mesh]                # meshes.Resolution fields
-element_length = 0.5
-
-[solver]              # fem settings (flat names); w_max, unload and field_deflections:
-w_max = 2.0           #   the path (default w_max: analytic.specimen.DEFAULT_W_MAX)
-unload = true
-k_tangent = 3000.0    # fem.settings.SolverSettings.from_flat checks these at load time
-
-[[check]]
-metric = "pre_slip_stiffness"   # see verify.compare.METRICS
-against = "clamped"             # clamped | simply_supported
-rtol = 0.01          # exactly one of rtol (> 0), atol (> 0) or minimum
-expect = "fail"      # optional: pass (default) | finding | fail (needs a reason)
-reason = "the paper's claim does not hold here: ..."
-```
+``load_case`` reads a file's claim, specimen, mesh, solver settings and path and its checks, and
+raises a ``CaseError`` naming the file, the table and the key for anything outside the schema,
+when the file is loaded (before any solve). The format, with an example: docs/case-files.md.
 """
 
 from __future__ import annotations
