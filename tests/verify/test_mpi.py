@@ -79,7 +79,6 @@ def test_a_failure_on_rank_1_ends_the_job(tmp_path, mpi_env):
     """A Python-level failure on one rank (here: rank 1 cannot write its case's record, as its
     folder is a file) ends both ranks with a non-zero exit within seconds, not a deadlock.
     From stored curves (--use-reference --reference-dir): no solve."""
-    import time
 
     import numpy as np
 
@@ -110,15 +109,13 @@ def test_a_failure_on_rank_1_ends_the_job(tmp_path, mpi_env):
         "--reference-dir",
         str(reference),
     ]
-    t0 = time.perf_counter()
-    run = subprocess.run(
+    run = subprocess.run(  # a deadlock shows as TimeoutExpired: no wall time asserted
         cmd,
         env=mpi_env,
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=60,
         cwd=Path(__file__).resolve().parents[2],
     )
     assert run.returncode != 0, run.stdout + run.stderr
-    assert time.perf_counter() - t0 < 60
     assert "rank 1 failed" in run.stderr, run.stderr
