@@ -61,6 +61,26 @@ class ContactLaw(Protocol):
         """
         ...
 
+    def start_iterate(self, u: np.ndarray, state: Any) -> Any:
+        """The state a Newton solve from ``u`` starts with (local iterates added, if any)."""
+        ...
+
+    def iterate_correction(self, u: np.ndarray, du: np.ndarray, state: Any) -> Any:
+        """The change of the local iterates that goes with a Newton correction ``du``."""
+        ...
+
+    def iterate_residuals(self, u: np.ndarray, state: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Per pair (m, 12): equilibrium with the local iterates, and their local equations."""
+        ...
+
+    def advance_iterate(self, state: Any, change: Any, alpha: float) -> Any:
+        """The state after a fraction ``alpha`` of ``change`` (a line-search trial)."""
+        ...
+
+    def converged(self, state: Any) -> Any:
+        """The history alone, without Newton's local iterates."""
+        ...
+
     def update(self, u: np.ndarray, state: Any) -> tuple[Any, float]:
         """The history after a converged step at ``u``, and the work dissipated in it [N mm/mm]."""
         ...

@@ -50,10 +50,42 @@ def _add_kron(K: np.ndarray, c: np.ndarray, X: np.ndarray) -> None:
 
 
 @dataclass(frozen=True)
+class _Branch:
+    """One evaluation of the pairs: frame, gaps, branch, tractions, their gradients."""
+
+    n: np.ndarray
+    t: np.ndarray
+    ld: np.ndarray
+    gN: np.ndarray
+    gT: np.ndarray
+    contact: np.ndarray
+    stick: np.ndarray
+    a_N: np.ndarray  # the branch test's normal and tangential quantities
+    tau: np.ndarray
+    pN: np.ndarray
+    tT: np.ndarray
+    gradN: np.ndarray
+    gradT: np.ndarray
+    dpN: np.ndarray
+    dtT: np.ndarray
+
+
+@dataclass(frozen=True)
 class SlipState:
-    """History of the penalty law: the converged slip s of each pair [mm]."""
+    """History of the penalty law: the converged slip s of each pair [mm].
+
+    Within a Newton solve with a complementarity constant ``c`` other than the penalty, the
+    state also carries Newton's traction iterates z = (p_N, t_T) [MPa] that choose the branch
+    (``PenaltyCoulomb.evaluate``); a converged state has none.
+    """
 
     slip: np.ndarray
+    pressure: np.ndarray | None = None
+    traction: np.ndarray | None = None
+
+    @property
+    def has_iterate(self) -> bool:
+        return self.pressure is not None and self.traction is not None
 
 
 @dataclass(frozen=True)
@@ -65,6 +97,8 @@ class PenaltyCoulomb:
     k_normal: float
     k_tangent: float
     background_pressure: float = 0.0  # p [MPa] applied to both sides as a follower load
+    # rho: the branch test's complementarity constants are c = rho k (1: the trial test)
+    complementarity_ratio: float = 1.0
 
     @classmethod
     def from_settings(
@@ -74,7 +108,19 @@ class PenaltyCoulomb:
         background_pressure: float,
         settings: ContactSettings,
     ) -> PenaltyCoulomb:
-        return cls(pairs, friction, settings.k_normal, settings.k_tangent, background_pressure)
+        return cls(
+            pairs,
+            friction,
+            settings.k_normal,
+            settings.k_tangent,
+            background_pressure,
+            settings.complementarity_ratio,
+        )
+
+    @property
+    def carries_iterate(self) -> bool:
+        """Newton's branch test needs traction iterates (rho < 1)."""
+        return self.complementarity_ratio != 1.0
 
     def initial_state(self) -> SlipState:
         return SlipState(np.zeros(self.pairs.size))
@@ -88,9 +134,54 @@ class PenaltyCoulomb:
     ) -> InterfaceResponse:
         """Gaps, tractions and the local residual (and tangent) at displacement ``u``.
 
-        A pair exactly at the Coulomb limit has the same traction on both branches; it is put
-        on the slip branch (its slip goes on), or with ``limit_sticks`` on the stick branch.
+        The branch of each pair (open, stick, slip and its direction) is decided by the
+        Alart-Curnier test on
+
+            a_N = p + c_N (-g_N - p / k_N),   tau = t + c_T (g_T - s - t / k_T),
+            contact: a_N >= 0,   stick: |tau| < mu a_N,   slip direction sign(tau),
+
+        with (p, t) Newton's traction iterates carried in ``state``; on a state without them,
+        or with c = k, this is the return mapping's trial test (a_N = -k_N g_N,
+        tau = k_T (g_T - s)). The tractions are those of the penalty law on that branch, so a
+        solution (z equal to them) is the penalty law's for any c > 0. A pair exactly at the
+        Coulomb limit is put on the slip branch (its slip goes on), or with ``limit_sticks`` on
+        the stick branch.
         """
+        b = self._branch(u, state, limit_sticks)
+        w = self.pairs.weight
+        pX = b.pN - self.background_pressure  # the normal traction the pair transmits
+        residual = w[:, None] * (-pX[:, None] * b.gradN + b.tT[:, None] * b.gradT)
+        if not tangent:
+            return InterfaceResponse(
+                b.gN, b.gT, b.pN, b.tT, b.contact, b.stick, residual, np.zeros((0, 12, 12))
+            )
+        # material part -gradN (x) dpN + gradT (x) dtT, as one (12 x 2)(2 x 12) product per pair
+        K = np.stack([-b.gradN, b.gradT], axis=2) @ np.stack([b.dpN, b.dtT], axis=1)
+
+        # geometric terms: second derivatives of g_N, g_T through the rotating frame,
+        # H = B_G^T X B_D + (B_G^T X B_D)^T + B_D^T Y B_D with X = d(n or t)/dd, Y = d2 g/dd2,
+        # weighted by the tractions: -p_X H_N + t_T H_T
+        n, t, gN, gT = b.n, b.t, b.gN, b.gT
+        nn = n[:, :, None] * n[:, None, :]
+        tn = t[:, :, None] * n[:, None, :]
+        sym = tn + tn.transpose(0, 2, 1)
+        inv = 1.0 / b.ld
+        inv2 = inv**2
+        mixN = -tn * inv[:, None, None]  # d n / d d
+        mixT = nn * inv[:, None, None]  # d t / d d
+        ddN = (gT[:, None, None] * sym - gN[:, None, None] * nn) * inv2[:, None, None]
+        ddT = (-gT[:, None, None] * nn - gN[:, None, None] * sym) * inv2[:, None, None]
+        sN, sT = -pX[:, None, None], b.tT[:, None, None]
+        C = np.outer(_C_G, _C_D)
+        X = sN * mixN + sT * mixT
+        _add_kron(K, C, X)
+        _add_kron(K, C.T, X.transpose(0, 2, 1))
+        _add_kron(K, np.outer(_C_D, _C_D), sN * ddN + sT * ddT)
+        K *= w[:, None, None]
+        return InterfaceResponse(gN, gT, b.pN, b.tT, b.contact, b.stick, residual, K)
+
+    def _branch(self, u: np.ndarray, state: SlipState, limit_sticks: bool) -> _Branch:
+        """Frame, gaps, branch, tractions and their derivatives at ``u``."""
         pairs = self.pairs
         q = u[pairs.local_dofs()]
         uv = q.reshape(-1, 6, 2)
@@ -104,53 +195,90 @@ class PenaltyCoulomb:
 
         kN, kT, mu = self.k_normal, self.k_tangent, self.friction
         pN_trial = -kN * gN
-        contact = pN_trial >= 0.0  # the `<=` contact test: a closed zero gap is in contact
-        pN = np.where(contact, pN_trial, 0.0)
         t_trial = kT * (gT - state.slip)
-        limit = mu * pN
+        if state.has_iterate and self.carries_iterate:
+            rho = self.complementarity_ratio
+            p, tz = state.pressure, state.traction
+            a_N = p + rho * (pN_trial - p)  # = p + c_N (-g_N - p / k_N), c_N = rho k_N
+            tau = tz + rho * (t_trial - tz)  # = t + c_T (g_T - s - t / k_T), c_T = rho k_T
+        else:
+            a_N, tau = pN_trial, t_trial
+        contact = a_N >= 0.0  # the `<=` contact test: a closed zero gap is in contact
+        bound = mu * np.where(contact, a_N, 0.0)
         if limit_sticks:
-            stick = contact & (np.abs(t_trial) <= limit * (1.0 + 1e-12)) & (limit > 0.0)
+            stick = contact & (np.abs(tau) <= bound * (1.0 + 1e-12)) & (bound > 0.0)
         else:  # strictly inside the cone: a pair that slipped in the last step slips on
-            stick = contact & (np.abs(t_trial) < limit * (1.0 - 1e-12))
-        sgn = np.sign(t_trial)
-        tT = np.where(stick, t_trial, limit * sgn)
+            stick = contact & (np.abs(tau) < bound * (1.0 - 1e-12))
+        sgn = np.sign(tau)
+        pN = np.where(contact, pN_trial, 0.0)
+        tT = np.where(stick, t_trial, mu * pN * sgn)
 
-        # gradients of g_N, g_T with respect to the 12 local dofs
+        # gradients of g_N, g_T with respect to the 12 local dofs, and of the tractions
         gradN = n @ _B_G + (-gT / ld)[:, None] * (n @ _B_D)
         gradT = t @ _B_G + (gN / ld)[:, None] * (n @ _B_D)
-        w = pairs.weight
-        pX = pN - self.background_pressure  # the normal traction the pair transmits
-        residual = w[:, None] * (-pX[:, None] * gradN + tT[:, None] * gradT)
-        if not tangent:
-            return InterfaceResponse(
-                gN, gT, pN, tT, contact, stick, residual, np.zeros((0, 12, 12))
-            )
-
         dpN = np.where(contact, -kN, 0.0)[:, None] * gradN
         dtT = np.where(stick[:, None], kT * gradT, (mu * sgn)[:, None] * dpN)
-        # material part -gradN (x) dpN + gradT (x) dtT, as one (12 x 2)(2 x 12) product per pair
-        K = np.stack([-gradN, gradT], axis=2) @ np.stack([dpN, dtT], axis=1)
+        return _Branch(n, t, ld, gN, gT, contact, stick, a_N, tau, pN, tT, gradN, gradT, dpN, dtT)
 
-        # geometric terms: second derivatives of g_N, g_T through the rotating frame,
-        # H = B_G^T X B_D + (B_G^T X B_D)^T + B_D^T Y B_D with X = d(n or t)/dd, Y = d2 g/dd2,
-        # weighted by the tractions: -p_X H_N + t_T H_T
-        nn = n[:, :, None] * n[:, None, :]
-        tn = t[:, :, None] * n[:, None, :]
-        sym = tn + tn.transpose(0, 2, 1)
-        inv = 1.0 / ld
-        inv2 = inv**2
-        mixN = -tn * inv[:, None, None]  # d n / d d
-        mixT = nn * inv[:, None, None]  # d t / d d
-        ddN = (gT[:, None, None] * sym - gN[:, None, None] * nn) * inv2[:, None, None]
-        ddT = (-gT[:, None, None] * nn - gN[:, None, None] * sym) * inv2[:, None, None]
-        sN, sT = -pX[:, None, None], tT[:, None, None]
-        C = np.outer(_C_G, _C_D)
-        X = sN * mixN + sT * mixT
-        _add_kron(K, C, X)
-        _add_kron(K, C.T, X.transpose(0, 2, 1))
-        _add_kron(K, np.outer(_C_D, _C_D), sN * ddN + sT * ddT)
-        K *= w[:, None, None]
-        return InterfaceResponse(gN, gT, pN, tT, contact, stick, residual, K)
+    # --- Newton's traction iterates (complementarity constants c != k) -------------------
+    def start_iterate(self, u: np.ndarray, state: SlipState) -> SlipState:
+        """The state a Newton solve from ``u`` starts with: iterates = the tractions at ``u``."""
+        if not self.carries_iterate:
+            return state
+        b = self._branch(u, SlipState(state.slip), limit_sticks=False)
+        return SlipState(state.slip, b.pN, b.tT)
+
+    def iterate_correction(
+        self, u: np.ndarray, du: np.ndarray, state: SlipState
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """The iterates' change for a Newton correction ``du`` from ``u``: the branch's
+        tractions at ``u``, linearised to ``u + du``, minus the iterates (z~ + dz~/du du - z)."""
+        if not (self.carries_iterate and state.has_iterate):
+            return None
+        b = self._branch(u, state, limit_sticks=False)
+        dq = du[self.pairs.local_dofs()]
+        p_new = b.pN + np.einsum("ij,ij->i", b.dpN, dq)
+        t_new = b.tT + np.einsum("ij,ij->i", b.dtT, dq)
+        assert state.pressure is not None and state.traction is not None
+        return p_new - state.pressure, t_new - state.traction
+
+    def iterate_residuals(self, u: np.ndarray, state: SlipState) -> tuple[np.ndarray, np.ndarray]:
+        """Local equilibrium with the iterates' tractions and the complementarity residuals.
+
+        (w (-(p - p_bg) grad g_N + t grad g_T), w (-C_N grad g_N + C_T grad g_T)) per pair,
+        with C in traction units at c = rho k: Newton's line-search merit weighs a gap error by
+        c, where the law's residual weighs it by k.
+        """
+        assert state.pressure is not None and state.traction is not None
+        b = self._branch(u, state, limit_sticks=False)
+        rho, mu = self.complementarity_ratio, self.friction
+        p, t = state.pressure, state.traction
+        C_N = np.where(b.contact, rho * (p + self.k_normal * b.gN), p)
+        t_trial = self.k_tangent * (b.gT - state.slip)
+        C_T = np.where(
+            b.stick, rho * (t - t_trial), t - mu * np.maximum(b.a_N, 0.0) * np.sign(b.tau)
+        )
+        w = self.pairs.weight[:, None]
+        pX = (p - self.background_pressure)[:, None]
+        equilibrium = w * (-pX * b.gradN + t[:, None] * b.gradT)
+        complementarity = w * (-C_N[:, None] * b.gradN + C_T[:, None] * b.gradT)
+        return equilibrium, complementarity
+
+    @staticmethod
+    def advance_iterate(
+        state: SlipState, change: tuple[np.ndarray, np.ndarray] | None, alpha: float
+    ) -> SlipState:
+        """The iterates after a fraction ``alpha`` of a correction (the line search's trial)."""
+        if change is None or not state.has_iterate:
+            return state
+        assert state.pressure is not None and state.traction is not None
+        return SlipState(
+            state.slip, state.pressure + alpha * change[0], state.traction + alpha * change[1]
+        )
+
+    def converged(self, state: SlipState) -> SlipState:
+        """The history alone (the iterates dropped): the penalty law's state."""
+        return SlipState(state.slip) if state.has_iterate else state
 
     def update(self, u: np.ndarray, state: SlipState) -> tuple[SlipState, float]:
         """Slip after a converged step, and the frictional work dissipated in it [N mm/mm]."""

@@ -47,6 +47,25 @@ class Loading:
 
 
 DEFAULT_LOADING = Loading()
+
+
+@dataclass(frozen=True)
+class Residuals:
+    """The residuals of one evaluation [N/mm], all dofs (``StackProblem.residuals``)."""
+
+    newton: np.ndarray  # with the branch the iterates choose: what Newton linearises
+    law: np.ndarray  # with the law's own branch: what convergence is judged on
+    equilibrium: np.ndarray | None = None  # with the iterates' tractions (None: no iterates)
+    local: np.ndarray | None = None  # the iterates' local equations, mapped to the dofs
+
+    def merit(self, free: np.ndarray) -> float:
+        """The line search's measure: |R_newton|, or with iterates |(equilibrium, local)|."""
+        if self.equilibrium is None or self.local is None:
+            return float(np.linalg.norm(self.newton[free]))
+        eq = np.linalg.norm(self.equilibrium[free])
+        return float(np.hypot(eq, np.linalg.norm(self.local[free])))
+
+
 CSR = tuple[np.ndarray, np.ndarray, np.ndarray]  # (indptr, indices, data)
 
 
@@ -184,14 +203,34 @@ class StackProblem:
 
     def residual(self, u: np.ndarray, state: Any) -> np.ndarray:
         """R(u) = internal - external forces, all dofs, no boundary conditions [N/mm]."""
+        return self.residuals(u, state).newton
+
+    def residuals(self, u: np.ndarray, state: Any) -> Residuals:
+        """R(u) with the branch Newton's iterates in ``state`` choose and with the law's own
+        (return-mapping) branch, and the iterates' equilibrium and local equations (the two
+        residuals agree at a solution; one array when ``state`` carries no iterates) [N/mm]."""
         self.set_displacement(u)
         with self._b.localForm() as b:
             b.set(0.0)
         fem_petsc.assemble_vector(self._b, self._R)
         self._b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-        local = self.law.evaluate(u, state, tangent=False).residual
-        r_int = assemble_residual(self.pairs, local, self.n_dofs)
-        return self._b.array[: self.n_dofs].copy() + r_int
+        bulk = self._b.array[: self.n_dofs].copy()
+
+        def with_interfaces(local: np.ndarray) -> np.ndarray:
+            return bulk + assemble_residual(self.pairs, local, self.n_dofs)
+
+        R = with_interfaces(self.law.evaluate(u, state, tangent=False).residual)
+        history = self.law.converged(state)
+        if history is state:
+            return Residuals(R, R)
+        R_law = with_interfaces(self.law.evaluate(u, history, tangent=False).residual)
+        equilibrium, local = self.law.iterate_residuals(u, state)
+        return Residuals(
+            R,
+            R_law,
+            with_interfaces(equilibrium),
+            assemble_residual(self.pairs, local, self.n_dofs),
+        )
 
     def jacobian(self, u: np.ndarray, state: Any, limit_sticks: bool = False) -> PETSc.Mat:
         """dR/du, no boundary conditions (the solver imposes them)."""

@@ -35,9 +35,17 @@ class ContactSettings:
     # tangential penalty k_T [N/mm^3]: elastic slip 3.7e-6 mm at the Coulomb limit of the
     # paper's 68 kPa; deep-slip cases set 3e3 (docs/solver.md)
     k_tangent: float = 1.0e4
+    # rho in (0, 1]: the Alart-Curnier constants of Newton's branch test are c = rho k (the
+    # same share of both penalties); 1 is the return mapping's trial test. It changes the
+    # iterates, not the solution
+    complementarity_ratio: float = 1.0
 
     def __post_init__(self) -> None:
         _positive(self, "k_normal", "k_tangent")
+        if not 0.0 < self.complementarity_ratio <= 1.0:
+            raise SettingsError(
+                f"complementarity_ratio must be in (0, 1], got {self.complementarity_ratio!r}"
+            )
 
 
 @dataclass(frozen=True)

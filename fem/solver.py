@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from petsc4py import PETSc
 
-from fem.problem import StackProblem
+from fem.problem import Residuals, StackProblem
 from fem.settings import NewtonSettings
 
 
@@ -72,9 +72,9 @@ class NewtonSolver:
         self.timings = Timings()
         self.scale = problem.residual_scale()
 
-    def _residual(self, u: np.ndarray, state: Any) -> np.ndarray:
+    def _residuals(self, u: np.ndarray, state: Any) -> Residuals:
         t = time.perf_counter()
-        R = self.problem.residual(u, state)
+        R = self.problem.residuals(u, state)
         self.timings.residual += time.perf_counter() - t
         return R
 
@@ -96,31 +96,36 @@ class NewtonSolver:
         pairs at the Coulomb limit stick (elastic predictor) instead of slip on.
         """
         s = self.settings
+        law = self.problem.law
         u = u0.copy()
+        state = law.start_iterate(u, state)
         free = np.ones(u.size, dtype=bool)
         free[bc_dofs] = False
         bc_dofs = np.asarray(bc_dofs, dtype=np.int32)
-        R = self._residual(u, state)
+        res_all = self._residuals(u, state)
         history: list[float] = []
         changes: list[int] = []
         status: np.ndarray | None = None
         step_norm = np.inf
         for it in range(s.max_iterations + 1):
+            R, R_law = res_all.newton, res_all.law
             remaining = bc_values - u[bc_dofs]
-            res = float(np.linalg.norm(R[free]))
-            scale = max(self.scale, float(np.linalg.norm(R[bc_dofs])))
+            # both residuals: the one Newton linearises (iterates' branch) and the law's own
+            res = max(float(np.linalg.norm(R[free])), float(np.linalg.norm(R_law[free])))
+            scale = max(self.scale, float(np.linalg.norm(R_law[bc_dofs])))
             history.append(res / scale)
             done = res <= s.rtol * scale
             # round-off floor of stiff penalties: a vanishing correction is convergence too
             stalled = res <= 100 * s.rtol * scale and step_norm <= s.utol
             if (done or stalled) and not np.any(remaining):
                 rule = "rtol" if done else "stalled"
-                return NewtonReport(True, it, tuple(history), rule, tuple(changes), u, R)
+                return NewtonReport(True, it, tuple(history), rule, tuple(changes), u, R_law)
             if it == s.max_iterations or not np.isfinite(res):
                 break
             if _diverging(history, s.divergence_ratio):
                 break  # the residual runs away: let the path cut the increment now
             dx = self._direction(u, state, R, bc_dofs, remaining, reversal and it == 0)
+            change = law.iterate_correction(u, dx, state)
             new_status = self.problem.last_status
             if status is not None:
                 changes.append(int(np.count_nonzero(new_status != status)))
@@ -128,16 +133,18 @@ class NewtonSolver:
             u_old = u
             if np.any(remaining):  # the predictor: imposes the rest of the prescribed increment
                 u = u + dx
-                R = self._residual(u, state)
+                state = law.advance_iterate(state, change, 1.0)
+                res_all = self._residuals(u, state)
             else:
-                u, R = self._line_search(u, state, R, dx, free)
+                u, state, res_all = self._line_search(u, state, change, res_all, dx, free)
             step_norm = float(np.max(np.abs(u - u_old), initial=0.0))
             u[bc_dofs] = np.where(
                 np.abs(bc_values - u[bc_dofs]) <= 1e-14 * (1 + np.abs(bc_values)),
                 bc_values,
                 u[bc_dofs],
             )
-        return NewtonReport(False, len(history) - 1, tuple(history), "", tuple(changes), u, R)
+        R_law = res_all.law
+        return NewtonReport(False, len(history) - 1, tuple(history), "", tuple(changes), u, R_law)
 
     def _direction(
         self,
@@ -163,30 +170,42 @@ class NewtonSolver:
         return self._dx.array.copy()
 
     def _line_search(
-        self, u: np.ndarray, state: Any, R: np.ndarray, dx: np.ndarray, free: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Backtracking on |R_free|: the first step length giving a sufficient decrease.
+        self,
+        u: np.ndarray,
+        state: Any,
+        change: Any,
+        res: Residuals,
+        dx: np.ndarray,
+        free: np.ndarray,
+    ) -> tuple[np.ndarray, Any, Residuals]:
+        """Backtracking on the residual's merit: the first step length giving a sufficient
+        decrease (``Residuals.merit``: |R_free|, or with local iterates the norm of their
+        equilibrium and local equations).
 
-        Not for the predictor, which must impose the whole prescribed increment (a partial
-        step would leave it unreached while lowering an already converged residual).
+        The law's local iterates move with the displacement (the same fraction of their
+        change). Not for the predictor, which must impose the whole prescribed increment (a
+        partial step would leave it unreached while lowering an already converged residual).
         """
         s = self.settings
-        r0 = float(np.linalg.norm(R[free]))
+        law = self.problem.law
+        r0 = res.merit(free)
         best = None
         alpha = 1.0
         for _ in range(s.line_search_max_halvings + 1 if s.line_search else 1):
             ut = u + alpha * dx
-            Rt = self._residual(ut, state)
-            rt = float(np.linalg.norm(Rt[free]))
+            st = law.advance_iterate(state, change, alpha)
+            trial = self._residuals(ut, st)
+            rt = trial.merit(free)
             if not s.line_search or rt <= (1.0 - 1e-4 * alpha) * r0:
-                return ut, Rt
+                return ut, st, trial
             if best is None or rt < best[0]:
-                best = (rt, ut, Rt)
+                best = (rt, ut, st, trial)
             alpha *= 0.5
         if best is not None and best[0] < r0:
-            return best[1], best[2]
+            return best[1], best[2], best[3]
         ut = u + dx  # no decrease along dx: take the full step rather than stall
-        return ut, self._residual(ut, state)
+        st = law.advance_iterate(state, change, 1.0)
+        return ut, st, self._residuals(ut, st)
 
 
 def _diverging(history: list[float], ratio: float) -> bool:

@@ -146,3 +146,26 @@ def test_an_elastic_stack_unloads_to_zero_load():
     assert r.phase[-1] == "unload" and abs(r.F[-1]) <= 1e-4 * r.F.max()
     assert abs(r.w[-1]) < 1e-3  # elastic: back to (almost) w = 0
     assert r.dissipation[-1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_branch_tests_constant_changes_the_iterates_not_the_solution(stack4):
+    """rho = 1 (the return mapping's trial test) and rho = 0.01 (Newton's traction iterates
+    choose the branch) take the same fixed increments past full slip between the supports and
+    reach the same states: F within 1e-6 of F_max at every step, same dissipation."""
+    fixed = dict(initial_increment=0.02, max_increment=0.02, onset_resolution=0.0)
+    runs = {
+        rho: solve_cycle(
+            stack4,
+            SolverSettings.from_flat(complementarity_ratio=rho, **fixed),
+            0.6,
+            unload=False,
+        )
+        for rho in (1.0, 0.01)
+    }
+    a, b = runs[1.0], runs[0.01]
+    assert a.cuts.sum() == b.cuts.sum() == 0
+    np.testing.assert_array_equal(a.w, b.w)
+    assert a.slip_fraction[-1].min() > 0.5  # past the first slips: the branches matter
+    np.testing.assert_allclose(b.F, a.F, rtol=0, atol=1e-6 * a.F.max())
+    np.testing.assert_allclose(b.dissipation, a.dissipation, rtol=0, atol=1e-6 * a.work.max())
+    assert not np.array_equal(a.iterations, b.iterations)  # the iterates did differ

@@ -1,5 +1,7 @@
 """The penalty law alone (pure numpy): return mapping, consistent tangent, energy bookkeeping."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -199,3 +201,98 @@ def test_registry_builds_the_named_law_and_refuses_unknown_ones():
     assert set(CONTACT_LAWS) == {"penalty"}
     with pytest.raises(SettingsError, match="unknown contact law 'nitsche'"):
         contact_law_factory("nitsche")
+
+
+def _iterate_case(seed: int, rho: float):
+    """A random case whose state carries traction iterates near, not at, the law's tractions."""
+    law, state, u, n_dofs = _random_case(seed, "slip")
+    law = dataclasses.replace(law, complementarity_ratio=rho)
+    start = law.start_iterate(u, state)
+    rng = np.random.default_rng(seed)
+    p = start.pressure * (1 + 0.05 * rng.standard_normal(law.pairs.size))
+    t = start.traction * (1 + 0.05 * rng.standard_normal(law.pairs.size))
+    return law, SlipState(state.slip, p, t), u, n_dofs
+
+
+def test_the_iterates_branch_keeps_the_tangent_consistent():
+    """With traction iterates (rho < 1) the tangent is still dR/du (the branch fixed by them)."""
+    law, state, u, n_dofs = _iterate_case(4, 0.05)
+    _, K = assemble(law.pairs, law.evaluate(u, state), n_dofs)
+    K = K.toarray()
+    eps = 1e-10
+    fd = np.zeros_like(K)
+    for j in range(n_dofs):
+        e = np.zeros(n_dofs)
+        e[j] = eps
+        rp, _ = assemble(law.pairs, law.evaluate(u + e, state, tangent=False), n_dofs)
+        rm, _ = assemble(law.pairs, law.evaluate(u - e, state, tangent=False), n_dofs)
+        fd[:, j] = (rp - rm) / (2 * eps)
+    assert np.abs(K - fd).max() <= 1e-6 * np.abs(K).max()
+
+
+def test_iterates_at_the_laws_tractions_choose_the_laws_branch():
+    """start_iterate puts z at the return-mapping tractions: same branch, same residual."""
+    law, state, u, _ = _random_case(5, "slip")
+    for rho in (1.0, 0.3, 1e-3):
+        lr = dataclasses.replace(law, complementarity_ratio=rho)
+        z = lr.start_iterate(u, state)
+        assert z.has_iterate == (rho < 1.0)
+        a, b = lr.evaluate(u, state), lr.evaluate(u, z)
+        assert np.array_equal(a.stick, b.stick) and np.array_equal(a.contact, b.contact)
+        np.testing.assert_allclose(b.residual, a.residual, rtol=1e-12, atol=1e-15)
+        assert lr.converged(z).pressure is None
+
+
+def test_the_iterates_blend_trial_and_prediction():
+    """tau = (1 - rho) t + rho k_T (g_T - s): a slipping pair whose trial reverses a little
+    sticks with a small rho (its iterate still at the limit) and reverses with rho = 1."""
+    law, state, u, n_dofs = _random_case(3, "stick")
+    zero = law.initial_state()
+    uu = np.zeros(n_dofs).reshape(-1, 2)
+    uu[law.pairs.upper, 1] = -1e-6  # p_N = 1 MPa, limit 0.5 MPa
+    uu[law.pairs.upper, 0] = 1e-4
+    new, _ = law.update(uu.ravel(), zero)  # slipped forward: s = 1e-4 - 0.5e-4
+    back = uu.copy()
+    back[law.pairs.upper, 0] -= 1.2e-4  # trial k_T (g_T - s) = -0.7 MPa: past the limit
+    at_limit = SlipState(new.slip, np.ones(law.pairs.size), np.full(law.pairs.size, 0.5))
+    trial = law.evaluate(back.ravel(), new, tangent=False)
+    assert not trial.stick.any() and np.all(trial.traction_t < 0)  # rho = 1: reverse slip
+    small = dataclasses.replace(law, complementarity_ratio=0.1)
+    r = small.evaluate(back.ravel(), at_limit, tangent=False)  # tau = 0.45 - 0.07
+    assert r.stick.all()
+    np.testing.assert_allclose(r.traction_t, -0.7, rtol=1e-9)  # the law's stick traction
+
+
+def test_iterate_correction_predicts_the_tractions_after_a_small_step():
+    law, state, u, n_dofs = _iterate_case(6, 0.05)
+    du = 1e-9 * np.random.default_rng(6).standard_normal(n_dofs)
+    change = law.iterate_correction(u, du, state)
+    moved = law.advance_iterate(state, change, 1.0)
+    # the branch's tractions at u + du, to first order
+    b = law._branch(u + du, state, limit_sticks=False)
+    np.testing.assert_allclose(moved.traction, b.tT, rtol=0, atol=1e-6 * np.abs(b.tT).max())
+    np.testing.assert_allclose(moved.pressure, b.pN, rtol=0, atol=1e-6 * np.abs(b.pN).max())
+    half = law.advance_iterate(state, change, 0.5)
+    np.testing.assert_allclose(half.traction, 0.5 * (state.traction + moved.traction))
+    assert PenaltyCoulomb.advance_iterate(state, None, 0.5) is state
+
+
+def test_iterate_residuals_vanish_locally_at_the_laws_tractions():
+    """At z = the law's tractions the local equations are 0 and the equilibrium is the law's;
+    away from them the local equations weigh a gap error by c = rho k, not by k."""
+    law, state, u, _ = _random_case(9, "slip")
+    law = dataclasses.replace(law, complementarity_ratio=0.01)
+    z = law.start_iterate(u, state)
+    eq, local = law.iterate_residuals(u, z)
+    np.testing.assert_allclose(local, 0.0, atol=1e-14)
+    np.testing.assert_allclose(eq, law.evaluate(u, state, tangent=False).residual, atol=1e-14)
+    # a normal gap error of e on a pair in contact: the law's residual moves by ~k_N e,
+    # the local equation by rho k_N e
+    uu = u.reshape(-1, 2).copy()
+    i = int(np.nonzero(law.evaluate(u, state, tangent=False).contact)[0][0])
+    uu[law.pairs.upper[i], 1] += 1e-9
+    moved = uu.ravel()
+    _, local = law.iterate_residuals(moved, z)
+    law_change = law.evaluate(moved, state, tangent=False).residual - eq
+    ratio = np.linalg.norm(local[i]) / np.linalg.norm(law_change[i])
+    assert 0.005 < ratio < 0.02
