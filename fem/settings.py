@@ -36,9 +36,10 @@ class ContactSettings:
     # paper's 68 kPa; deep-slip cases set 3e3 (docs/solver.md)
     k_tangent: float = 1.0e4
     # rho in (0, 1]: the Alart-Curnier constants of Newton's branch test are c = rho k (the
-    # same share of both penalties); 1 is the return mapping's trial test. It changes the
-    # iterates, not the solution
-    complementarity_ratio: float = 1.0
+    # same share of both penalties; 1 is the return mapping's trial test). It changes the
+    # iterates, not the solution: 0.01 halves the 20-layer cycle's iterations and completes
+    # the deep-slip cases where 1 crawls
+    complementarity_ratio: float = 0.01
 
     def __post_init__(self) -> None:
         _positive(self, "k_normal", "k_tangent")
