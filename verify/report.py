@@ -21,7 +21,10 @@ from analytic.files import atomic_write_text
 from .compare import METRICS
 from .overview import html_overview, markdown_overview
 from .records import CaseRecord, CheckRecord
+from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
 from .studies import AXIS, Study
+
+REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 
 
 @dataclass(frozen=True)
@@ -37,9 +40,8 @@ class ReportContent:
     # records that do not say so themselves (``CaseRecord.fe_source``/``fe_output``)
     fe_dirs: Mapping[str, Path] = field(default_factory=dict)
     stamp: Mapping[str, str] | None = None  # date, revision, software (default: ``stamp()``)
+    reference_dir: Path = REFERENCE_DIR  # its strategy_agreement.csv: ``verify.strategies``
 
-
-REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 
 # every status of a case or a check, in one legend
 CASE_STATUS = {
@@ -294,6 +296,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     ok = verdict(records)
     n_pass = sum(r.status == "pass" for r in records)
     st = _stamp(content)
+    strategies = read_strategies(content.reference_dir)
     out = [
         f"# {title}",
         "",
@@ -304,12 +307,13 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         "",
         "Contents: "
         + " · ".join(
-            f"[{t}](#{t.lower()})"
+            f"[{t}](#{t.lower().replace(' ', '-')})"
             for t, shown in (
                 ("Findings", True),
                 ("Legend", True),
                 ("Overview", bool(overview)),
                 ("Studies", bool(studies)),
+                (TITLE, strategies is not None),
                 ("Cases", True),
             )
             if shown
@@ -331,7 +335,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         out += markdown_overview(overview, link=anchor) + [""]
     if studies:
         out += ['<a id="studies"></a>', ""]
-    out += markdown_studies(studies, out_dir)
+    out += markdown_studies(studies, out_dir) + markdown_strategies(strategies)
     out += [
         '<a id="cases"></a>',
         "",
@@ -440,9 +444,11 @@ def html_page(content: ReportContent, out: Path) -> str:
     e = html.escape
     st = _stamp(content)
     n_pass = sum(r.status == "pass" for r in records)
+    strategies = read_strategies(content.reference_dir)
     toc = [("findings", "Findings"), ("legend", "Legend")]
     toc += [("overview", "Overview")] if overview else []
     toc += [("studies", "Studies")] if studies else []
+    toc += [(ANCHOR, TITLE)] if strategies is not None else []
     toc += [("cases", "Cases")] + [(anchor(r.name), r.name) for r in records]
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
@@ -466,6 +472,7 @@ def html_page(content: ReportContent, out: Path) -> str:
         parts += html_overview(overview, link=anchor)
     if studies:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
+    parts += html_strategies(strategies)
     parts.append("<h2 id='cases'>Cases</h2>")
     parts.append(
         "<table><tr><th>case</th><th>study</th><th>status</th><th>time [s]</th>"
