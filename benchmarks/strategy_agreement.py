@@ -92,8 +92,8 @@ def main(argv: list[str] | None = None) -> None:
         for name in sorted(set(refs) & set(cands))
     ]
     print(
-        f"{'case':>16} {'load dev':>9} {'at cand':>9} {'unload dev':>10} {'F(wmax)':>9} {'loop E':>9} "
-        f"{'its ref':>7} {'its new':>7} {'med':>9} {'s ref':>7} {'s new':>7}"
+        f"{'case':>16} {'load dev':>9} {'at cand':>9} {'unload dev':>10} {'F(wmax)':>9} "
+        f"{'loop E':>9} {'its ref':>7} {'its new':>7} {'med':>9} {'s ref':>7} {'s new':>7}"
     )
     for r in rows:
         print(
