@@ -75,7 +75,9 @@ class PathSettings:
 
     initial_increment: float = 0.05  # first deflection increment [mm], well before slip
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
-    max_increment: float = 0.5  # [mm]: longer steps mostly fail in the slip regime
+    # [mm]: the stored curve's resolution; at 0.25 mm a linear interpolation between the
+    # points of the 16-layer curve misses the slipping branch by 0.6% of F_max
+    max_increment: float = 0.125
     grow_factor: float = 2.0  # increment growth after an easy step (back up fast after a cut)
     easy_iterations: int = 10  # a step converged in at most this many iterations is easy
     max_cuts: int = 12  # bisections allowed within one step (0.5 mm -> 1.2e-4 mm)
