@@ -122,6 +122,9 @@ class LoadPath:
                     self.increment = dw / 2.0  # locate the first slip: re-take a shorter step
                     self.onset_refinements += 1
                     continue
+                if rep.converged and self._misses_curve(rep, w_try, dw):
+                    self.increment = dw / 2.0  # the chord would miss the curve: re-take shorter
+                    continue
                 if rep.converged:
                     break
                 cuts += 1
@@ -142,6 +145,8 @@ class LoadPath:
                 self.increment = grown_increment(dw, s)
             else:
                 self.increment = dw
+            if self._resume is None:
+                self.increment = min(self.increment, self._resolved_increment())
 
     def unload_to_zero_force(self, tol: float | None = None) -> None:
         """Move the load point back until the load returns to zero (regula falsi at the end)."""
@@ -177,6 +182,36 @@ class LoadPath:
             return
 
     # --- internals -----------------------------------------------------------------------
+    def _misses_curve(self, rep: NewtonReport, w: float, dw: float) -> bool:
+        """This converged attempt's chord misses the curve by more than ``curve_tolerance``
+        (x the largest |F|) and is longer than ``onset_resolution``: then it is re-taken."""
+        s = self.settings
+        recs = self.records
+        if s.curve_tolerance <= 0 or dw <= s.onset_resolution or self._resume is not None:
+            return False
+        if len(recs) < 3 or recs[-2]["phase"] != recs[-1]["phase"]:
+            return False
+        F_new = -self.scale * float(rep.R[self.boundary.driven])
+        F_scale = max(max(abs(r["F"]) for r in recs), abs(F_new))
+        h = curve_resolution_increment(
+            [recs[-2]["w"], recs[-1]["w"], w],
+            [recs[-2]["F"], recs[-1]["F"], F_new],
+            s.curve_tolerance * F_scale,
+        )
+        return dw > h
+
+    def _resolved_increment(self) -> float:
+        """The longest next increment that keeps the curve resolved (``curve_tolerance``)."""
+        s = self.settings
+        recs = self.records
+        if s.curve_tolerance <= 0 or len(recs) < 4 or recs[-3]["phase"] != recs[-1]["phase"]:
+            return math.inf
+        w = [r["w"] for r in recs[-3:]]
+        F = [r["F"] for r in recs[-3:]]
+        F_scale = max(abs(r["F"]) for r in recs)
+        h = curve_resolution_increment(w, F, s.curve_tolerance * F_scale)
+        return max(h, s.min_increment)
+
     def _passes_onset(self, rep: NewtonReport, dw: float) -> bool:
         """This attempt is longer than ``onset_resolution`` and contains the first slip."""
         s = self.settings
@@ -310,6 +345,21 @@ class LoadPath:
             stack=self.problem.stack,
             pair_nodes=(self.problem.pairs.lower.copy(), self.problem.pairs.upper.copy()),
         )
+
+
+def curve_resolution_increment(w: Sequence[float], F: Sequence[float], error: float) -> float:
+    """The increment h at which a chord misses a parabola through three points by ``error``.
+
+    F'' ~ 2 (s2 - s1) / (w2 - w0) from the secant slopes s1, s2; a chord of length h misses a
+    parabola by |F''| h^2 / 8 at its middle. Infinite for collinear points.
+    """
+    (w0, w1, w2), (F0, F1, F2) = w, F
+    if not (w1 != w0 and w2 != w1 and w2 != w0):
+        return math.inf
+    curvature = abs(2.0 * ((F2 - F1) / (w2 - w1) - (F1 - F0) / (w1 - w0)) / (w2 - w0))
+    if curvature == 0.0:
+        return math.inf
+    return math.sqrt(8.0 * error / curvature)
 
 
 def grown_increment(dw: float, settings: PathSettings) -> float:

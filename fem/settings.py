@@ -75,9 +75,7 @@ class PathSettings:
 
     initial_increment: float = 0.05  # first deflection increment [mm], well before slip
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
-    # [mm]: the stored curve's resolution; at 0.25 mm a linear interpolation between the
-    # points of the 16-layer curve misses the slipping branch by 0.6% of F_max
-    max_increment: float = 0.125
+    max_increment: float = 0.5  # [mm]: longer steps mostly fail in the slip regime
     grow_factor: float = 2.0  # increment growth after an easy step (back up fast after a cut)
     easy_iterations: int = 10  # a step converged in at most this many iterations is easy
     max_cuts: int = 12  # bisections allowed within one step (0.5 mm -> 1.2e-4 mm)
@@ -86,10 +84,15 @@ class PathSettings:
     # ``onset_resolution`` [mm] long (0: off), locating the first slip to that resolution
     onset_fraction: float = 0.5
     onset_resolution: float = 0.01
+    # the curve's resolution: the next increment is at most sqrt(8 tol F_max / |F''|) (F''
+    # from the last three points), so that a straight line between points misses the curve by
+    # <= tol x the largest |F| so far (0: off); at the slip knees the steps of the faster
+    # branch test would otherwise miss it by 0.6% of F_max
+    curve_tolerance: float = 1.0e-3
 
     def __post_init__(self) -> None:
         _positive(self, "initial_increment", "min_increment", "max_increment", "max_cuts")
-        _non_negative(self, "onset_resolution")
+        _non_negative(self, "onset_resolution", "curve_tolerance")
         if not self.grow_factor >= 1.0:
             raise SettingsError(f"grow_factor must be >= 1, got {self.grow_factor!r}")
         if not 0.0 < self.onset_fraction <= 1.0:

@@ -152,7 +152,9 @@ def test_the_branch_tests_constant_changes_the_iterates_not_the_solution(stack4)
     """rho = 1 (the return mapping's trial test) and rho = 0.01 (Newton's traction iterates
     choose the branch) take the same fixed increments past full slip between the supports and
     reach the same states: F within 1e-6 of F_max at every step, same dissipation."""
-    fixed = dict(initial_increment=0.02, max_increment=0.02, onset_resolution=0.0)
+    fixed = dict(
+        initial_increment=0.02, max_increment=0.02, onset_resolution=0.0, curve_tolerance=0.0
+    )
     runs = {
         rho: solve_cycle(
             stack4,
@@ -169,3 +171,32 @@ def test_the_branch_tests_constant_changes_the_iterates_not_the_solution(stack4)
     np.testing.assert_allclose(b.F, a.F, rtol=0, atol=1e-6 * a.F.max())
     np.testing.assert_allclose(b.dissipation, a.dissipation, rtol=0, atol=1e-6 * a.work.max())
     assert not np.array_equal(a.iterations, b.iterations)  # the iterates did differ
+
+
+def test_curve_resolution_increment_bounds_the_chords_miss():
+    from fem.path import curve_resolution_increment
+
+    # F = 3 w^2: F'' = 6, a chord of length h misses by 6 h^2 / 8
+    w = [0.1, 0.2, 0.35]
+    F = [3 * x**2 for x in w]
+    h = curve_resolution_increment(w, F, 1e-3)
+    assert h == pytest.approx((8e-3 / 6) ** 0.5, rel=1e-12)
+    x0 = 0.35
+    mid = x0 + h / 2
+    chord = 0.5 * (3 * x0**2 + 3 * (x0 + h) ** 2)
+    assert chord - 3 * mid**2 == pytest.approx(1e-3, rel=1e-9)
+    assert curve_resolution_increment([0, 1, 2], [0, 2, 4], 1e-3) == float("inf")
+
+
+def test_the_curve_is_resolved_at_the_slip_knee(cycle4):
+    """No loading chord of the default path misses the three-point parabola by more than
+    curve_tolerance x F_max (checked on the points of the curve itself)."""
+    r = solve_cycle(cycle4.stack, SolverSettings(), 0.6, unload=False)
+    w, F = r.w[1:], r.F[1:]
+    tol = SolverSettings().path.curve_tolerance * np.abs(F).max()
+    for k in range(2, w.size - 1):
+        s1 = (F[k] - F[k - 1]) / (w[k] - w[k - 1])
+        s2 = (F[k + 1] - F[k]) / (w[k + 1] - w[k])
+        curvature = abs(2 * (s2 - s1) / (w[k + 1] - w[k - 1]))
+        # the chord (w_k, w_k+1) against the parabola of its neighbours: |F''| h^2 / 8
+        assert curvature * (w[k + 1] - w[k]) ** 2 / 8 <= 4 * tol, (w[k], w[k + 1])
