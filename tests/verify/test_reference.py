@@ -94,13 +94,13 @@ def test_reference_slip_fields_at_w_max(case):
     with gzip.open(REFERENCE / case.name / "slip_fields_wmax.csv.gz", "rt") as f:
         rows = list(csv.DictReader(f))
     n = case.specimen.n_layers
-    k = np.array([int(r["interface"]) for r in rows])
-    x = np.array([float(r["x"]) for r in rows])
+    j = np.array([int(r["interface_from_top"]) for r in rows])  # fem.fields' numbering
+    x = np.array([float(r["x_mm"]) for r in rows])
     slipping = np.array([int(r["status"]) == 1 for r in rows])
-    assert set(k) == set(range(n - 1))
+    assert set(j) == set(range(1, n))
     onset = json.loads((REFERENCE / case.name / "fe_record.json").read_text())["slip_onset_mm"]
-    slipped = {n - 1 - int(j) for j in onset}  # model numbering (from the top) -> mesh
+    slipped = {int(i) for i in onset}  # the model's numbering, from the top too
     span = x <= 0.5 * case.specimen.span
-    share = {i: slipping[(k == i) & span].mean() for i in range(n - 1)}
+    share = {i: slipping[(j == i) & span].mean() for i in range(1, n)}
     assert {i for i, s in share.items() if s >= 0.5} == slipped
     assert (REFERENCE / case.name / "slip_wmax.png").stat().st_size > 1000
