@@ -23,6 +23,18 @@ def assemble(pairs: NodePairs, response: InterfaceResponse, n_dofs: int):
     return r, K
 
 
+def finite_difference_tangent(law, state, u, n_dofs: int, eps: float) -> np.ndarray:
+    """Central differences of the assembled interface residual, column by column."""
+    fd = np.zeros((n_dofs, n_dofs))
+    for j in range(n_dofs):
+        e = np.zeros(n_dofs)
+        e[j] = eps
+        rp, _ = assemble(law.pairs, law.evaluate(u + e, state, tangent=False), n_dofs)
+        rm, _ = assemble(law.pairs, law.evaluate(u - e, state, tangent=False), n_dofs)
+        fd[:, j] = (rp - rm) / (2 * eps)
+    return fd
+
+
 def _two_interfaces(m_edges: int = 3, length: float = 1.5, h: float = 0.1):
     """Three layers' worth of interface nodes: 2 interfaces, quadratic edges, coincident pairs."""
     m = 2 * m_edges + 1
@@ -78,13 +90,7 @@ def test_tangent_matches_finite_differences(mix):
     r0, K = assemble(law.pairs, resp, n_dofs)
     K = K.toarray()
     eps = 1e-10
-    fd = np.zeros_like(K)
-    for j in range(n_dofs):
-        e = np.zeros(n_dofs)
-        e[j] = eps
-        rp, _ = assemble(law.pairs, law.evaluate(u + e, state, tangent=False), n_dofs)
-        rm, _ = assemble(law.pairs, law.evaluate(u - e, state, tangent=False), n_dofs)
-        fd[:, j] = (rp - rm) / (2 * eps)
+    fd = finite_difference_tangent(law, state, u, n_dofs, eps)
     # the law is piecewise smooth; keep FD steps within one branch (checked: status unchanged)
     scale = np.abs(K).max()
     assert np.abs(K - fd).max() <= 1e-6 * scale, np.abs(K - fd).max() / scale
@@ -162,13 +168,7 @@ def test_tangent_with_large_gaps(mu):
     _, K = assemble(pairs, law.evaluate(u, state), n_dofs)
     K = K.toarray()
     eps = 1e-7
-    fd = np.zeros_like(K)
-    for j in range(n_dofs):
-        e = np.zeros(n_dofs)
-        e[j] = eps
-        rp, _ = assemble(pairs, law.evaluate(u + e, state, tangent=False), n_dofs)
-        rm, _ = assemble(pairs, law.evaluate(u - e, state, tangent=False), n_dofs)
-        fd[:, j] = (rp - rm) / (2 * eps)
+    fd = finite_difference_tangent(law, state, u, n_dofs, eps)
     assert np.abs(K - fd).max() <= 1e-7 * np.abs(K).max()
 
 
@@ -220,13 +220,7 @@ def test_the_iterates_branch_keeps_the_tangent_consistent():
     _, K = assemble(law.pairs, law.evaluate(u, state), n_dofs)
     K = K.toarray()
     eps = 1e-10
-    fd = np.zeros_like(K)
-    for j in range(n_dofs):
-        e = np.zeros(n_dofs)
-        e[j] = eps
-        rp, _ = assemble(law.pairs, law.evaluate(u + e, state, tangent=False), n_dofs)
-        rm, _ = assemble(law.pairs, law.evaluate(u - e, state, tangent=False), n_dofs)
-        fd[:, j] = (rp - rm) / (2 * eps)
+    fd = finite_difference_tangent(law, state, u, n_dofs, eps)
     assert np.abs(K - fd).max() <= 1e-6 * np.abs(K).max()
 
 
