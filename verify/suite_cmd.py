@@ -191,7 +191,9 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     studies = write_studies(args.out, records, sweeps_of(cases), curves)
     overview = overview_rows(records, curves)
     write_overview(args.out, overview)
-    content = ReportContent(records, title, analytic_findings(), studies, overview)
+    content = ReportContent(
+        records, title, analytic_findings(), studies, overview, reference_dir=reference_dir
+    )
     write_report(args.out, content)
     ok = bool(records) and all(r.status == "pass" for r in records)
     known = sum(c.status == "known-disagreement" for r in records for c in r.checks)

@@ -15,6 +15,7 @@ import analytic
 from verify.cases import CaseError, load_case, load_suite
 from verify.compare import FECurve, compare_case
 from verify.fe_store import has_fe, load_fe, save_fe
+from verify.io import write_csv
 from verify.report import ReportContent, read_records, write_report
 from verify.suite import assigned, run_cases
 
@@ -245,6 +246,14 @@ def test_verify_command_end_to_end(tmp_path, cases_dir, monkeypatch, capsys):
     # compare against the stored reference without solving
     monkeypatch.setattr(cmd, "_solver", lambda: pytest.fail("must not solve"))
     assert main(["verify", *common, "--use-reference", "--out", str(tmp_path / "o2")]) == 0
+    assert "Solution strategies" not in (tmp_path / "o2" / "summary.md").read_text()
+    # a strategy comparison stored beside the references appears in the report
+    row = dict(case="a-n20", loading_dev=1e-4, unloading_dev=2e-5, F_wmax_rel=1e-6)
+    row |= dict(loop_energy_rel=3e-5, ref_steps=9, cand_steps=12, ref_iterations=40)
+    row |= dict(cand_iterations=70, ref_median=4, cand_median=5, ref_seconds=1.0, cand_seconds=2.0)
+    write_csv(tmp_path / "reference" / "strategy_agreement.csv", rows=[row])
+    assert main(["verify", *common, "--use-reference", "--out", str(tmp_path / "o3")]) == 0
+    assert "## Solution strategies" in (tmp_path / "o3" / "summary.md").read_text()
     assert main(["verify", *common, "--case-index", "7"]) == 2
     assert "--case-index" in capsys.readouterr().err
 
