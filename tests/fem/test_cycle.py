@@ -200,3 +200,15 @@ def test_the_curve_is_resolved_at_the_slip_knee(cycle4):
         curvature = abs(2 * (s2 - s1) / (w[k + 1] - w[k - 1]))
         # the chord (w_k, w_k+1) against the parabola of its neighbours: |F''| h^2 / 8
         assert curvature * (w[k + 1] - w[k]) ** 2 / 8 <= 4 * tol, (w[k], w[k + 1])
+
+
+def test_the_merit_weighs_equilibrium_and_local_equations():
+    from fem.problem import Residuals
+
+    free = np.array([True, True, False])
+    plain = Residuals(np.array([3.0, 4.0, 100.0]), np.zeros(3))
+    assert plain.merit(free) == 5.0
+    mixed = Residuals(
+        np.array([100.0, 0, 0]), np.zeros(3), np.array([3.0, 0, 9]), np.array([0, 4.0, 9])
+    )
+    assert mixed.merit(free) == 5.0  # not |newton|: the iterates' equilibrium and local parts

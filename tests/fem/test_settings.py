@@ -44,6 +44,7 @@ def test_each_field_is_defined_once():
         ("onset_fraction", 1.5, r"onset_fraction must be in \(0, 1\]"),
         ("grow_factor", 0.5, "grow_factor must be >= 1"),
         ("complementarity_ratio", 0.0, r"complementarity_ratio must be in \(0, 1\]"),
+        ("curve_tolerance", -1e-3, "curve_tolerance must be a finite number >= 0"),
         ("complementarity_ratio", 1.5, r"complementarity_ratio must be in \(0, 1\]"),
         ("complementarity_ratio", math.nan, r"complementarity_ratio must be in \(0, 1\]"),
         ("augmented_lagrangian", True, "unknown solver setting 'augmented_lagrangian'"),
