@@ -69,8 +69,11 @@ class ContactLaw(Protocol):
         """The change of the local iterates that goes with a Newton correction ``du``."""
         ...
 
-    def iterate_residuals(self, u: np.ndarray, state: Any) -> tuple[np.ndarray, np.ndarray]:
-        """Per pair (m, 12): equilibrium with the local iterates, and their local equations."""
+    def iterate_residuals(
+        self, u: np.ndarray, state: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per pair (m, 12): the residual ``evaluate`` gives, the equilibrium with the local
+        iterates, and their local equations."""
         ...
 
     def advance_iterate(self, state: Any, change: Any, alpha: float) -> Any:

@@ -150,7 +150,7 @@ class PenaltyCoulomb:
         b = self._branch(u, state, limit_sticks)
         w = self.pairs.weight
         pX = b.pN - self.background_pressure  # the normal traction the pair transmits
-        residual = w[:, None] * (-pX[:, None] * b.gradN + b.tT[:, None] * b.gradT)
+        residual = self._local_residual(b, pX, b.tT)
         if not tangent:
             return InterfaceResponse(
                 b.gN, b.gT, b.pN, b.tT, b.contact, b.stick, residual, np.zeros((0, 12, 12))
@@ -242,12 +242,20 @@ class PenaltyCoulomb:
         assert state.pressure is not None and state.traction is not None
         return p_new - state.pressure, t_new - state.traction
 
-    def iterate_residuals(self, u: np.ndarray, state: SlipState) -> tuple[np.ndarray, np.ndarray]:
-        """Local equilibrium with the iterates' tractions and the complementarity residuals.
+    def _local_residual(self, b: _Branch, normal: np.ndarray, tangential: np.ndarray) -> np.ndarray:
+        """w (-normal grad g_N + tangential grad g_T) per pair (m, 12)."""
+        w = self.pairs.weight[:, None]
+        return w * (-normal[:, None] * b.gradN + tangential[:, None] * b.gradT)
 
-        (w (-(p - p_bg) grad g_N + t grad g_T), w (-C_N grad g_N + C_T grad g_T)) per pair,
-        with C in traction units at c = rho k: Newton's line-search merit weighs a gap error by
-        c, where the law's residual weighs it by k.
+    def iterate_residuals(
+        self, u: np.ndarray, state: SlipState
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per pair: the residual with the iterates' branch (``evaluate``'s), the equilibrium
+        with the iterates' tractions, and the complementarity residuals, from one evaluation.
+
+        The last two are w (-(p - p_bg) grad g_N + t grad g_T) and w (-C_N grad g_N + C_T
+        grad g_T), with C in traction units at c = rho k: Newton's line-search merit weighs a
+        gap error by c, where the law's residual weighs it by k.
         """
         assert state.pressure is not None and state.traction is not None
         b = self._branch(u, state, limit_sticks=False)
@@ -258,11 +266,9 @@ class PenaltyCoulomb:
         C_T = np.where(
             b.stick, rho * (t - t_trial), t - mu * np.maximum(b.a_N, 0.0) * np.sign(b.tau)
         )
-        w = self.pairs.weight[:, None]
-        pX = (p - self.background_pressure)[:, None]
-        equilibrium = w * (-pX * b.gradN + t[:, None] * b.gradT)
-        complementarity = w * (-C_N[:, None] * b.gradN + C_T[:, None] * b.gradT)
-        return equilibrium, complementarity
+        newton = self._local_residual(b, b.pN - self.background_pressure, b.tT)
+        equilibrium = self._local_residual(b, p - self.background_pressure, t)
+        return newton, equilibrium, self._local_residual(b, C_N, C_T)
 
     @staticmethod
     def advance_iterate(

@@ -219,14 +219,13 @@ class StackProblem:
         def with_interfaces(local: np.ndarray) -> np.ndarray:
             return bulk + assemble_residual(self.pairs, local, self.n_dofs)
 
-        R = with_interfaces(self.law.evaluate(u, state, tangent=False).residual)
         history = self.law.converged(state)
-        if history is state:
-            return Residuals(R, R)
         R_law = with_interfaces(self.law.evaluate(u, history, tangent=False).residual)
-        equilibrium, local = self.law.iterate_residuals(u, state)
+        if history is state:
+            return Residuals(R_law, R_law)
+        newton, equilibrium, local = self.law.iterate_residuals(u, state)
         return Residuals(
-            R,
+            with_interfaces(newton),
             R_law,
             with_interfaces(equilibrium),
             assemble_residual(self.pairs, local, self.n_dofs),

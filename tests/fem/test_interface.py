@@ -277,7 +277,8 @@ def test_iterate_residuals_vanish_locally_at_the_laws_tractions():
     law, state, u, _ = _random_case(9, "slip")
     law = dataclasses.replace(law, complementarity_ratio=0.01)
     z = law.start_iterate(u, state)
-    eq, local = law.iterate_residuals(u, z)
+    newton, eq, local = law.iterate_residuals(u, z)
+    np.testing.assert_array_equal(newton, law.evaluate(u, z, tangent=False).residual)
     np.testing.assert_allclose(local, 0.0, atol=1e-14)
     np.testing.assert_allclose(eq, law.evaluate(u, state, tangent=False).residual, atol=1e-14)
     # a normal gap error of e on a pair in contact: the law's residual moves by ~k_N e,
@@ -286,7 +287,7 @@ def test_iterate_residuals_vanish_locally_at_the_laws_tractions():
     i = int(np.nonzero(law.evaluate(u, state, tangent=False).contact)[0][0])
     uu[law.pairs.upper[i], 1] += 1e-9
     moved = uu.ravel()
-    _, local = law.iterate_residuals(moved, z)
+    _, _, local = law.iterate_residuals(moved, z)
     law_change = law.evaluate(moved, state, tangent=False).residual - eq
     ratio = np.linalg.norm(local[i]) / np.linalg.norm(law_change[i])
     assert 0.005 < ratio < 0.02
