@@ -192,13 +192,7 @@ class LoadPath:
         if len(recs) < 3 or recs[-2]["phase"] != recs[-1]["phase"]:
             return False
         F_new = -self.scale * float(rep.R[self.boundary.driven])
-        F_scale = max(max(abs(r["F"]) for r in recs), abs(F_new))
-        h = curve_resolution_increment(
-            [recs[-2]["w"], recs[-1]["w"], w],
-            [recs[-2]["F"], recs[-1]["F"], F_new],
-            s.curve_tolerance * F_scale,
-        )
-        return dw > h
+        return dw > self._curve_increment(recs[-2:], (w, F_new))
 
     def _resolved_increment(self) -> float:
         """The longest next increment that keeps the curve resolved (``curve_tolerance``)."""
@@ -206,11 +200,18 @@ class LoadPath:
         recs = self.records
         if s.curve_tolerance <= 0 or len(recs) < 4 or recs[-3]["phase"] != recs[-1]["phase"]:
             return math.inf
-        w = [r["w"] for r in recs[-3:]]
-        F = [r["F"] for r in recs[-3:]]
-        F_scale = max(abs(r["F"]) for r in recs)
-        h = curve_resolution_increment(w, F, s.curve_tolerance * F_scale)
-        return max(h, s.min_increment)
+        last = (recs[-1]["w"], recs[-1]["F"])
+        return max(self._curve_increment(recs[-3:-1], last), s.min_increment)
+
+    def _curve_increment(self, before: list[dict[str, Any]], last: tuple[float, float]) -> float:
+        """``curve_resolution_increment`` through two recorded points and ``last`` (w, F), for
+        an error of ``curve_tolerance`` x the largest |F| so far."""
+        F_scale = max(max(abs(r["F"]) for r in self.records), abs(last[1]))
+        return curve_resolution_increment(
+            [before[0]["w"], before[1]["w"], last[0]],
+            [before[0]["F"], before[1]["F"], last[1]],
+            self.settings.curve_tolerance * F_scale,
+        )
 
     def _passes_onset(self, rep: NewtonReport, dw: float) -> bool:
         """This attempt is longer than ``onset_resolution`` and contains the first slip."""
