@@ -2,7 +2,8 @@
 
 Continuous Q2 displacement in each layer (total-Lagrangian Saint Venant-Kirchhoff, plane
 strain, ``fem.bulk``), vacuum as a follower pressure on every face of every layer
-(``fem.problem.Loading``), a frictional contact law on coincident node pairs between layers
+(``fem.problem.Loading``; the other vacuum models by name: ``fem.vacuum``), a frictional
+contact law on coincident node pairs between layers
 (``fem.contact``: the seam; ``fem.penalty``: penalty Coulomb; registry ``fem.laws``), the
 test fixture (``fem.configuration``: three-point bending of the half model), Newton with line
 search (``fem.solver``), adaptive displacement-controlled load-unload path (``fem.path``).
@@ -33,6 +34,7 @@ _EXPORTS = {
     "ThreePointBending": "fem.configuration",
     "FEResult": "fem.result",
     "Loading": "fem.problem",
+    "VacuumModel": "fem.vacuum",
     "StackProblem": "fem.problem",
     "LoadPath": "fem.path",
     "Step": "fem.path",
@@ -55,6 +57,7 @@ __all__ = [
     "StackProblem",
     "Step",
     "ThreePointBending",
+    "VacuumModel",
     "solve_cycle",
     "write_result",
 ]
@@ -75,6 +78,7 @@ if TYPE_CHECKING:
         PathSettings,
         SolverSettings,
     )
+    from fem.vacuum import VacuumModel
 
 
 def __getattr__(name: str) -> Any:

@@ -67,3 +67,10 @@ def fixed_pressure_work(v: Any, pressure: Any, ds: Any) -> Any:
     """The same with the reference normal and area (a dead load, for comparison studies)."""
     N = ufl.FacetNormal(v.ufl_function_space().mesh)
     return pressure * ufl.dot(N, v) * ds
+
+
+def fixed_traction_work(v: Any, tension: Any, ds: Any) -> Any:
+    """Minus the virtual work of a fixed-direction outward traction t N (a tension),
+    int -t N . v dA."""
+    N = ufl.FacetNormal(v.ufl_function_space().mesh)
+    return -tension * ufl.dot(N, v) * ds

@@ -27,6 +27,7 @@ from fem.contact import ContactLaw, ContactLawFactory, slip_status
 from fem.interface import NodePairs, TangentPattern, assemble_residual, pairs_from_lines
 from fem.laws import contact_law_factory
 from fem.settings import DEFAULT_SETTINGS, SolverSettings
+from fem.vacuum import VacuumModel, vacuum_model
 from meshes import tags
 
 
@@ -38,13 +39,55 @@ class Loading:
     outer face and on both sides of every interface (each layer in the bag; the contact law
     then transmits p_N - p), which leaves the bending stiffness of a body unchanged. The dead
     load (``follower=False``: fixed direction and reference area) is kept for comparison
-    studies of other codes' vacuum models (docs/formulation.md).
+    studies of other codes' vacuum models (docs/formulation.md); ``interface_follower`` sets
+    the interface faces' direction apart from the outer faces' (None: the same), and
+    ``end_tension`` puts a fixed-direction axial tension p on the free ends in place of their
+    pressure. ``Loading.of`` builds the named models of ``fem.vacuum``.
     """
 
     pressure_faces: tuple[int, ...] = (tags.TOP, tags.BOTTOM, tags.FREE_END)
     follower: bool = True
     interfaces_in_bag: bool = True
+    interface_follower: bool | None = None
+    end_tension: bool = False
 
+    def __post_init__(self) -> None:
+        if self.end_tension and self.follower:
+            raise ValueError("Loading: end_tension is a dead load (needs follower=False)")
+
+    @classmethod
+    def of(cls, model: VacuumModel | str) -> Loading:
+        """The loads of a named vacuum model (``fem.vacuum``)."""
+        m = vacuum_model(model)
+        if m is VacuumModel.FOLLOWER:
+            return cls()
+        return cls(
+            follower=False,
+            interface_follower=True,
+            end_tension=m is VacuumModel.DEAD_END_TENSION,
+        )
+
+    def facet_groups(self, n_layers: int) -> dict[int, list[int]]:
+        """Facet tags per load: FOLLOWER_FACETS, DEAD_FACETS, TENSION_FACETS (empty ones left
+        out; the default model has only FOLLOWER_FACETS)."""
+        outer = [t for t in self.pressure_faces if not (self.end_tension and t == tags.FREE_END)]
+        inner = []
+        if self.interfaces_in_bag:
+            for k in range(n_layers - 1):
+                inner += [tags.interface_lower(k), tags.interface_upper(k)]
+        inner_follower = (
+            self.follower if self.interface_follower is None else self.interface_follower
+        )
+        groups: dict[int, list[int]] = {FOLLOWER_FACETS: [], DEAD_FACETS: [], TENSION_FACETS: []}
+        groups[FOLLOWER_FACETS if self.follower else DEAD_FACETS] += outer
+        groups[FOLLOWER_FACETS if inner_follower else DEAD_FACETS] += inner
+        if self.end_tension:
+            groups[TENSION_FACETS].append(tags.FREE_END)
+        return {g: t for g, t in groups.items() if t}
+
+
+# facet markers of the vacuum measure (``Loading.facet_groups``)
+FOLLOWER_FACETS, DEAD_FACETS, TENSION_FACETS = 1, 2, 3
 
 DEFAULT_LOADING = Loading()
 
@@ -105,22 +148,19 @@ class StackProblem:
         dx = ufl.Measure("dx", domain=mesh, metadata=md)
         ds_vac = ufl.Measure(
             "ds", domain=mesh, subdomain_data=self._vacuum_facets(loading), metadata=md
-        )(1)
+        )
         self.p = fem.Constant(mesh, PETSc.ScalarType(self.pressure_value))
         E, nu = spec.youngs_modulus, spec.poisson_ratio
-        if loading.follower:
-            pressure_form = bulk.follower_pressure_work(self.u, v, self.p, ds_vac)
-        else:
-            pressure_form = bulk.fixed_pressure_work(v, self.p, ds_vac)
+        pressure_form, follower_form = self._vacuum_work(loading, v, ds_vac)
         internal = bulk.internal_work(self.u, v, E, nu, dx)
         self._R = fem.form(internal + pressure_form)
         self._J = fem.form(ufl.derivative(internal, self.u, du))
         # the follower pressure's tangent p cof(grad du) N . v does not depend on u (the 2D
         # cofactor is linear in F): assembled once (the pressure is fixed for the problem's
-        # life) into the Jacobian's constant part; a dead load has none
+        # life) into the Jacobian's constant part; dead loads have none
         vacuum_tangent = (
-            _constant_tangent(ufl.derivative(pressure_form, self.u, du))
-            if loading.follower
+            _constant_tangent(ufl.derivative(follower_form, self.u, du))
+            if follower_form is not None
             else None
         )
         self._Rp = fem.form(pressure_form)
@@ -144,16 +184,34 @@ class StackProblem:
 
     # --- setup ---------------------------------------------------------------------------
     def _vacuum_facets(self, loading: Loading) -> Any:
-        """Facets under vacuum, all marked 1."""
+        """Facets under vacuum, marked by their load (``Loading.facet_groups``; the default
+        model marks all of them 1 = FOLLOWER_FACETS)."""
         ft = self.stack.facet_tags
-        wanted = list(loading.pressure_faces)
-        if loading.interfaces_in_bag:
-            for k in range(self.specimen.n_layers - 1):
-                wanted += [tags.interface_lower(k), tags.interface_upper(k)]
-        facets = np.unique(np.concatenate([ft.find(t) for t in wanted])).astype(np.int32)
-        return dolfinx.mesh.meshtags(
-            self.stack.mesh, 1, facets, np.ones(facets.size, dtype=np.int32)
+        groups = loading.facet_groups(self.specimen.n_layers)
+        found = {g: np.concatenate([ft.find(t) for t in wanted]) for g, wanted in groups.items()}
+        facets = np.unique(np.concatenate(list(found.values()))).astype(np.int32)
+        marker = np.ones(facets.size, dtype=np.int32)
+        for g, these in found.items():
+            marker[np.searchsorted(facets, these)] = g
+        return dolfinx.mesh.meshtags(self.stack.mesh, 1, facets, marker)
+
+    def _vacuum_work(self, loading: Loading, v: Any, ds: Any) -> tuple[Any, Any]:
+        """(the vacuum's residual form, its follower part or None) of the marked facets."""
+        groups = loading.facet_groups(self.specimen.n_layers)
+        follower = (
+            bulk.follower_pressure_work(self.u, v, self.p, ds(FOLLOWER_FACETS))
+            if FOLLOWER_FACETS in groups
+            else None
         )
+        parts = [] if follower is None else [follower]
+        if DEAD_FACETS in groups:
+            parts.append(bulk.fixed_pressure_work(v, self.p, ds(DEAD_FACETS)))
+        if TENSION_FACETS in groups:
+            parts.append(bulk.fixed_traction_work(v, self.p, ds(TENSION_FACETS)))
+        work = parts[0]
+        for part in parts[1:]:
+            work = work + part
+        return work, follower
 
     def _node_pairs(self, coords: np.ndarray, degree: int) -> NodePairs:
         ft = self.stack.facet_tags
