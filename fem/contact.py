@@ -84,6 +84,16 @@ class ContactLaw(Protocol):
         """The history alone, without Newton's local iterates."""
         ...
 
+    @property
+    def max_augmentations(self) -> int:
+        """Re-solves of a step that ``augment`` may ask for (0: the law has no multipliers)."""
+        ...
+
+    def augment(self, u: np.ndarray, state: Any) -> Any | None:
+        """The history with multipliers updated at the converged ``u``, after which the step is
+        solved again; None when they are converged (or the law has none)."""
+        ...
+
     def update(self, u: np.ndarray, state: Any) -> tuple[Any, float]:
         """The history after a converged step at ``u``, and the work dissipated in it [N mm/mm]."""
         ...

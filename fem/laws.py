@@ -8,6 +8,7 @@ from fem.settings import SettingsError
 
 CONTACT_LAWS: dict[str, ContactLawFactory] = {
     "penalty": PenaltyCoulomb.from_settings,
+    "augmented_lagrange": PenaltyCoulomb.augmented_from_settings,
 }
 
 

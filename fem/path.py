@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -92,14 +92,14 @@ class LoadPath:
         """Apply the vacuum with the load point free; the reference state of the test."""
         P = self.problem
         held = self.boundary.held
-        rep = self.solver.solve(self.u, self.state, held, np.zeros(held.size))
+        rep, state = self._solve(self.state, held, np.zeros(held.size))
         if not rep.converged:
             raise ConvergenceError(
                 f"vacuum step: no convergence in {rep.iterations} iterations "
                 f"(residuals {rep.residuals[-3:]})"
             )
         self.u, self.R = rep.u, rep.R
-        self.state, _ = P.law.update(self.u, self.state)
+        self.state, _ = P.law.update(self.u, state)
         self.u_load0 = float(self.u[self.boundary.driven])
         self._fp = P.pressure_forces(self.u)
         self._energy0 = (P.strain_energy(self.u), P.law.stored_energy(self.u, self.state))
@@ -222,10 +222,40 @@ class LoadPath:
 
     def _attempt(self, w_try: float, reversal: bool = False) -> NewtonReport:
         B = self.boundary
-        values = B.values(self.u_load0 - w_try)
-        rep = self.solver.solve(self.u, self.state, B.all(), values, reversal)
-        self._trial_state = self.state
+        rep, self._trial_state = self._solve(
+            self.state, B.all(), B.values(self.u_load0 - w_try), reversal
+        )
         return rep
+
+    def _solve(
+        self, state: Any, dofs: np.ndarray, values: np.ndarray, reversal: bool = False
+    ) -> tuple[NewtonReport, Any]:
+        """Newton from the accepted step, then, for a law with multipliers, re-solves with
+        them updated until ``augment`` finds them converged (Uzawa); the report counts every
+        iteration. Not converged if a re-solve fails or ``max_augmentations`` do not suffice."""
+        law = self.problem.law
+        rep = self.solver.solve(self.u, state, dofs, values, reversal)
+        reports = [rep]
+        for _ in range(law.max_augmentations + 1):
+            if not rep.converged:
+                break
+            updated = law.augment(rep.u, state)
+            if updated is None:
+                break
+            if len(reports) > law.max_augmentations:
+                rep = replace(rep, converged=False)
+                break
+            state = updated
+            rep = self.solver.solve(rep.u, state, dofs, values)
+            reports.append(rep)
+        if len(reports) == 1:
+            return rep, state
+        return replace(
+            rep,
+            iterations=sum(r.iterations for r in reports),
+            residuals=tuple(x for r in reports for x in r.residuals),
+            status_changes=tuple(x for r in reports for x in r.status_changes),
+        ), state
 
     def _accept(self, rep: NewtonReport, w: float, phase: str, cuts: int) -> None:
         P = self.problem

@@ -18,11 +18,21 @@ rotation is linearised exactly, so each pair couples 6 nodes (12 dofs). Law per 
 with residual r_i = w_i (-(p_N - p) grad g_N + t_T grad g_T) and its consistent tangent, where
 p is the vacuum already applied to both sides of the interface as a follower load (each layer
 in the bag), so the pair transmits p_N - p while Coulomb acts on the full p_N.
+
+The augmented-Lagrangian form (law ``augmented_lagrange``, Simo & Laursen 1992) shifts the
+penalty tractions by multipliers lambda carried in the history,
+
+    p_N = <lambda_N - k_N g_N>,   t_trial = lambda_T + k_T (g_T - s),
+
+held fixed during a Newton solve and set to the converged tractions between solves (Uzawa,
+``augment``) until they stop changing: at that fixed point g_N = 0 in contact and g_T = s in
+stick, the exact Coulomb contact conditions, whatever k_N and k_T.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -62,6 +72,8 @@ class _Branch:
     stick: np.ndarray
     a_N: np.ndarray  # the branch test's normal and tangential quantities
     tau: np.ndarray
+    pN_trial: np.ndarray  # the law's trial tractions lambda_N - k_N g_N, lambda_T + k_T (g_T - s)
+    t_trial: np.ndarray
     pN: np.ndarray
     tT: np.ndarray
     gradN: np.ndarray
@@ -76,12 +88,15 @@ class SlipState:
 
     Within a Newton solve with a complementarity constant ``c`` other than the penalty, the
     state also carries Newton's traction iterates z = (p_N, t_T) [MPa] that choose the branch
-    (``PenaltyCoulomb.evaluate``); a converged state has none.
+    (``PenaltyCoulomb.evaluate``); a converged state has none. The augmented-Lagrangian form
+    carries its multipliers lambda = (lambda_N, lambda_T) [MPa] as history (None: zero).
     """
 
     slip: np.ndarray
     pressure: np.ndarray | None = None
     traction: np.ndarray | None = None
+    multiplier_n: np.ndarray | None = None
+    multiplier_t: np.ndarray | None = None
 
     @property
     def has_iterate(self) -> bool:
@@ -99,6 +114,10 @@ class PenaltyCoulomb:
     background_pressure: float = 0.0  # p [MPa] applied to both sides as a follower load
     # rho: the branch test's complementarity constants are c = rho k (1: the trial test)
     complementarity_ratio: float = 1.0
+    # > 0: the augmented-Lagrangian form, its multipliers converged when an update changes
+    # them by at most this share of the largest contact pressure (0: the penalty law)
+    augmentation_tolerance: float = 0.0
+    max_augmentations: int = 0  # Uzawa updates allowed per step
 
     @classmethod
     def from_settings(
@@ -117,12 +136,30 @@ class PenaltyCoulomb:
             settings.complementarity_ratio,
         )
 
+    @classmethod
+    def augmented_from_settings(
+        cls,
+        pairs: NodePairs,
+        friction: float,
+        background_pressure: float,
+        settings: ContactSettings,
+    ) -> PenaltyCoulomb:
+        """The augmented-Lagrangian form (law ``augmented_lagrange``)."""
+        return replace(
+            cls.from_settings(pairs, friction, background_pressure, settings),
+            augmentation_tolerance=settings.augmentation_tolerance,
+            max_augmentations=settings.max_augmentations,
+        )
+
     @property
     def carries_iterate(self) -> bool:
         """Newton's branch test needs traction iterates (rho < 1)."""
         return self.complementarity_ratio != 1.0
 
     def initial_state(self) -> SlipState:
+        if self.augmentation_tolerance > 0:
+            zero = np.zeros(self.pairs.size)
+            return SlipState(zero, multiplier_n=zero, multiplier_t=zero)
         return SlipState(np.zeros(self.pairs.size))
 
     def evaluate(
@@ -196,6 +233,9 @@ class PenaltyCoulomb:
         kN, kT, mu = self.k_normal, self.k_tangent, self.friction
         pN_trial = -kN * gN
         t_trial = kT * (gT - state.slip)
+        if state.multiplier_n is not None and state.multiplier_t is not None:
+            pN_trial = state.multiplier_n + pN_trial
+            t_trial = state.multiplier_t + t_trial
         if state.has_iterate and self.carries_iterate:
             rho = self.complementarity_ratio
             p, tz = state.pressure, state.traction
@@ -218,15 +258,33 @@ class PenaltyCoulomb:
         gradT = t @ _B_G + (gN / ld)[:, None] * (n @ _B_D)
         dpN = np.where(contact, -kN, 0.0)[:, None] * gradN
         dtT = np.where(stick[:, None], kT * gradT, (mu * sgn)[:, None] * dpN)
-        return _Branch(n, t, ld, gN, gT, contact, stick, a_N, tau, pN, tT, gradN, gradT, dpN, dtT)
+        return _Branch(
+            n,
+            t,
+            ld,
+            gN,
+            gT,
+            contact,
+            stick,
+            a_N,
+            tau,
+            pN_trial,
+            t_trial,
+            pN,
+            tT,
+            gradN,
+            gradT,
+            dpN,
+            dtT,
+        )
 
     # --- Newton's traction iterates (complementarity constants c != k) -------------------
     def start_iterate(self, u: np.ndarray, state: SlipState) -> SlipState:
         """The state a Newton solve from ``u`` starts with: iterates = the tractions at ``u``."""
         if not self.carries_iterate:
             return state
-        b = self._branch(u, SlipState(state.slip), limit_sticks=False)
-        return SlipState(state.slip, b.pN, b.tT)
+        b = self._branch(u, self.converged(state), limit_sticks=False)
+        return replace(state, pressure=b.pN, traction=b.tT)
 
     def iterate_correction(
         self, u: np.ndarray, du: np.ndarray, state: SlipState
@@ -261,10 +319,9 @@ class PenaltyCoulomb:
         b = self._branch(u, state, limit_sticks=False)
         rho, mu = self.complementarity_ratio, self.friction
         p, t = state.pressure, state.traction
-        C_N = np.where(b.contact, rho * (p + self.k_normal * b.gN), p)
-        t_trial = self.k_tangent * (b.gT - state.slip)
+        C_N = np.where(b.contact, rho * (p - b.pN_trial), p)
         C_T = np.where(
-            b.stick, rho * (t - t_trial), t - mu * np.maximum(b.a_N, 0.0) * np.sign(b.tau)
+            b.stick, rho * (t - b.t_trial), t - mu * np.maximum(b.a_N, 0.0) * np.sign(b.tau)
         )
         newton = self._local_residual(b, b.pN - self.background_pressure, b.tT)
         equilibrium = self._local_residual(b, p - self.background_pressure, t)
@@ -278,26 +335,55 @@ class PenaltyCoulomb:
         if change is None or not state.has_iterate:
             return state
         assert state.pressure is not None and state.traction is not None
-        return SlipState(
-            state.slip, state.pressure + alpha * change[0], state.traction + alpha * change[1]
+        return replace(
+            state,
+            pressure=state.pressure + alpha * change[0],
+            traction=state.traction + alpha * change[1],
         )
 
     def converged(self, state: SlipState) -> SlipState:
         """The history alone (the iterates dropped): the penalty law's state."""
-        return SlipState(state.slip) if state.has_iterate else state
+        return replace(state, pressure=None, traction=None) if state.has_iterate else state
+
+    # --- the augmented-Lagrangian form ---------------------------------------------------
+    def augment(self, u: np.ndarray, state: SlipState) -> SlipState | None:
+        """The Uzawa update lambda <- (p_N, t_T) at the converged ``u``, or None when it would
+        change no multiplier by more than ``augmentation_tolerance`` x max(p, p_N) (and always
+        for the penalty law)."""
+        if self.augmentation_tolerance <= 0:
+            return None
+        assert state.multiplier_n is not None and state.multiplier_t is not None
+        r = self.evaluate(u, state, tangent=False)
+        change = max(
+            float(np.max(np.abs(r.pressure - state.multiplier_n), initial=0.0)),
+            float(np.max(np.abs(r.traction_t - state.multiplier_t), initial=0.0)),
+        )
+        scale = max(self.background_pressure, float(np.max(r.pressure, initial=0.0)))
+        if change <= self.augmentation_tolerance * scale:
+            return None
+        return replace(state, multiplier_n=r.pressure, multiplier_t=r.traction_t)
+
+    def _spring_tractions(self, r: InterfaceResponse, state: SlipState) -> tuple[Any, Any]:
+        """The tractions the penalty springs carry: p_N - lambda_N, t_T - lambda_T."""
+        if state.multiplier_n is None or state.multiplier_t is None:
+            return r.pressure, r.traction_t
+        return r.pressure - state.multiplier_n, r.traction_t - state.multiplier_t
 
     def update(self, u: np.ndarray, state: SlipState) -> tuple[SlipState, float]:
         """Slip after a converged step, and the frictional work dissipated in it [N mm/mm]."""
         r = self.evaluate(u, state, tangent=False)
-        # slip s such that k_T (g_T - s) = t_T
-        slip = np.where(r.stick, state.slip, r.gap_t - r.traction_t / self.k_tangent)
+        # slip s such that lambda_T + k_T (g_T - s) = t_T
+        spring_t = self._spring_tractions(r, state)[1]
+        slip = np.where(r.stick, state.slip, r.gap_t - spring_t / self.k_tangent)
         dissipation = float(np.sum(self.pairs.weight * r.traction_t * (slip - state.slip)))
-        return SlipState(slip), dissipation
+        return replace(self.converged(state), slip=slip), dissipation
 
     def stored_energy(self, u: np.ndarray, state: SlipState) -> float:
-        """Elastic energy held by the penalty springs [N mm/mm]."""
+        """Elastic energy held by the penalty springs [N mm/mm] (their share beyond the
+        multipliers, which vanishes with the augmented form's tolerance)."""
         r = self.evaluate(u, state, tangent=False)
-        e = 0.5 * r.pressure**2 / self.k_normal + 0.5 * r.traction_t**2 / self.k_tangent
+        pN, tT = self._spring_tractions(r, state)
+        e = 0.5 * pN**2 / self.k_normal + 0.5 * tT**2 / self.k_tangent
         return float(np.sum(self.pairs.weight * e))
 
     def fields(self, u: np.ndarray, state: SlipState) -> dict[str, np.ndarray]:

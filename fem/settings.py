@@ -40,9 +40,14 @@ class ContactSettings:
     # iterates, not the solution: 0.01 halves the 20-layer cycle's iterations and completes
     # the deep-slip cases where 1 crawls
     complementarity_ratio: float = 0.01
+    # law "augmented_lagrange": its Uzawa multipliers are converged when an update changes
+    # none by more than this share of the largest contact pressure; 1e-4 leaves F(w)
+    # independent of k_N, k_T to ~1e-5 (docs/solver.md)
+    augmentation_tolerance: float = 1.0e-4
+    max_augmentations: int = 30  # Uzawa updates per step before the increment is cut
 
     def __post_init__(self) -> None:
-        _positive(self, "k_normal", "k_tangent")
+        _positive(self, "k_normal", "k_tangent", "augmentation_tolerance", "max_augmentations")
         if not 0.0 < self.complementarity_ratio <= 1.0:
             raise SettingsError(
                 f"complementarity_ratio must be in (0, 1], got {self.complementarity_ratio!r}"

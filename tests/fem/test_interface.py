@@ -198,7 +198,7 @@ def test_registry_builds_the_named_law_and_refuses_unknown_ones():
     law = contact_law_factory("penalty")(pairs, 0.3, 0.068, ContactSettings(k_tangent=3e3))
     assert isinstance(law, PenaltyCoulomb)
     assert (law.friction, law.k_tangent, law.background_pressure) == (0.3, 3e3, 0.068)
-    assert set(CONTACT_LAWS) == {"penalty"}
+    assert set(CONTACT_LAWS) == {"penalty", "augmented_lagrange"}
     with pytest.raises(SettingsError, match="unknown contact law 'nitsche'"):
         contact_law_factory("nitsche")
 
