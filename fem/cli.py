@@ -24,6 +24,7 @@ from fem.settings import (
     SettingsError,
     SolverSettings,
 )
+from fem.vacuum import DEFAULT_VACUUM, NAMES, VacuumModel, vacuum_model
 from meshes.cli import add_resolution_arguments, check_mesh_size, resolution_from_args
 
 if TYPE_CHECKING:
@@ -77,6 +78,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     s.add_argument("--no-unload", action="store_true", help="stop at w_max")
     s.add_argument(
+        "--vacuum",
+        default=DEFAULT_VACUUM.value,
+        metavar="MODEL",
+        help=f"vacuum load model: {', '.join(NAMES)} (default %(default)s; "
+        "docs/formulation.md, 'Vacuum load models')",
+    )
+    s.add_argument(
         "--fields-at",
         type=float,
         nargs="*",
@@ -109,11 +117,13 @@ class SolveInputs:
     field_deflections: tuple[float, ...]
     unload: bool
     keep_every: int = 0
+    vacuum: VacuumModel = DEFAULT_VACUUM
 
 
 def solve_inputs(args: argparse.Namespace) -> SolveInputs:
-    """The checked inputs of a run; ``OptionError``, ``SettingsError``, ``SpecimenError`` or
-    ``MeshError`` (all ``ValueError``, each naming the option or field) when a value is bad."""
+    """The checked inputs of a run; ``OptionError``, ``SettingsError``, ``SpecimenError``,
+    ``VacuumError`` or ``MeshError`` (all ``ValueError``, each naming the option or field) when
+    a value is bad."""
     from analytic.files import check_output_dir
     from meshes.resolution import check_against
 
@@ -130,6 +140,7 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
         )
     if args.every < 0:
         raise OptionError(f"--every must be >= 0 (0: off), got {args.every}")
+    vacuum = vacuum_model(args.vacuum, "--vacuum")
     flat = {}
     for option, key in SOLVER_OPTIONS.items():
         value = getattr(args, key)
@@ -152,6 +163,7 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
         fields_at,
         unload=not args.no_unload,
         keep_every=args.every,
+        vacuum=vacuum,
     )
 
 
@@ -165,6 +177,7 @@ def run(args: argparse.Namespace) -> int:
 
     from fem.output import write_result
     from fem.path import solve_cycle
+    from fem.problem import Loading
     from meshes import build_stack
 
     t0 = time.perf_counter()
@@ -179,10 +192,12 @@ def run(args: argparse.Namespace) -> int:
             field_deflections=inputs.field_deflections,
             unload=inputs.unload,
             keep_every=inputs.keep_every,
+            loading=Loading.of(inputs.vacuum),
         )
     except ConvergenceError as err:
         print(f"\nlayerjam solve: {err}", file=sys.stderr)
         return 3
+    result.metadata["vacuum"] = inputs.vacuum.value  # in the run's record
     folder = write_result(result, args.out, images=args.images)
     if not args.quiet:
         s = result.metadata

@@ -19,6 +19,7 @@ from typing import Any
 
 from analytic.specimen import DEFAULT_W_MAX, Specimen, SpecimenError, preset
 from fem.settings import SettingsError, SolverSettings
+from fem.vacuum import DEFAULT_VACUUM, VacuumError, VacuumModel, vacuum_model
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 SUITES = ("quick", "paper")
@@ -34,6 +35,8 @@ NAME_PATTERN = re.compile(r"[A-Za-z0-9._-]+")
 SWEEPS = ("n_layers", "pressure", "friction", "overhang")
 # [solver] keys that describe the load path (``CasePath``); the others are fem settings
 PATH_KEYS = ("w_max", "unload", "field_deflections")
+# [solver] keys of the model rather than the solver: the vacuum load model (``fem.vacuum``)
+MODEL_KEYS = ("vacuum",)
 
 
 class CaseError(ValueError):
@@ -98,7 +101,7 @@ def _is_number(x: object) -> bool:
 
 def solver_settings(table: Mapping[str, Any], where: str) -> SolverSettings:
     """The fem settings of a ``[solver]`` table (its keys but the path's), checked."""
-    flat = {k: v for k, v in table.items() if k not in PATH_KEYS}
+    flat = {k: v for k, v in table.items() if k not in PATH_KEYS + MODEL_KEYS}
     for key, value in flat.items():  # one by one, so that the message names the key
         try:
             SolverSettings.from_flat(**{key: value})
@@ -127,6 +130,7 @@ class Case:
     sweep: str | None = None  # the study's varied Specimen field; not an FE input (not in key())
     load_path: CasePath = CasePath()
     settings: SolverSettings = field(default_factory=SolverSettings)
+    vacuum: VacuumModel = DEFAULT_VACUUM  # [solver] vacuum; in key() only when written
 
     @property
     def w_max(self) -> float:
@@ -195,6 +199,10 @@ def load_case(path: str | Path) -> Case:
             f"deflection model), got {load_path.w_max:g}"
         )
     settings = solver_settings(solver, where)
+    try:
+        vacuum = vacuum_model(solver.get("vacuum", DEFAULT_VACUUM), f"{where}: [solver] vacuum")
+    except VacuumError as err:
+        raise CaseError(str(err)) from None
     raw_checks = data.get("check", [])
     if not isinstance(raw_checks, list) or not all(isinstance(c, dict) for c in raw_checks):
         raise CaseError(f"{where}: check: must be an array of tables [[check]]")
@@ -216,6 +224,7 @@ def load_case(path: str | Path) -> Case:
         sweep=sweep,
         load_path=load_path,
         settings=settings,
+        vacuum=vacuum,
     )
 
 

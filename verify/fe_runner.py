@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from fem.vacuum import DEFAULT_VACUUM
+
 from .cases import Case
 from .compare import FECurve
 
@@ -75,6 +77,7 @@ def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) 
     import fem.output
     import fem.path
     import meshes
+    from fem.problem import Loading
 
     resolution = meshes.Resolution(**case.mesh)
     settings = case.settings  # the [solver] table but the path, checked when it was loaded
@@ -94,6 +97,9 @@ def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) 
         progress=report,
         field_deflections=case.field_deflections,
         unload=case.unload,
+        loading=Loading.of(case.vacuum),
     )
+    if case.vacuum is not DEFAULT_VACUUM:  # the default-model records stay as they were
+        result.metadata["vacuum"] = case.vacuum.value
     fem.output.write_result(result, work / "fe", images=True)
     return fe_curve(result, settings.path.onset_fraction)

@@ -71,6 +71,8 @@ BAD = [
     ("unload = true", "unload = true\nk_tangent = -1.0", r"\[solver\] k_tangent"),
     ("unload = true", "unload = true\nmax_increment = 0.0", r"\[solver\] max_increment"),
     ("unload = true", "unload = true\nsteps = 3", r"\[solver\] steps"),
+    ("unload = true", 'unload = true\nvacuum = "Dead"', r"\[solver\] vacuum must be one of"),
+    ("unload = true", "unload = true\nvacuum = 1", r"\[solver\] vacuum must be one of"),
     ("rtol = 0.02", 'rtol = "abc"', r"\[\[check\]\] #1: rtol"),
     ("rtol = 0.02", "rtol = -1.0", r"\[\[check\]\] #1: rtol"),
     ("rtol = 0.02", "rtol = nan", r"\[\[check\]\] #1: rtol"),
@@ -113,6 +115,21 @@ def test_the_good_file_loads(tmp_path):
     case = load_case(p)
     assert case.specimen.n_layers == 8 and case.checks[1].expect == "finding"
     assert case.checks[0].rtol == 0.02 and case.checks[1].atol == 0.05
+
+
+def test_the_vacuum_model_loads_and_keys_the_cache_only_when_written(tmp_path):
+    from fem.vacuum import VacuumModel
+
+    files = {m: tmp_path / f"{m}.toml" for m in ("none", "dead_end_tension", "follower")}
+    for model, p in files.items():
+        extra = "" if model == "none" else f'\nvacuum = "{model}"'
+        p.write_text(GOOD.replace("unload = true", "unload = true" + extra))
+    case = {m: load_case(p) for m, p in files.items()}
+    assert case["none"].vacuum is VacuumModel.FOLLOWER  # the default
+    assert case["dead_end_tension"].vacuum is VacuumModel.DEAD_END_TENSION
+    assert case["none"].settings == case["dead_end_tension"].settings  # not a solver setting
+    assert case["none"].key() != case["dead_end_tension"].key()
+    assert "vacuum" not in case["none"].solver  # the stored references' keys are unchanged
 
 
 def test_expected_failure_with_a_reason_loads(tmp_path):

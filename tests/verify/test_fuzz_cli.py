@@ -128,6 +128,8 @@ SOLVE = [
     (["--order", "3"], "--order"),
     (["--n-layers", "-2"], "--n-layers"),
     (["--pressure", "nan"], "--pressure"),
+    (["--vacuum", "deadload"], "--vacuum"),
+    (["--vacuum", ""], "--vacuum"),
     (["--out", "FILE"], "--out"),
     (["--out", "UNDER"], "--out"),
 ]
