@@ -23,6 +23,10 @@ from .overview import html_overview, markdown_overview
 from .records import CaseRecord, CheckRecord
 from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
 from .studies import AXIS, Study
+from .vacuum_models import ANCHOR as VACUUM_ANCHOR
+from .vacuum_models import FOLDER as VACUUM_FOLDER
+from .vacuum_models import TITLE as VACUUM_TITLE
+from .vacuum_models import html_vacuum, markdown_vacuum, read_study
 
 REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 
@@ -40,7 +44,9 @@ class ReportContent:
     # records that do not say so themselves (``CaseRecord.fe_source``/``fe_output``)
     fe_dirs: Mapping[str, Path] = field(default_factory=dict)
     stamp: Mapping[str, str] | None = None  # date, revision, software (default: ``stamp()``)
-    reference_dir: Path = REFERENCE_DIR  # its strategy_agreement.csv: ``verify.strategies``
+    # its strategy_agreement.csv (``verify.strategies``) and vacuum_models/
+    # (``verify.vacuum_models``)
+    reference_dir: Path = REFERENCE_DIR
 
 
 # every status of a case or a check, in one legend
@@ -297,6 +303,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     n_pass = sum(r.status == "pass" for r in records)
     st = _stamp(content)
     strategies = read_strategies(content.reference_dir)
+    vacuum = read_study(content.reference_dir / VACUUM_FOLDER)
     out = [
         f"# {title}",
         "",
@@ -314,6 +321,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
                 ("Overview", bool(overview)),
                 ("Studies", bool(studies)),
                 (TITLE, strategies is not None),
+                (VACUUM_TITLE, vacuum is not None),
                 ("Cases", True),
             )
             if shown
@@ -336,6 +344,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     if studies:
         out += ['<a id="studies"></a>', ""]
     out += markdown_studies(studies, out_dir) + markdown_strategies(strategies)
+    out += markdown_vacuum(vacuum)
     out += [
         '<a id="cases"></a>',
         "",
@@ -445,10 +454,12 @@ def html_page(content: ReportContent, out: Path) -> str:
     st = _stamp(content)
     n_pass = sum(r.status == "pass" for r in records)
     strategies = read_strategies(content.reference_dir)
+    vacuum = read_study(content.reference_dir / VACUUM_FOLDER)
     toc = [("findings", "Findings"), ("legend", "Legend")]
     toc += [("overview", "Overview")] if overview else []
     toc += [("studies", "Studies")] if studies else []
     toc += [(ANCHOR, TITLE)] if strategies is not None else []
+    toc += [(VACUUM_ANCHOR, VACUUM_TITLE)] if vacuum is not None else []
     toc += [("cases", "Cases")] + [(anchor(r.name), r.name) for r in records]
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
@@ -472,7 +483,7 @@ def html_page(content: ReportContent, out: Path) -> str:
         parts += html_overview(overview, link=anchor)
     if studies:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
-    parts += html_strategies(strategies)
+    parts += html_strategies(strategies) + html_vacuum(vacuum)
     parts.append("<h2 id='cases'>Cases</h2>")
     parts.append(
         "<table><tr><th>case</th><th>study</th><th>status</th><th>time [s]</th>"

@@ -22,14 +22,14 @@ import hashlib
 import html
 import json
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from analytic.specimen import Specimen, preset
+from analytic.specimen import Specimen, SpecimenError, preset
 
-from .io import write_csv
+from .io import write_csv, write_json
 
 CSV_NAME = "vacuum_models.csv"
 JSON_NAME = "vacuum_models.json"
@@ -90,11 +90,297 @@ class Damaged:
 Found = Study | Damaged | None  # None: no study stored, no section
 
 
-def write_rows(path: Path, rows: Sequence[Mapping[str, Any]]) -> str:
-    """Write the study's CSV; its sha256 for the record."""
-    write_csv(path, rows=[{c: r[c] for c in COLUMNS} for r in rows])
-    return _sha256(path)
+def write_study(
+    folder: Path,
+    rows: Sequence[Mapping[str, Any]],
+    runs: Sequence[Mapping[str, Any]],
+    provenance: Mapping[str, Any],
+) -> None:
+    """Write the CSV (the ``COLUMNS`` of ``rows``), then its record: ``provenance``, the
+    ``runs`` (n_layers, pressure_kPa, model, completed, stopped, cost) and the CSV's sha256."""
+    folder.mkdir(parents=True, exist_ok=True)
+    write_csv(folder / CSV_NAME, rows=[{c: r[c] for c in COLUMNS} for r in rows])
+    record = {**provenance, "runs": list(runs), "checksums": {CSV_NAME: _sha256(folder / CSV_NAME)}}
+    write_json(folder / JSON_NAME, record)
 
 
 def _sha256(path: Path) -> str:
     return "sha256:" + hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def specimen_of(n_layers: int, pressure_kpa: float) -> Specimen:
+    """The study's specimen: the paper's (``paper-n20``) with n layers at p [kPa]."""
+    return preset("paper-n20").with_(n_layers=n_layers, pressure=pressure_kpa / 1e3)
+
+
+def slip_deflection(s: Specimen) -> float:
+    """w0 = 2 F0 / K0 [mm]: 2 F0 = 4 mu p b h n / 3 (Eq. 8), K0 = 48 E_bar b (n h)^3 / 12 / L^3."""
+    two_f0 = 4 * s.friction * s.pressure * s.width * s.thickness * s.n_layers / 3
+    return two_f0 / cohesive_stiffness(s) if two_f0 > 0 else math.inf
+
+
+def cohesive_stiffness(s: Specimen) -> float:
+    return 48 * s.plane_strain_modulus * s.width * s.stack_thickness**3 / 12 / s.span**3
+
+
+def tangential_estimate(s: Specimen, w: float, f_follower: float, top_rise: float) -> float:
+    """F_dead / F_follower - 1 at full slip from the tangential dead load: the friction-borne
+    load F_follower - K_free w times (dy / (mu l)) (H / (H - h)) (the module's docstring)."""
+    k_free = cohesive_stiffness(s) / s.n_layers**2
+    lever = s.n_layers / (s.n_layers - 1)
+    share = top_rise / (s.friction * (0.5 * s.span + s.overhang)) * lever
+    return (f_follower - k_free * w) * share / f_follower
+
+
+def read_study(folder: Path) -> Found:
+    """The study in ``folder``; None without its CSV, ``Damaged`` if a file is unusable."""
+    folder = Path(folder)
+    path = folder / CSV_NAME
+    if not path.is_file():
+        return None
+    try:
+        record = _record(folder / JSON_NAME)
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        return Damaged(JSON_NAME, _why(err))
+    try:
+        want = record["checksums"].get(CSV_NAME)
+        if want != _sha256(path):
+            raise DamagedFile("its sha256 is not the one its record holds")
+        points = read_points(path)
+    except (OSError, UnicodeDecodeError, csv.Error, DamagedFile) as err:
+        return Damaged(CSV_NAME, _why(err))
+    return Study(points, tuple(record["runs"]), str(record.get("revision", "")))
+
+
+def _record(path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        raise DamagedFile("missing (it holds the CSV's checksum)")
+    data = json.loads(path.read_text())
+    if not isinstance(data, dict):
+        raise DamagedFile("not a JSON object")
+    if not isinstance(data.get("checksums"), dict):
+        raise DamagedFile("no checksums")
+    runs = data.get("runs")
+    if not isinstance(runs, list) or not all(_run_ok(r) for r in runs):
+        raise DamagedFile("runs must be a list of {n_layers, pressure_kPa, model, completed}")
+    return data
+
+
+def _run_ok(r: object) -> bool:
+    return (
+        isinstance(r, dict)
+        and isinstance(r.get("n_layers"), int)
+        and isinstance(r.get("pressure_kPa"), int | float)
+        and r.get("model") in KNOWN
+        and isinstance(r.get("completed"), bool)
+    )
+
+
+def read_points(path: Path) -> tuple[Point, ...]:
+    """The CSV's rows; ``DamagedFile`` naming the first problem."""
+    with open(path, newline="") as f:
+        table = list(csv.DictReader(f))
+    if not table:
+        raise DamagedFile("no rows")
+    missing = [c for c in COLUMNS if c not in table[0]]
+    if missing:
+        raise DamagedFile(f"missing column{'s' * (len(missing) > 1)} {', '.join(missing)}")
+    points = tuple(_point(i + 2, r) for i, r in enumerate(table))  # line 1 is the header
+    keys = [(p.n_layers, p.pressure_kpa, p.model, p.w) for p in points]
+    if len(set(keys)) != len(keys):
+        raise DamagedFile("a point appears twice")
+    for n, p in {(q.n_layers, q.pressure_kpa) for q in points}:
+        if not any(q.model == MODELS[0] for q in points if (q.n_layers, q.pressure_kpa) == (n, p)):
+            raise DamagedFile(f"n = {n}, p = {p:g} kPa: no follower curve to compare with")
+    return points
+
+
+def _point(line: int, r: Mapping[str, Any]) -> Point:
+    def number(col: str) -> float:
+        text = (r.get(col) or "").strip()
+        try:
+            x = float(text)
+        except ValueError:
+            raise DamagedFile(f"line {line}: {col} = {text!r} is not a number") from None
+        if not math.isfinite(x):
+            raise DamagedFile(f"line {line}: {col} = {text!r} is not finite")
+        return x
+
+    model = (r.get("model") or "").strip()
+    if model not in KNOWN:
+        raise DamagedFile(f"line {line}: model = {model!r} is not one of {', '.join(KNOWN)}")
+    text = (r.get("n_layers") or "").strip()
+    if not text.isdigit() or int(text) < 2:
+        raise DamagedFile(f"line {line}: n_layers = {text!r} is not a stack (an integer >= 2)")
+    x = {c: number(c) for c in NUMBERS}
+    if x["w_mm"] <= 0 or x["pressure_kPa"] <= 0:
+        raise DamagedFile(f"line {line}: w_mm and pressure_kPa must be > 0")
+    return Point(int(text), x["pressure_kPa"], model, x["w_mm"], x["F_N"], x["top_rise_mm"])
+
+
+def comparisons(study: Study) -> list[Comparison]:
+    """Each model against the follower model, per specimen (in the order of the CSV)."""
+    out = []
+    specimens = list(dict.fromkeys((p.n_layers, p.pressure_kpa) for p in study.points))
+    for n, kpa in specimens:
+        try:
+            s = specimen_of(n, kpa)
+        except SpecimenError:
+            continue
+        w0 = slip_deflection(s)
+        curve = {
+            m: {
+                p.w: p for p in study.points if (p.n_layers, p.pressure_kpa, p.model) == (n, kpa, m)
+            }
+            for m in KNOWN
+        }
+        follower = curve[MODELS[0]]
+        for model in KNOWN[1:]:
+            common = sorted(set(curve[model]) & set(follower))
+            if not common:
+                continue
+            ratio = {w: curve[model][w].force / follower[w].force for w in common}
+            pre = [abs(ratio[w] - 1) for w in common if w <= W_PRE * w0]
+            last = common[-1]
+            estimate = None
+            if model == "dead_end_tension" and last > w0:
+                estimate = 1 + tangential_estimate(
+                    s, last, follower[last].force, curve[model][last].top_rise
+                )
+            run = _run(study, n, kpa, model)
+            out.append(
+                Comparison(
+                    n,
+                    kpa,
+                    model,
+                    w0,
+                    max(pre) if pre else None,
+                    last,
+                    ratio[last],
+                    estimate,
+                    bool(run.get("completed", False)),
+                    str(run.get("stopped", "")),
+                )
+            )
+    return out
+
+
+def ratio_at(study: Study, n: int, kpa: float, model: str, w: float) -> float | None:
+    """F_model / F_follower at the checkpoint w [mm] (None if either lacks it)."""
+    f = {p.model: p.force for p in study.points if (p.n_layers, p.pressure_kpa, p.w) == (n, kpa, w)}
+    return f[model] / f[MODELS[0]] if model in f and MODELS[0] in f else None
+
+
+def _run(study: Study, n: int, kpa: float, model: str) -> dict[str, Any]:
+    for r in study.runs:
+        if (r["n_layers"], float(r["pressure_kPa"]), r["model"]) == (n, kpa, model):
+            return r
+    return {}
+
+
+HEADER = (
+    "n",
+    "p [kPa]",
+    "model",
+    "w0 [mm]",
+    f"pre-slip max |F/F_fol - 1| (w <= {W_PRE:g} w0)",
+    "w_last [mm]",
+    "F/F_fol at w_last",
+    "tangential-load estimate",
+    "run",
+)
+
+
+def intro() -> str:
+    return (
+        "The paper's specimen (L = 100 mm, L_h = 40 mm, h = 0.1 mm, mu = 0.55) with n layers at "
+        "p under each vacuum model (fem.vacuum; loading only, 2 mm elements), against the "
+        "follower model (the default) at the same deflections. dead_end_tension: a "
+        "fixed-direction pressure on the stack's top and bottom and a fixed-direction tension p "
+        "on the free ends; dead: the fixed-direction pressure on top, bottom and free ends; "
+        f"{PER_LAYER} (control): the fixed-direction pressure on every layer's faces with each "
+        "layer's end tension. w0 = 2 F0 / K0 (Eq. 8) is the first slip. The tangential-load "
+        "estimate is 1 + (F_fol - K_free w) (dy / (mu l)) H / (H - h): the tangential part p "
+        "sin(theta) of the dead load on the rotated top and bottom faces sums to p dy (dy: the "
+        "FE top face's rise from the load point to the free end, l = L/2 + L_h) and at full slip "
+        "adds to the friction's moment as a friction coefficient dy / l would. Data: "
+        f"reference/{FOLDER}/{CSV_NAME} (+ {JSON_NAME})."
+    )
+
+
+def summary(rows: Sequence[Comparison]) -> str:
+    tension = [r for r in rows if r.model == "dead_end_tension"]
+    pre = [r.pre_slip for r in tension if r.pre_slip is not None]
+    parts = []
+    if pre:
+        parts.append(f"dead_end_tension before slip: within {max(pre):.2g} of the follower load")
+    slipped = [r for r in tension if r.w_last > r.w0]
+    if slipped:
+        worst = max(slipped, key=lambda r: r.ratio_last)
+        parts.append(
+            f"after slip up to {worst.ratio_last:.3g} x the follower load "
+            f"(n = {worst.n_layers}, {worst.pressure_kpa:g} kPa, w = {worst.w_last:g} mm)"
+        )
+    dead = [r for r in rows if r.model == "dead" and r.pre_slip is not None]
+    if dead:
+        soft = max(dead, key=lambda r: r.pre_slip or 0.0)
+        parts.append(
+            f"dead: {1 - (soft.pre_slip or 0):.3g} x the follower load before slip at worst "
+            f"(n = {soft.n_layers}, {soft.pressure_kpa:g} kPa)"
+        )
+    return "; ".join(parts) + "." if parts else "No comparison."
+
+
+def _cells(r: Comparison) -> list[str]:
+    run = "completed" if r.completed else f"stopped: {r.stopped or '?'}"
+    return [
+        str(r.n_layers),
+        f"{r.pressure_kpa:g}",
+        r.model,
+        _g(r.w0),
+        _g(r.pre_slip),
+        _g(r.w_last),
+        _g(r.ratio_last, 4),
+        _g(r.estimate_last, 4),
+        run,
+    ]
+
+
+def markdown_vacuum(found: Found) -> list[str]:
+    """The section as Markdown lines ([] without a stored study)."""
+    if found is None:
+        return []
+    out = [f'<a id="{ANCHOR}"></a>', "", f"## {TITLE}", ""]
+    if isinstance(found, Damaged):
+        return out + [_damaged(found), ""]
+    rows = comparisons(found)
+    out += [intro(), "", "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
+    out += ["| " + " | ".join(c.replace("|", "\\|") for c in _cells(r)) + " |" for r in rows]
+    return out + ["", summary(rows), ""]
+
+
+def html_vacuum(found: Found) -> list[str]:
+    """The section as HTML elements ([] without a stored study)."""
+    if found is None:
+        return []
+    e = html.escape
+    parts = [f"<h2 id='{ANCHOR}'>{TITLE}</h2>"]
+    if isinstance(found, Damaged):
+        return parts + [f"<p class='FAIL'>{e(_damaged(found))}</p>"]
+    rows = comparisons(found)
+    parts += [f"<p>{e(intro())}</p>"]
+    parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in HEADER) + "</tr>")
+    parts += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in _cells(r)) + "</tr>" for r in rows]
+    return parts + ["</table>", f"<p>{e(summary(rows))}</p>"]
+
+
+def _g(x: float | None, digits: int = 3) -> str:
+    return "-" if x is None else f"{x:.{digits}g}"
+
+
+def _damaged(d: Damaged) -> str:
+    return f"{d.name} (reference/{FOLDER}) is damaged and not used: {d.reason}."
+
+
+def _why(err: Exception) -> str:
+    return str(err) if isinstance(err, DamagedFile) else f"{type(err).__name__}: {err}"

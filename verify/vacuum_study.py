@@ -4,7 +4,7 @@
 ``SERIES`` (n layers, vacuum p, w_max) under each model of ``MODELS`` (loading only, 2 mm
 elements, one process) and writes ``verify.vacuum_models.CSV_NAME`` (one row per checkpoint
 deflection: the load and the rise of the top face, from which the tangential dead load's
-resultant p * rise follows) and its record ``JSON_NAME`` (provenance, per-series status and
+resultant p * rise follows) and its record ``JSON_NAME`` (provenance, per-run status and
 cost, the CSV's sha256). Every model is solved at the same checkpoints, so the curves compare
 point by point. A series that stops (no convergence, or over ``--series-seconds``) is stored
 up to where it got, with the reason. The report reads the files: ``verify.vacuum_models``.
@@ -25,8 +25,7 @@ import numpy as np
 
 from analytic.specimen import Specimen, preset
 
-from .io import write_json
-from .vacuum_models import CSV_NAME, JSON_NAME, MODELS, PER_LAYER, write_rows
+from .vacuum_models import MODELS, PER_LAYER, write_study
 
 ELEMENT_LENGTH = 2.0  # mm: the study compares models on one mesh; 1 mm costs ~2x
 
@@ -145,12 +144,10 @@ def run(out: Path, series: Sequence[Series], limit: float, echo: Any = print) ->
             runs.append({"n_layers": s.n_layers, "pressure_kPa": s.pressure_kpa, "model": model})
             runs[-1] |= status
             echo(f"n = {s.n_layers}, p = {s.pressure_kpa:g} kPa, {model}: {status}")
-    out.mkdir(parents=True, exist_ok=True)
-    checksum = write_rows(out / CSV_NAME, rows)
-    record = {
+    provenance = {
         "what": "the paper's specimen (paper-n20 with n and p varied) under each vacuum model, "
         "loading only, at common checkpoint deflections",
-        "models": list(MODELS) + [PER_LAYER],
+        "models": [*MODELS, PER_LAYER],
         "specimen": preset("paper-n20").as_dict(),
         "mesh": {"element_length": ELEMENT_LENGTH, "elements_per_layer": 1},
         "settings": SolverSettings().as_dict(),
@@ -158,13 +155,11 @@ def run(out: Path, series: Sequence[Series], limit: float, echo: Any = print) ->
             {"n_layers": s.n_layers, "pressure_kPa": s.pressure_kpa, "w_max": s.w_max}
             for s in series
         ],
-        "runs": runs,
-        "checksums": {CSV_NAME: checksum},
         "software": software_versions(),
         "revision": code_revision(),
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
-    write_json(out / JSON_NAME, record)
+    write_study(out, rows, runs, provenance)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
