@@ -53,6 +53,8 @@ BAD = [
     (["--pressure", "nan"], "pressure"),
     (["--element-length", "0"], "element_length"),
     (["--refined-length", "2", "--element-length", "1"], "refined_length"),
+    (["--vacuum", "dead load"], "--vacuum"),
+    (["--vacuum", "FOLLOWER"], "--vacuum"),
 ]
 
 

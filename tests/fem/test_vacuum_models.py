@@ -84,3 +84,22 @@ def test_outer_dead_load_couples_frictionless_layers():
     per_layer = Loading(follower=False, end_tension=True)
     assert _stiffness(s, per_layer, 0.01) / K_free == pytest.approx(1.0, abs=0.01)
     assert _stiffness(s, Loading.of("dead_end_tension"), 0.01) / K_free > 3.0
+
+
+def test_the_solve_command_runs_the_named_model_and_records_it(tmp_path):
+    """``layerjam solve --vacuum``: the model is solved (a solid beam at 68 kPa: the dead
+    load's load is below the follower's) and named in run.json."""
+    import json
+
+    from fem import cli
+
+    common = ["--n-layers", "1", "--thickness", "0.4", "--span", "40", "--overhang", "10"]
+    common += ["--pressure", "0.068", "--w-max", "0.004", "--no-unload", "--quiet"]
+    F = {}
+    for model in ("follower", "dead"):
+        out = tmp_path / model
+        assert cli.main([*common, "--vacuum", model, "--out", str(out)]) == 0
+        assert json.loads((out / "run.json").read_text())["vacuum"] == model
+        last = (out / "curve.csv").read_text().strip().splitlines()[-1].split(",")
+        F[model] = float(last[3])  # step, phase, w_mm, F_N, ...
+    assert F["dead"] < 0.5 * F["follower"]
