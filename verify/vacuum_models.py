@@ -66,7 +66,7 @@ class Comparison:
     pressure_kpa: float
     model: str
     w0: float  # 2 F0 / K0 [mm]
-    pre_slip: float | None  # max |F / F_follower - 1| at w <= W_PRE w0 (None: no such point)
+    pre_slip: tuple[float, float] | None  # (min, max) of F / F_follower at w <= W_PRE w0
     w_last: float  # the largest common deflection [mm]
     ratio_last: float  # F / F_follower there
     estimate_last: float | None  # 1 + the tangential-load estimate there (dead_end_tension)
@@ -240,7 +240,7 @@ def comparisons(study: Study) -> list[Comparison]:
             if not common:
                 continue
             ratio = {w: curve[model][w].force / follower[w].force for w in common}
-            pre = [abs(ratio[w] - 1) for w in common if w <= W_PRE * w0]
+            pre = [ratio[w] for w in common if w <= W_PRE * w0]
             last = common[-1]
             estimate = None
             if model == "dead_end_tension" and last > w0:
@@ -254,7 +254,7 @@ def comparisons(study: Study) -> list[Comparison]:
                     kpa,
                     model,
                     w0,
-                    max(pre) if pre else None,
+                    (min(pre), max(pre)) if pre else None,
                     last,
                     ratio[last],
                     estimate,
@@ -283,7 +283,7 @@ HEADER = (
     "p [kPa]",
     "model",
     "w0 [mm]",
-    f"pre-slip max |F/F_fol - 1| (w <= {W_PRE:g} w0)",
+    f"F/F_fol before slip (w <= {W_PRE:g} w0)",
     "w_last [mm]",
     "F/F_fol at w_last",
     "tangential-load estimate",
@@ -310,7 +310,7 @@ def intro() -> str:
 
 def summary(rows: Sequence[Comparison]) -> str:
     tension = [r for r in rows if r.model == "dead_end_tension"]
-    pre = [r.pre_slip for r in tension if r.pre_slip is not None]
+    pre = [abs(x - 1) for r in tension if r.pre_slip is not None for x in r.pre_slip]
     parts = []
     if pre:
         parts.append(f"dead_end_tension before slip: within {max(pre):.2g} of the follower load")
@@ -323,10 +323,11 @@ def summary(rows: Sequence[Comparison]) -> str:
         )
     dead = [r for r in rows if r.model == "dead" and r.pre_slip is not None]
     if dead:
-        soft = max(dead, key=lambda r: r.pre_slip or 0.0)
+        soft = min(dead, key=lambda r: r.pre_slip[0] if r.pre_slip else 1.0)
+        low = soft.pre_slip[0] if soft.pre_slip else 1.0
         parts.append(
-            f"dead: {1 - (soft.pre_slip or 0):.3g} x the follower load before slip at worst "
-            f"(n = {soft.n_layers}, {soft.pressure_kpa:g} kPa)"
+            f"dead: down to {low:.3g} x the follower load before slip "
+            f"(n = {soft.n_layers}, {soft.pressure_kpa:g} kPa; < 0: the stack buckles)"
         )
     return "; ".join(parts) + "." if parts else "No comparison."
 
@@ -338,7 +339,7 @@ def _cells(r: Comparison) -> list[str]:
         f"{r.pressure_kpa:g}",
         r.model,
         _g(r.w0),
-        _g(r.pre_slip),
+        _range(r.pre_slip),
         _g(r.w_last),
         _g(r.ratio_last, 4),
         _g(r.estimate_last, 4),
@@ -372,6 +373,13 @@ def html_vacuum(found: Found) -> list[str]:
     parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in HEADER) + "</tr>")
     parts += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in _cells(r)) + "</tr>" for r in rows]
     return parts + ["</table>", f"<p>{e(summary(rows))}</p>"]
+
+
+def _range(x: tuple[float, float] | None) -> str:
+    if x is None:
+        return "-"
+    lo, hi = (f"{v:.5g}" for v in x)
+    return lo if lo == hi else f"{lo} - {hi}"
 
 
 def _g(x: float | None, digits: int = 3) -> str:

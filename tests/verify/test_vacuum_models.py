@@ -70,9 +70,9 @@ def test_the_comparison_of_a_good_study(tmp_path):
     by_model = {c.model: c for c in comparisons(study)}
     tension, dead = by_model["dead_end_tension"], by_model["dead"]
     assert tension.w0 == pytest.approx(1.79, abs=0.01)
-    assert tension.pre_slip == pytest.approx(0.004)  # the points at w <= w0 / 2 only
+    assert tension.pre_slip == pytest.approx((1.004, 1.004))  # the points at w <= w0 / 2 only
     assert tension.ratio_last == pytest.approx(1.09) and tension.w_last == 3.0
-    assert dead.pre_slip == pytest.approx(0.2) and dead.estimate_last is None
+    assert dead.pre_slip == pytest.approx((0.8, 0.8)) and dead.estimate_last is None
     assert not dead.completed and dead.stopped == "x"
     assert ratio_at(study, N, KPA, "dead_end_tension", 2.0) == pytest.approx(1.09)
     assert ratio_at(study, N, KPA, "dead_end_tension", 1.5) is None
@@ -166,7 +166,7 @@ def test_the_report_shows_the_section_after_the_strategies(tmp_path):
     md, page = (out / "summary.md").read_text(), (out / "index.html").read_text()
     assert "[Vacuum load models](#vacuum-load-models)" in md
     assert md.index("## Vacuum load models") < md.index("## Cases")
-    assert "| 20 | 68 | dead_end_tension | 1.79 | 0.004 | 3 | 1.09 |" in md
+    assert "| 20 | 68 | dead_end_tension | 1.79 | 1.004 | 3 | 1.09 |" in md
     assert "<a href='#vacuum-load-models'>Vacuum load models</a>" in page
     assert page.index("<h2 id='vacuum-load-models'>") < page.index("<h2 id='cases'>")
-    assert "<td>dead_end_tension</td><td>1.79</td><td>0.004</td>" in page
+    assert "<td>dead_end_tension</td><td>1.79</td><td>1.004</td>" in page
