@@ -179,6 +179,9 @@ class StackProblem:
         self._tangent_pattern = TangentPattern.of(self.pairs, self.n_dofs)
         self._A0 = self._constant_part(vacuum_tangent)
         self.boundary = self.configuration.boundary_dofs(self.V, self.coords, stack.facet_tags)
+        # a fixture in contact with the stack (``fem.rollers``); None: the fixture is dofs only
+        contact = getattr(self.configuration, "fixture_contact", None)
+        self.fixture = contact(self.V, self.coords, stack.facet_tags, degree) if contact else None
         # per pair 0 stick, 1 slip, 2 open, as the last Jacobian linearised it
         self.last_status = np.zeros(self.pairs.size, dtype=np.int64)
 
@@ -273,6 +276,8 @@ class StackProblem:
         fem_petsc.assemble_vector(self._b, self._R)
         self._b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         bulk = self._b.array[: self.n_dofs].copy()
+        if self.fixture is not None:
+            bulk += self.fixture.residual(u, self.n_dofs)
 
         def with_interfaces(local: np.ndarray) -> np.ndarray:
             return bulk + assemble_residual(self.pairs, local, self.n_dofs)
@@ -306,6 +311,8 @@ class StackProblem:
                 pattern.values(response.tangent),
                 addv=PETSc.InsertMode.ADD_VALUES,
             )
+        if self.fixture is not None:
+            _add_node_blocks(A, *self.fixture.tangent_blocks(u))
         A.assemble()
         return A
 
@@ -328,6 +335,13 @@ class StackProblem:
         spec = self.specimen
         floor = 1e-9 * spec.youngs_modulus * spec.thickness**2 / spec.span
         return max(float(fp), floor)
+
+
+def _add_node_blocks(A: PETSc.Mat, nodes: np.ndarray, blocks: np.ndarray) -> None:
+    """Add (k, 2, 2) blocks at the dofs (2i, 2i+1) of ``nodes`` (a fixture's contact)."""
+    for i, block in zip(nodes, blocks, strict=True):
+        dofs = np.array([2 * i, 2 * i + 1], dtype=np.int32)
+        A.setValues(dofs, dofs, block.ravel(), addv=PETSc.InsertMode.ADD_VALUES)
 
 
 def _constant_tangent(form: Any) -> CSR:

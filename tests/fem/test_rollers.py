@@ -1,0 +1,100 @@
+"""Rigid roller supports (``fem.rollers``): the analytic gap and its tangent against finite
+differences, and a single layer on rollers against beam theory with the support at the contact
+point."""
+
+import numpy as np
+import pytest
+
+from analytic.specimen import Specimen
+from fem.rollers import CircleContact, RigidCircle, RollerBending
+
+
+def test_gap_and_normal_against_finite_differences():
+    circle = RigidCircle((20.0, -5.0), 5.0)
+    rng = np.random.default_rng(0)
+    x = np.c_[20.0 + rng.uniform(-2, 2, 20), rng.uniform(-0.3, 0.2, 20)]
+    g, n, r = circle.gap(x)
+    assert np.allclose(r, np.hypot(x[:, 0] - 20.0, x[:, 1] + 5.0))
+    assert np.allclose(np.linalg.norm(n, axis=1), 1.0)
+    h = 1e-7
+    for j in range(2):
+        e = np.zeros(2)
+        e[j] = h
+        dg = (circle.gap(x + e)[0] - circle.gap(x - e)[0]) / (2 * h)
+        assert np.allclose(dg, n[:, j], atol=1e-7)  # grad g = n
+        dn = (circle.gap(x + e)[1] - circle.gap(x - e)[1]) / (2 * h)
+        want = (np.eye(2)[j][None, :] - n[:, j : j + 1] * n) / r[:, None]  # (I - n n) / r
+        assert np.allclose(dn, want, atol=1e-6)
+
+
+def test_contact_tangent_against_finite_differences():
+    """dR/du of the nodes in contact, including the normal's rotation (the g/r term)."""
+    circle = RigidCircle((0.0, -5.0), 5.0)
+    X = np.c_[np.linspace(-0.5, 0.5, 9), np.zeros(9)]
+    contact = CircleContact(circle, np.arange(9), X, np.full(9, 0.25), k_normal=1e3)
+    rng = np.random.default_rng(1)
+    u = np.zeros(18)
+    u[1::2] = -0.05 + 0.01 * rng.standard_normal(9)  # pressed in
+    u[0::2] = 0.02 * rng.standard_normal(9)
+    nodes, blocks = contact.tangent_blocks(u)
+    assert nodes.size == 9  # all in contact
+    h = 1e-7
+    for k, i in enumerate(nodes):
+        for j in range(2):
+            e = np.zeros(18)
+            e[2 * i + j] = h
+            dR = (contact.residual(u + e, 18) - contact.residual(u - e, 18)) / (2 * h)
+            assert np.allclose(dR[2 * i : 2 * i + 2], blocks[k][:, j], rtol=1e-6, atol=1e-6)
+            others = np.delete(dR, [2 * i, 2 * i + 1])
+            assert np.allclose(others, 0.0)
+    # the reaction is the sum of the forces on the stack, upward
+    assert contact.reaction(u)[1] == pytest.approx(-contact.residual(u, 18)[1::2].sum())
+    assert contact.reaction(u)[1] > 0
+
+
+def test_bad_radius_is_refused():
+    with pytest.raises(ValueError, match="radius"):
+        RollerBending(Specimen(), radius=0.0)
+
+
+def _beam_on_rollers(w, radius, EI, L, H):
+    """Total load F(w) [N] of a beam on two rollers: the reaction acts at the contact point,
+    where the beam's slope theta = F L_e^2 / 16 EI meets the circle, on the line through the
+    neutral axis: span L_e = L - 2 (R + H/2) sin(theta); w = F L_e^3 / 48 EI + (R + H/2)
+    (1 - cos(theta)) (the contact point drops)."""
+    a = radius + H / 2
+    F = 48 * EI * w / L**3
+    for _ in range(100):
+        theta = 0.0
+        for _ in range(50):
+            span = L - 2 * a * np.sin(theta)
+            theta = F * span**2 / (16 * EI)
+        F *= w / (F * span**3 / (48 * EI) + a * (1 - np.cos(theta)))
+    return F
+
+
+def test_single_layer_on_rollers_is_the_beam_with_the_support_at_the_contact_point():
+    """H = 0.4 mm, L = 40 mm, R = 10 mm: the roller stiffens the beam by 4-9% at 0.5-1 mm
+    (the support moves in), and the FE follows the beam with the support at the contact point
+    within 1% (measured 0.25% and 0.44%; the point support: 0.999-1.001 K0)."""
+    from fem.path import LoadPath
+    from fem.settings import SolverSettings
+    from meshes import Resolution, build_stack
+
+    H, L, R = 0.4, 40.0, 10.0
+    spec = Specimen(n_layers=1, thickness=H, span=L, overhang=10.0, pressure=0.0068)
+    stack = build_stack(spec, Resolution(element_length=1.0, refined_length=0.05))
+    config = RollerBending(spec, radius=R)
+    path = LoadPath(stack, SolverSettings.from_flat(onset_resolution=0.0), configuration=config)
+    path.pressurise()
+    EI = spec.plane_strain_modulus * spec.width * H**3 / 12
+    for w in (0.5, 1.0):
+        path.advance(w, "load")
+        beam = _beam_on_rollers(w, R, EI, L, H)
+        point = 48 * EI * w / L**3
+        assert path.F / beam == pytest.approx(1.0, abs=0.01)
+        assert path.F / point > 1.03
+        # the reaction is the load's: F = 2 b x the roller's vertical force per unit width
+        assert 2 * spec.width * path.problem.fixture.reaction(path.u)[1] == pytest.approx(
+            path.F, rel=1e-6
+        )
