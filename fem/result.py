@@ -29,7 +29,8 @@ class FEResult:
     residual: np.ndarray  # |R_free| / force scale the step was accepted at
     rule: np.ndarray  # what accepted it: "rtol" or "stalled" (``fem.solver.NewtonSolver.solve``)
     # per step, the accepted attempt's relative residual after each iteration (the first
-    # before any correction) and the pairs that changed stick/slip/open status per iteration
+    # before any correction) and the pairs that changed stick/slip/open status per iteration;
+    # with a law with multipliers, the step's solves one after the other (one per update)
     residual_history: tuple[tuple[float, ...], ...]
     status_changes: tuple[tuple[int, ...], ...]
     work: np.ndarray
