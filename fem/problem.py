@@ -24,6 +24,7 @@ from petsc4py import PETSc
 from fem import bulk
 from fem.configuration import Configuration, ThreePointBending
 from fem.contact import ContactLaw, ContactLawFactory, slip_status
+from fem.fixture_law import FixtureLaw, fixture_history
 from fem.interface import NodePairs, TangentPattern, assemble_residual, pairs_from_lines
 from fem.laws import contact_law_factory
 from fem.settings import DEFAULT_SETTINGS, SolverSettings
@@ -182,6 +183,8 @@ class StackProblem:
         # a fixture in contact with the stack (``fem.rollers``); None: the fixture is dofs only
         contact = getattr(self.configuration, "fixture_contact", None)
         self.fixture = contact(self.V, self.coords, stack.facet_tags, degree) if contact else None
+        if self.fixture is not None:  # its history and energy go with the law's
+            self.law = FixtureLaw(self.law, self.fixture)
         # per pair 0 stick, 1 slip, 2 open, as the last Jacobian linearised it
         self.last_status = np.zeros(self.pairs.size, dtype=np.int64)
 
@@ -277,7 +280,7 @@ class StackProblem:
         self._b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         bulk = self._b.array[: self.n_dofs].copy()
         if self.fixture is not None:
-            bulk += self.fixture.residual(u, self.n_dofs)
+            bulk += self.fixture.residual(u, self.n_dofs, fixture_history(state))
 
         def with_interfaces(local: np.ndarray) -> np.ndarray:
             return bulk + assemble_residual(self.pairs, local, self.n_dofs)
@@ -312,7 +315,7 @@ class StackProblem:
                 addv=PETSc.InsertMode.ADD_VALUES,
             )
         if self.fixture is not None:
-            _add_node_blocks(A, *self.fixture.tangent_blocks(u))
+            _add_node_blocks(A, *self.fixture.tangent_blocks(u, fixture_history(state)))
         A.assemble()
         return A
 

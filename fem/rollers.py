@@ -9,8 +9,8 @@ layer's node at x = 0. The gap of a bottom-face node at its deformed position x 
 
 and the contact is a normal penalty on the nodes' tributary lengths w_i (per unit width):
 traction k_N max(-g, 0) along n, residual -w_i k_N max(-g, 0) n, tangent
-w_i k_N [n n^T + g (I - n n^T) / |x - c|] where g < 0. The roller is frictionless here (a
-roller that turns freely); friction with the roller needs a history and is not built yet.
+w_i k_N [n n^T + g (I - n n^T) / |x - c|] where g < 0. Friction with a fixed roller is
+Coulomb by return mapping on the arc coordinate s = R phi (``CircleContact``).
 """
 
 from __future__ import annotations
@@ -47,8 +47,28 @@ class RigidCircle:
 
 
 @dataclass(frozen=True)
+class ContactState:
+    """A contact evaluated at one displacement (per node; the trial of the return mapping)."""
+
+    gap: np.ndarray  # g [mm], < 0 in contact
+    normal: np.ndarray  # (m, 2) n, outward from the circle
+    tangent: np.ndarray  # (m, 2) t = dn/dphi, along the circle towards +x at its top
+    distance: np.ndarray  # |x - c| [mm]
+    pressure: np.ndarray  # t_N = k_N max(-g, 0) [MPa]
+    traction: np.ndarray  # tau [MPa]: the friction the stack exerts on the roller, along t
+    slip: np.ndarray  # bool: at the Coulomb limit
+    arc: np.ndarray  # s = R phi [mm], phi = atan2(d_x, d_y)
+
+
+@dataclass(frozen=True)
 class CircleContact:
-    """Frictionless penalty contact of nodes (dofs 2i, 2i+1) with a rigid circle."""
+    """Penalty contact of nodes (dofs 2i, 2i+1) with a fixed rigid circle, with Coulomb
+    friction ``friction`` (0: frictionless, no history) by return mapping.
+
+    History (``initial_history``): per node the arc coordinate s_p the node would sit at
+    without tangential traction; tau = k_T (s - s_p), limited to mu t_N. Forces on the stack:
+    w (t_N n - tau t); residual (internal - external) w (-t_N n + tau t).
+    """
 
     circle: RigidCircle
     nodes: np.ndarray  # (m,) node indices
@@ -56,46 +76,113 @@ class CircleContact:
     weight: np.ndarray  # (m,) tributary lengths [mm]
     k_normal: float  # [N/mm^3]
     seat: float = 0.0  # [mm] nodes closer than this count as touching in the tangent
+    friction: float = 0.0  # mu between the stack and the roller
+    k_tangent: float = 0.0  # [N/mm^3], with friction
 
     def positions(self, u: np.ndarray) -> np.ndarray:
         return self.X + np.c_[u[2 * self.nodes], u[2 * self.nodes + 1]]
 
+    def arc(self, x: np.ndarray) -> np.ndarray:
+        d = x - np.asarray(self.circle.center)[None, :]
+        return self.circle.radius * np.arctan2(d[:, 0], d[:, 1])
+
+    def initial_history(self) -> np.ndarray | None:
+        """s_p at the reference positions (no traction); None without friction."""
+        return self.arc(self.X) if self.friction > 0 else None
+
+    def state(self, u: np.ndarray, history: np.ndarray | None = None) -> ContactState:
+        x = self.positions(u)
+        g, n, r = self.circle.gap(x)
+        t = np.c_[n[:, 1], -n[:, 0]]
+        p = self.k_normal * np.maximum(-g, 0.0)
+        s = self.arc(x)
+        if history is None or self.friction <= 0:
+            zero = np.zeros_like(g)
+            return ContactState(g, n, t, r, p, zero, zero.astype(bool), s)
+        trial = np.where(g < 0, self.k_tangent * (s - history), 0.0)
+        limit = self.friction * p
+        slip = (g < 0) & (np.abs(trial) > limit)
+        tau = np.where(slip, np.sign(trial) * limit, trial)
+        return ContactState(g, n, t, r, p, tau, slip, s)
+
     def pressure(self, u: np.ndarray) -> np.ndarray:
         """Contact pressure per node [MPa] (>= 0)."""
-        g, _, _ = self.circle.gap(self.positions(u))
-        return self.k_normal * np.maximum(-g, 0.0)
+        return self.state(u).pressure
 
-    def residual(self, u: np.ndarray, n_dofs: int) -> np.ndarray:
+    def forces(self, u: np.ndarray, history: np.ndarray | None = None) -> np.ndarray:
+        """(m, 2) forces of the roller on the stack's nodes [N/mm of width]."""
+        c = self.state(u, history)
+        return self.weight[:, None] * (
+            c.pressure[:, None] * c.normal - c.traction[:, None] * c.tangent
+        )
+
+    def residual(self, u: np.ndarray, n_dofs: int, history: np.ndarray | None = None) -> np.ndarray:
         """The contact's share of R(u) (internal - external) [N/mm], all dofs."""
-        g, n, _ = self.circle.gap(self.positions(u))
-        f = (self.weight * self.k_normal * np.maximum(-g, 0.0))[:, None] * n  # on the stack
+        f = self.forces(u, history)
         out = np.zeros(n_dofs)
         np.add.at(out, 2 * self.nodes, -f[:, 0])
         np.add.at(out, 2 * self.nodes + 1, -f[:, 1])
         return out
 
-    def tangent_blocks(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def tangent_blocks(
+        self, u: np.ndarray, history: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(nodes, (k, 2, 2) dR/du blocks) of the nodes in contact or within ``seat`` of it.
 
         A seated node (0 <= g < seat: no force) gets SEAT_STIFFNESS x k_N w n n^T: before
         loading the roller is the stack's only vertical support, and the nodes at g = 0 (the
         reference state) must hold the vertical rigid mode; the share is small enough that
         the tangent's inconsistency does not slow Newton."""
-        g, n, r = self.circle.gap(self.positions(u))
-        on = g < self.seat
-        g, n, r = g[on], n[on], r[on]
-        nn = np.einsum("mi,mj->mij", n, n)
-        tt = np.eye(2)[None, :, :] - nn
+        c = self.state(u, history)
+        on = c.gap < self.seat
+        g, n, t, r = c.gap[on], c.normal[on], c.tangent[on], c.distance[on]
+        tau, slip = c.traction[on], c.slip[on]
+        outer = lambda a, b: np.einsum("mi,mj->mij", a, b)  # noqa: E731
+        nn, tt = outer(n, n), outer(t, t)
         touching = g < 0
-        k = self.weight[on] * self.k_normal * np.where(touching, 1.0, SEAT_STIFFNESS)
+        w = self.weight[on]
+        k = w * self.k_normal * np.where(touching, 1.0, SEAT_STIFFNESS)
         curvature = np.where(touching, g / r, 0.0)
         blocks = k[:, None, None] * (nn + curvature[:, None, None] * tt)
+        if history is not None and self.friction > 0:
+            # d(w tau t)/dx = w (t (x) dtau/dx - tau n (x) t / r)
+            stick = touching & ~slip
+            radius = self.circle.radius
+            dtau = np.where(
+                stick[:, None],
+                self.k_tangent * radius * t / r[:, None],
+                (np.sign(tau) * self.friction * self.k_normal)[:, None] * -n,
+            )
+            dtau = np.where(touching[:, None], dtau, 0.0)
+            blocks = blocks + w[:, None, None] * (
+                outer(t, dtau) - (tau / r)[:, None, None] * outer(n, t)
+            )
         return self.nodes[on], blocks
 
-    def reaction(self, u: np.ndarray) -> np.ndarray:
+    def update(self, u: np.ndarray, history: np.ndarray | None) -> tuple[Any, float]:
+        """The history after a converged step at ``u`` and the work friction dissipated in it
+        [N mm/mm]; a node out of contact starts again without traction."""
+        if history is None or self.friction <= 0:
+            return history, 0.0
+        c = self.state(u, history)
+        new = np.where(c.slip, c.arc - c.traction / self.k_tangent, history)
+        new = np.where(c.gap < 0, new, c.arc)
+        dissipated = float(
+            np.sum(self.weight * np.abs(c.traction) * np.abs(new - history) * c.slip)
+        )
+        return new, dissipated
+
+    def stored_energy(self, u: np.ndarray, history: np.ndarray | None = None) -> float:
+        """Energy of the penalty springs [N mm/mm]."""
+        c = self.state(u, history)
+        springs = c.pressure**2 / (2 * self.k_normal)
+        if history is not None and self.friction > 0:
+            springs = springs + c.traction**2 / (2 * self.k_tangent)
+        return float(np.sum(self.weight * springs))
+
+    def reaction(self, u: np.ndarray, history: np.ndarray | None = None) -> np.ndarray:
         """The force the circle exerts on the stack (x, y) [N/mm of width]."""
-        g, n, _ = self.circle.gap(self.positions(u))
-        return ((self.weight * self.k_normal * np.maximum(-g, 0.0))[:, None] * n).sum(axis=0)
+        return self.forces(u, history).sum(axis=0)
 
 
 @dataclass(frozen=True)
@@ -104,20 +191,27 @@ class RollerBending:
 
     As ``ThreePointBending`` (u_x = 0 on the symmetry edge, u_y = -w at the top layer's node at
     x = 0, the total load F = 2 x reaction x b), but the bottom layer rests on the roller
-    (``CircleContact`` on its bottom face) instead of a held node. ``k_normal`` None: the
-    interfaces' normal penalty (``ContactSettings.k_normal``).
+    (``CircleContact`` on its bottom face) instead of a held node, with Coulomb ``friction``
+    (its history goes with the law's: ``fem.fixture_law``). ``k_normal``/``k_tangent`` None:
+    the interfaces' penalties (``ContactSettings``).
     """
 
     specimen: Specimen
     radius: float = DEFAULT_RADIUS
+    friction: float = 0.0  # mu stack-roller; 0: the paper's rollers turn freely (Section 3)
     k_normal: float | None = None
+    k_tangent: float | None = None
     name: str = "roller_bending"
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.radius) and self.radius > 0):
             raise ValueError(f"roller radius must be a finite length > 0 mm, got {self.radius!r}")
-        if self.k_normal is not None and not (np.isfinite(self.k_normal) and self.k_normal > 0):
-            raise ValueError(f"roller k_normal must be > 0, got {self.k_normal!r}")
+        if not (np.isfinite(self.friction) and self.friction >= 0):
+            raise ValueError(f"roller friction must be a finite number >= 0, got {self.friction!r}")
+        for name in ("k_normal", "k_tangent"):
+            k = getattr(self, name)
+            if k is not None and not (np.isfinite(k) and k > 0):
+                raise ValueError(f"roller {name} must be > 0, got {k!r}")
 
     @property
     def circle(self) -> RigidCircle:
@@ -154,6 +248,10 @@ class RollerBending:
 
         bottom = np.asarray(fem.locate_dofs_topological(V, 1, facet_tags.find(tags.BOTTOM)))
         line = pairs_from_lines([bottom], [bottom], coords, degree)  # one side: its weights
-        k = ContactSettings().k_normal if self.k_normal is None else self.k_normal
+        default = ContactSettings()
+        k_n = default.k_normal if self.k_normal is None else self.k_normal
+        k_t = default.k_tangent if self.k_tangent is None else self.k_tangent
         seat = SEAT * self.specimen.thickness
-        return CircleContact(self.circle, line.lower, line.X, line.weight, k, seat)
+        return CircleContact(
+            self.circle, line.lower, line.X, line.weight, k_n, seat, self.friction, k_t
+        )

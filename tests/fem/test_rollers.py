@@ -27,29 +27,62 @@ def test_gap_and_normal_against_finite_differences():
         assert np.allclose(dn, want, atol=1e-6)
 
 
-def test_contact_tangent_against_finite_differences():
-    """dR/du of the nodes in contact, including the normal's rotation (the g/r term)."""
+def _pressed(friction=0.0, shift=0.0):
+    """Nine nodes pressed into a circle of R = 5 mm (all in contact); ``shift`` slides them
+    along x from where the history says they stuck."""
     circle = RigidCircle((0.0, -5.0), 5.0)
     X = np.c_[np.linspace(-0.5, 0.5, 9), np.zeros(9)]
-    contact = CircleContact(circle, np.arange(9), X, np.full(9, 0.25), k_normal=1e3)
+    contact = CircleContact(
+        circle, np.arange(9), X, np.full(9, 0.25), 1e3, friction=friction, k_tangent=1e3
+    )
     rng = np.random.default_rng(1)
     u = np.zeros(18)
-    u[1::2] = -0.05 + 0.01 * rng.standard_normal(9)  # pressed in
-    u[0::2] = 0.02 * rng.standard_normal(9)
-    nodes, blocks = contact.tangent_blocks(u)
+    u[1::2] = -0.05 + 0.01 * rng.standard_normal(9)
+    u[0::2] = 0.02 * rng.standard_normal(9) + shift
+    history = contact.initial_history()
+    return contact, u, history
+
+
+@pytest.mark.parametrize(
+    ("friction", "shift", "slipping"),
+    [(0.0, 0.0, 0), (0.5, 0.0, 0), (0.5, 0.05, 9)],
+    ids=["frictionless", "stick", "slip"],
+)
+def test_contact_tangent_against_finite_differences(friction, shift, slipping):
+    """dR/du of the nodes in contact: the normal's rotation (g/r), and with friction the
+    stick (k_T ds/dx) or slip (mu dt_N/dx) branch and the rotation of t."""
+    contact, u, history = _pressed(friction, shift)
+    nodes, blocks = contact.tangent_blocks(u, history)
     assert nodes.size == 9  # all in contact
+    assert int(contact.state(u, history).slip.sum()) == slipping
     h = 1e-7
     for k, i in enumerate(nodes):
         for j in range(2):
             e = np.zeros(18)
             e[2 * i + j] = h
-            dR = (contact.residual(u + e, 18) - contact.residual(u - e, 18)) / (2 * h)
+            R = [contact.residual(u + sign * e, 18, history) for sign in (1, -1)]
+            dR = (R[0] - R[1]) / (2 * h)
             assert np.allclose(dR[2 * i : 2 * i + 2], blocks[k][:, j], rtol=1e-6, atol=1e-6)
-            others = np.delete(dR, [2 * i, 2 * i + 1])
-            assert np.allclose(others, 0.0)
+            assert np.allclose(np.delete(dR, [2 * i, 2 * i + 1]), 0.0)
     # the reaction is the sum of the forces on the stack, upward
-    assert contact.reaction(u)[1] == pytest.approx(-contact.residual(u, 18)[1::2].sum())
-    assert contact.reaction(u)[1] > 0
+    assert contact.reaction(u, history)[1] == pytest.approx(
+        -contact.residual(u, 18, history)[1::2].sum()
+    )
+    assert contact.reaction(u, history)[1] > 0
+
+
+def test_friction_limits_the_traction_and_its_update_dissipates():
+    contact, u, history = _pressed(0.5, 0.05)
+    c = contact.state(u, history)
+    assert np.allclose(np.abs(c.traction), 0.5 * c.pressure)  # at the Coulomb limit
+    assert np.all(c.traction > 0)  # the stack moved towards +x: friction on it towards -x
+    assert contact.forces(u, history)[:, 0].sum() < 0
+    new, dissipated = contact.update(u, history)
+    assert dissipated > 0
+    after = contact.state(u, new)
+    assert np.allclose(after.traction, c.traction) and not after.slip.any()  # on the limit
+    same, nothing = contact.update(u, new)
+    assert nothing == 0.0 and np.allclose(same, new)
 
 
 def test_bad_radius_is_refused():
@@ -98,3 +131,31 @@ def test_single_layer_on_rollers_is_the_beam_with_the_support_at_the_contact_poi
         assert 2 * spec.width * path.problem.fixture.reaction(path.u)[1] == pytest.approx(
             path.F, rel=1e-6
         )
+
+
+def test_roller_friction_acts_at_the_coulomb_limit_and_dissipates():
+    """mu = 0.3 on the roller (R = 10 mm, single layer to 1 mm): the bottom face slides over
+    the roller with tau = mu t_N, the load is above the frictionless one (measured +1.3%), the
+    friction dissipates, and work = stored + dissipated holds within 0.5% of the work."""
+    from fem.path import LoadPath
+    from fem.settings import SolverSettings
+    from meshes import Resolution, build_stack
+
+    spec = Specimen(n_layers=1, thickness=0.4, span=40.0, overhang=10.0, pressure=0.0068)
+    stack = build_stack(spec, Resolution(element_length=1.0, refined_length=0.05))
+    F = {}
+    for mu in (0.0, 0.3):
+        config = RollerBending(spec, radius=10.0, friction=mu)
+        settings = SolverSettings.from_flat(onset_resolution=0.0)
+        path = LoadPath(stack, settings, configuration=config)
+        path.pressurise()
+        path.advance(1.0, "load")
+        F[mu] = path.F
+        r = path.result()
+        assert np.abs(r.energy_balance_error()).max() <= 5e-3 * r.work[-1]
+    c = path.problem.fixture
+    s = c.state(path.u, path.state.fixture)
+    on = s.gap < 0
+    assert on.any() and np.allclose(np.abs(s.traction[on]), 0.3 * s.pressure[on], rtol=1e-6)
+    assert r.dissipation[-1] > 0
+    assert F[0.3] > 1.005 * F[0.0]
