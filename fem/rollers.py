@@ -180,6 +180,20 @@ class CircleContact:
             springs = springs + c.traction**2 / (2 * self.k_tangent)
         return float(np.sum(self.weight * springs))
 
+    def fields(self, u: np.ndarray, history: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """The support's contact along the bottom face, per node sorted by x: reference and
+        deformed x [mm], contact pressure t_N and friction tau [MPa], tributary length [mm]."""
+        c = self.state(u, history)
+        order = np.argsort(self.X[:, 0], kind="stable")
+        x = self.positions(u)[:, 0]
+        return {
+            "X": self.X[order, 0],
+            "x": x[order],
+            "pressure": c.pressure[order],
+            "traction": c.traction[order],
+            "weight": self.weight[order],
+        }
+
     def reaction(self, u: np.ndarray, history: np.ndarray | None = None) -> np.ndarray:
         """The force the circle exerts on the stack (x, y) [N/mm of width]."""
         return self.forces(u, history).sum(axis=0)

@@ -90,11 +90,11 @@ def test_bad_radius_is_refused():
         RollerBending(Specimen(), radius=0.0)
 
 
-def _beam_on_rollers(w, radius, EI, L, H):
+def _beam_on_rollers(w, radius, EI, L, H, slope=False):
     """Total load F(w) [N] of a beam on two rollers: the reaction acts at the contact point,
     where the beam's slope theta = F L_e^2 / 16 EI meets the circle, on the line through the
     neutral axis: span L_e = L - 2 (R + H/2) sin(theta); w = F L_e^3 / 48 EI + (R + H/2)
-    (1 - cos(theta)) (the contact point drops)."""
+    (1 - cos(theta)) (the contact point drops). ``slope``: theta instead of F."""
     a = radius + H / 2
     F = 48 * EI * w / L**3
     for _ in range(100):
@@ -103,13 +103,15 @@ def _beam_on_rollers(w, radius, EI, L, H):
             span = L - 2 * a * np.sin(theta)
             theta = F * span**2 / (16 * EI)
         F *= w / (F * span**3 / (48 * EI) + a * (1 - np.cos(theta)))
-    return F
+    return theta if slope else F
 
 
 def test_single_layer_on_rollers_is_the_beam_with_the_support_at_the_contact_point():
     """H = 0.4 mm, L = 40 mm, R = 10 mm: the roller stiffens the beam by 4-9% at 0.5-1 mm
     (the support moves in), and the FE follows the beam with the support at the contact point
-    within 1% (measured 0.25% and 0.44%; the point support: 0.999-1.001 K0)."""
+    within 1% (measured 0.25% and 0.44%; the point support: 0.999-1.001 K0); the contact
+    pressure's centre is at the theory's contact point L/2 - R sin(theta) (measured within 0.006
+    and 0.031 mm, nodes every 0.025 mm)."""
     from fem.path import LoadPath
     from fem.settings import SolverSettings
     from meshes import Resolution, build_stack
@@ -128,9 +130,16 @@ def test_single_layer_on_rollers_is_the_beam_with_the_support_at_the_contact_poi
         assert path.F / beam == pytest.approx(1.0, abs=0.01)
         assert path.F / point > 1.03
         # the reaction is the load's: F = 2 b x the roller's vertical force per unit width
-        assert 2 * spec.width * path.problem.fixture.reaction(path.u)[1] == pytest.approx(
-            path.F, rel=1e-6
-        )
+        contact = path.problem.fixture
+        assert 2 * spec.width * contact.reaction(path.u)[1] == pytest.approx(path.F, rel=1e-6)
+        # the pressure distribution: a patch inside the span, at the contact point
+        f = contact.fields(path.u)
+        touching = f["pressure"] > 0
+        centre = np.sum((f["pressure"] * f["weight"] * f["x"])[touching])
+        centre /= np.sum((f["pressure"] * f["weight"])[touching])
+        theta = _beam_on_rollers(w, R, EI, L, H, slope=True)
+        assert centre == pytest.approx(0.5 * L - R * np.sin(theta), abs=0.05)
+        assert centre < 0.5 * L - 0.5 * R * np.sin(theta)  # well inside the span
 
 
 def test_roller_friction_acts_at_the_coulomb_limit_and_dissipates():
