@@ -40,6 +40,7 @@ KNOWN = (*MODELS, PER_LAYER)
 COLUMNS = ("n_layers", "pressure_kPa", "model", "w_mm", "F_N", "top_rise_mm")
 NUMBERS = ("pressure_kPa", "w_mm", "F_N", "top_rise_mm")
 W_PRE = 0.5  # the pre-slip comparison: checkpoints at w <= W_PRE w0
+STOP_CHARS = 60  # a stopped run's reason in the table, cut to this length
 ANCHOR = "vacuum-load-models"
 TITLE = "Vacuum load models"
 
@@ -321,19 +322,19 @@ def summary(rows: Sequence[Comparison]) -> str:
             f"after slip up to {worst.ratio_last:.3g} x the follower load "
             f"(n = {worst.n_layers}, {worst.pressure_kpa:g} kPa, w = {worst.w_last:g} mm)"
         )
-    dead = [r for r in rows if r.model == "dead" and r.pre_slip is not None]
+    dead = [r.pre_slip for r in rows if r.model == "dead" and r.pre_slip is not None]
     if dead:
-        soft = min(dead, key=lambda r: r.pre_slip[0] if r.pre_slip else 1.0)
-        low = soft.pre_slip[0] if soft.pre_slip else 1.0
+        low, high = min(x[0] for x in dead), max(x[1] for x in dead)
         parts.append(
-            f"dead: down to {low:.3g} x the follower load before slip "
-            f"(n = {soft.n_layers}, {soft.pressure_kpa:g} kPa; < 0: the stack buckles)"
+            f"dead: {low:.3g} to {high:.3g} x the follower load before slip (outside 0-1 where "
+            "its compression 2 p H exceeds the stack's buckling load)"
         )
     return "; ".join(parts) + "." if parts else "No comparison."
 
 
 def _cells(r: Comparison) -> list[str]:
-    run = "completed" if r.completed else f"stopped: {r.stopped or '?'}"
+    stop = r.stopped if len(r.stopped) <= STOP_CHARS else r.stopped[: STOP_CHARS - 3] + "..."
+    run = "completed" if r.completed else f"stopped: {stop or '?'}"
     return [
         str(r.n_layers),
         f"{r.pressure_kpa:g}",

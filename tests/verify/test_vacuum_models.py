@@ -170,3 +170,31 @@ def test_the_report_shows_the_section_after_the_strategies(tmp_path):
     assert "<a href='#vacuum-load-models'>Vacuum load models</a>" in page
     assert page.index("<h2 id='vacuum-load-models'>") < page.index("<h2 id='cases'>")
     assert "<td>dead_end_tension</td><td>1.79</td><td>1.004</td>" in page
+
+
+def test_the_stored_study_is_whole_and_states_the_finding():
+    """reference/vacuum_models: read whole; dead_end_tension agrees with the follower model
+    before slip on every specimen (within 1e-3); the control (the dead load per layer) agrees
+    after slip too; at n = 20, 68 kPa the excess after slip is the tangential-load estimate's
+    (within 2% of F at 3-4 mm)."""
+    from verify.report import REFERENCE_DIR
+
+    study = read_study(REFERENCE_DIR / FOLDER)
+    assert isinstance(study, Study), study
+    rows = comparisons(study)
+    tension = [r for r in rows if r.model == "dead_end_tension"]
+    assert len(tension) == 6 and all(r.pre_slip is not None for r in tension)
+    assert all(abs(x - 1) < 1e-3 for r in tension for x in r.pre_slip)
+    control = [r for r in rows if r.model == "dead_end_tension_per_layer"]
+    assert control and all(abs(r.ratio_last - 1) < 1e-3 for r in control)
+    s = specimen_of(20, 68.0)
+    for w in (3.0, 3.5, 4.0):
+        ratio = ratio_at(study, 20, 68.0, "dead_end_tension", w)
+        assert ratio is not None and ratio > 1.1
+        point = {
+            p.model: p for p in study.points if (p.n_layers, p.pressure_kpa, p.w) == (20, 68.0, w)
+        }
+        estimate = 1 + tangential_estimate(
+            s, w, point["follower"].force, point["dead_end_tension"].top_rise
+        )
+        assert ratio == pytest.approx(estimate, abs=0.02)
