@@ -5,6 +5,8 @@ in every step, and the one driven dof whose prescribed displacement is the defle
 how the model's reaction at the driven dof becomes the reported load, and which interface pairs
 count for the slip fractions. ``StackProblem`` and ``LoadPath`` ask it and nothing else about
 the fixture, so a cantilever or roller supports are a second class beside ``ThreePointBending``.
+A configuration may also have ``fixture_contact(V, coords, facet_tags, degree)``: a fixture in
+contact with the stack whose residual and tangent ``StackProblem`` adds (``fem.rollers``).
 """
 
 from __future__ import annotations
