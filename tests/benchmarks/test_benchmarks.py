@@ -98,3 +98,21 @@ def test_the_deep_slip_benchmark_runs_a_cycle_and_stops_at_its_budget():
     assert stopped["outcome"].startswith("budget at w = ") and stopped["steps"] == 1
     assert bench._setting("k_tangent=3000") == ("k_tangent", 3000)
     assert bench._setting("line_search=false") == ("line_search", False)
+
+
+def test_consistent_formulation_compares_runs_at_the_same_checkpoints():
+    """The first run is the reference (zero deviation); every run goes through the same
+    loading and unloading deflections, so a second law's deviation is finite and small."""
+    bench = _load("consistent_formulation")
+    assert bench.parse_run("penalty,1e5,3e3") == ("penalty", 1e5, 3e3)
+    from analytic.specimen import Specimen
+
+    tiny = bench.DeepSlipCase(
+        "tiny", Specimen(n_layers=2, span=20.0, overhang=2.0, pressure=0.0068), 2.0, 0.3
+    )
+    rows = bench.compare_case(tiny, ["augmented_lagrange,1e6,1e4", "penalty,1e5,3e3"], 3)
+    ref, soft = rows
+    assert ref["outcome"] == soft["outcome"] == "done"
+    assert ref["loading_dev"] == ref["unloading_dev"] == 0.0
+    assert 0.0 < soft["loading_dev"] < 1e-2 and 0.0 < soft["unloading_dev"] < 1e-2
+    assert soft["iterations_accepted"] <= soft["iterations_all"]
