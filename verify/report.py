@@ -24,9 +24,10 @@ from .records import CaseRecord, CheckRecord
 from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
 from .studies import AXIS, Study
 from .vacuum_models import ANCHOR as VACUUM_ANCHOR
+from .vacuum_models import FIGURE as VACUUM_FIGURE
 from .vacuum_models import FOLDER as VACUUM_FOLDER
 from .vacuum_models import TITLE as VACUUM_TITLE
-from .vacuum_models import html_vacuum, markdown_vacuum, read_study
+from .vacuum_models import html_vacuum, markdown_vacuum, read_study, write_figure
 
 REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 
@@ -344,7 +345,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     if studies:
         out += ['<a id="studies"></a>', ""]
     out += markdown_studies(studies, out_dir) + markdown_strategies(strategies)
-    out += markdown_vacuum(vacuum)
+    out += markdown_vacuum(vacuum, VACUUM_FIGURE if (out_dir / VACUUM_FIGURE).is_file() else None)
     out += [
         '<a id="cases"></a>',
         "",
@@ -483,7 +484,7 @@ def html_page(content: ReportContent, out: Path) -> str:
         parts += html_overview(overview, link=anchor)
     if studies:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
-    parts += html_strategies(strategies) + html_vacuum(vacuum)
+    parts += html_strategies(strategies) + html_vacuum(vacuum, _img(out / VACUUM_FIGURE))
     parts.append("<h2 id='cases'>Cases</h2>")
     parts.append(
         "<table><tr><th>case</th><th>study</th><th>status</th><th>time [s]</th>"
@@ -532,6 +533,9 @@ def html_page(content: ReportContent, out: Path) -> str:
 
 def write_report(out: Path, content: ReportContent) -> bool:
     """Write summary.md and index.html into ``out``; return the verdict."""
+    figure = write_figure(read_study(content.reference_dir / VACUUM_FOLDER), out / VACUUM_FIGURE)
+    if figure is None:  # no stale figure of an earlier study
+        (out / VACUUM_FIGURE).unlink(missing_ok=True)
     atomic_write_text(out / "summary.md", markdown(content, out))
     atomic_write_text(out / "index.html", html_page(content, out))
     return verdict(content.records)

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from analytic.specimen import Specimen, SpecimenError, preset
 
 from .io import write_csv, write_json
@@ -43,6 +45,7 @@ W_PRE = 0.5  # the pre-slip comparison: checkpoints at w <= W_PRE w0
 STOP_CHARS = 60  # a stopped run's reason in the table, cut to this length
 ANCHOR = "vacuum-load-models"
 TITLE = "Vacuum load models"
+FIGURE = "vacuum_models.png"  # written into the report folder (``write_figure``)
 
 
 class DamagedFile(ValueError):
@@ -348,8 +351,9 @@ def _cells(r: Comparison) -> list[str]:
     ]
 
 
-def markdown_vacuum(found: Found) -> list[str]:
-    """The section as Markdown lines ([] without a stored study)."""
+def markdown_vacuum(found: Found, figure: str | None = None) -> list[str]:
+    """The section as Markdown lines ([] without a stored study); ``figure``: the figure's
+    path relative to the report."""
     if found is None:
         return []
     out = [f'<a id="{ANCHOR}"></a>', "", f"## {TITLE}", ""]
@@ -358,11 +362,12 @@ def markdown_vacuum(found: Found) -> list[str]:
     rows = comparisons(found)
     out += [intro(), "", "| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
     out += ["| " + " | ".join(c.replace("|", "\\|") for c in _cells(r)) + " |" for r in rows]
-    return out + ["", summary(rows), ""]
+    out += ["", summary(rows), ""]
+    return out + ([f"![vacuum models]({figure})", ""] if figure else [])
 
 
-def html_vacuum(found: Found) -> list[str]:
-    """The section as HTML elements ([] without a stored study)."""
+def html_vacuum(found: Found, figure: str = "") -> list[str]:
+    """The section as HTML elements ([] without a stored study); ``figure``: an <img>."""
     if found is None:
         return []
     e = html.escape
@@ -373,7 +378,7 @@ def html_vacuum(found: Found) -> list[str]:
     parts += [f"<p>{e(intro())}</p>"]
     parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in HEADER) + "</tr>")
     parts += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in _cells(r)) + "</tr>" for r in rows]
-    return parts + ["</table>", f"<p>{e(summary(rows))}</p>"]
+    return parts + ["</table>", f"<p>{e(summary(rows))}</p>", figure]
 
 
 def _range(x: tuple[float, float] | None) -> str:
@@ -393,3 +398,80 @@ def _damaged(d: Damaged) -> str:
 
 def _why(err: Exception) -> str:
     return str(err) if isinstance(err, DamagedFile) else f"{type(err).__name__}: {err}"
+
+
+def write_figure(found: Found, path: Path) -> Path | None:
+    """The study's figure (None without a usable study): left, F_dead_end_tension / F_follower
+    against w / w0 per specimen with the tangential-load estimate dashed and the per-layer
+    control dotted; right, the F-w curves of every model for the first specimen."""
+    if not isinstance(found, Study):
+        return None
+    from analytic.files import atomic_path
+
+    from .plots import pyplot
+
+    plt = pyplot()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11.5, 4.4), dpi=100)
+    specimens = list(dict.fromkeys((p.n_layers, p.pressure_kpa) for p in found.points))
+    for n, kpa in specimens:
+        s = specimen_of(n, kpa)
+        w0 = slip_deflection(s)
+        curve = _curves(found, n, kpa)
+        follower, tension = curve[MODELS[0]], curve.get("dead_end_tension", {})
+        ws = sorted(set(follower) & set(tension))
+        if not ws:
+            continue
+        x = np.array(ws) / w0
+        (line,) = left.plot(
+            x,
+            [tension[w].force / follower[w].force for w in ws],
+            "-",
+            label=f"n = {n}, {kpa:g} kPa",
+        )
+        slipped = [w for w in ws if w > w0]  # the estimate is for a slipped stack
+        estimate = [
+            1 + tangential_estimate(s, w, follower[w].force, tension[w].top_rise) for w in slipped
+        ]
+        left.plot(np.array(slipped) / w0, estimate, "--", color=line.get_color(), lw=1)
+        control = curve.get(PER_LAYER, {})
+        if control:
+            common = [w for w in ws if w in control]
+            left.plot(
+                np.array(common) / w0,
+                [control[w].force / follower[w].force for w in common],
+                ":",
+                color=line.get_color(),
+                lw=2,
+            )
+    left.set_xscale("log")
+    left.set_xlabel("w / w0")
+    left.set_ylabel("F / F_follower")
+    left.set_title("dead_end_tension (dashed: tangential-load estimate, dotted: per layer)")
+    left.title.set_fontsize(9)
+    left.grid(alpha=0.3)
+    left.legend(fontsize=8)
+    n, kpa = specimens[0]
+    for model, points in _curves(found, n, kpa).items():
+        ws = sorted(points)
+        if ws:
+            right.plot(ws, [points[w].force for w in ws], label=model)
+    right.set_xlabel("w [mm]")
+    right.set_ylabel("F [N]")
+    right.set_title(f"n = {n}, p = {kpa:g} kPa, each vacuum model (the control on the follower)")
+    right.title.set_fontsize(9)
+    right.grid(alpha=0.3)
+    right.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    return path
+
+
+def _curves(study: Study, n: int, kpa: float) -> dict[str, dict[float, Point]]:
+    out: dict[str, dict[float, Point]] = {}
+    for p in study.points:
+        if (p.n_layers, p.pressure_kpa) == (n, kpa):
+            out.setdefault(p.model, {})[p.w] = p
+    return out

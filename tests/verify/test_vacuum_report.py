@@ -11,6 +11,7 @@ from verify.records import CaseRecord
 from verify.report import ReportContent, write_report
 from verify.vacuum_models import (
     CSV_NAME,
+    FIGURE,
     FOLDER,
     JSON_NAME,
     Damaged,
@@ -161,9 +162,13 @@ def test_the_report_shows_the_section_after_the_strategies(tmp_path):
     content = ReportContent([CaseRecord.missing("fig4b-n20")], "t", stamp=STAMP, reference_dir=ref)
     write_report(out, content)
     assert "Vacuum load models" not in (out / "summary.md").read_text()
+    assert not (out / FIGURE).exists()
     store(ref / FOLDER)
     write_report(out, content)
     md, page = (out / "summary.md").read_text(), (out / "index.html").read_text()
+    assert (out / FIGURE).is_file() and f"![vacuum models]({FIGURE})" in md
+    section = page[page.index("<h2 id='vacuum-load-models'>") : page.index("<h2 id='cases'>")]
+    assert "data:image/png;base64," in section
     assert "[Vacuum load models](#vacuum-load-models)" in md
     assert md.index("## Vacuum load models") < md.index("## Cases")
     assert "| 20 | 68 | dead_end_tension | 1.79 | 1.004 | 3 | 1.09 |" in md
