@@ -267,7 +267,9 @@ def test_report_has_a_studies_section_with_its_images(paper_report):
     assert "| fig4b-n20 | 20 | 9.046 | 8.387 | 7.602 |" in md  # n, F(8 mm): FE, clamped, ss
     html = (out / "index.html").read_text()
     head, studies_part = html.split("<h2>Studies</h2>")
-    studies_part = studies_part.split("<h2 id='cases'>")[0]  # up to the cases
+    # up to the next section (the stored studies' sections, then the cases)
+    for following in ("solution-strategies", "vacuum-load-models", "cases"):
+        studies_part = studies_part.split(f"<h2 id='{following}'>")[0]
     assert "<h2 id='findings'>Findings</h2>" in head
     assert studies_part.count("data:image/png;base64,") == 8  # embedded: self-contained
     assert 'src="studies/' not in html
