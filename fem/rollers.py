@@ -29,6 +29,10 @@ DEFAULT_RADIUS = 5.0  # mm: the paper's support rollers, 1 cm in diameter (Secti
 # stack (p H / 2 E ~ 4e-5 mm at n = 20, 68 kPa), far below any deflection
 SEAT = 1e-2
 SEAT_STIFFNESS = 1e-6  # x k_N: the seated nodes' share of the normal penalty in the tangent
+# [N/mm^3] the roller's normal penalty, 100x softer than the interfaces': the contact moves from
+# node to node and at 1e6 each entry cuts the step (n = 4 on R = 5 mm to 1.2 mm: 153 steps and
+# 75 cuts against 29 and 3; F within 5e-5); the gap stays ~1e-5 mm at the paper's loads
+K_NORMAL = 1.0e4
 
 
 @dataclass(frozen=True)
@@ -206,8 +210,8 @@ class RollerBending:
     As ``ThreePointBending`` (u_x = 0 on the symmetry edge, u_y = -w at the top layer's node at
     x = 0, the total load F = 2 x reaction x b), but the bottom layer rests on the roller
     (``CircleContact`` on its bottom face) instead of a held node, with Coulomb ``friction``
-    (its history goes with the law's: ``fem.fixture_law``). ``k_normal``/``k_tangent`` None:
-    the interfaces' penalties (``ContactSettings``).
+    (its history goes with the law's: ``fem.fixture_law``). ``k_normal`` None: ``K_NORMAL``;
+    ``k_tangent`` None: the interfaces' (``ContactSettings.k_tangent``).
     """
 
     specimen: Specimen
@@ -263,7 +267,7 @@ class RollerBending:
         bottom = np.asarray(fem.locate_dofs_topological(V, 1, facet_tags.find(tags.BOTTOM)))
         line = pairs_from_lines([bottom], [bottom], coords, degree)  # one side: its weights
         default = ContactSettings()
-        k_n = default.k_normal if self.k_normal is None else self.k_normal
+        k_n = K_NORMAL if self.k_normal is None else self.k_normal
         k_t = default.k_tangent if self.k_tangent is None else self.k_tangent
         seat = SEAT * self.specimen.thickness
         return CircleContact(

@@ -109,7 +109,7 @@ def _beam_on_rollers(w, radius, EI, L, H, slope=False):
 def test_single_layer_on_rollers_is_the_beam_with_the_support_at_the_contact_point():
     """H = 0.4 mm, L = 40 mm, R = 10 mm: the roller stiffens the beam by 4-9% at 0.5-1 mm
     (the support moves in), and the FE follows the beam with the support at the contact point
-    within 1% (measured 0.25% and 0.44%; the point support: 0.999-1.001 K0); the contact
+    within 1% (measured 0.13% and 0.44%; the point support: 0.999-1.001 K0); the contact
     pressure's centre is at the theory's contact point L/2 - R sin(theta) (measured within 0.006
     and 0.031 mm, nodes every 0.025 mm)."""
     from fem.path import LoadPath
@@ -145,7 +145,8 @@ def test_single_layer_on_rollers_is_the_beam_with_the_support_at_the_contact_poi
 def test_roller_friction_acts_at_the_coulomb_limit_and_dissipates():
     """mu = 0.3 on the roller (R = 10 mm, single layer to 1 mm): the bottom face slides over
     the roller with tau = mu t_N, the load is above the frictionless one (measured +1.3%), the
-    friction dissipates, and work = stored + dissipated holds within 0.5% of the work."""
+    friction dissipates, and work = stored + dissipated holds within 0.5% of the work
+    (measured 4e-4)."""
     from fem.path import LoadPath
     from fem.settings import SolverSettings
     from meshes import Resolution, build_stack
