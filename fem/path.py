@@ -86,6 +86,7 @@ class LoadPath:
         self._resume: float | None = None  # the increment to go on with once it is located
         self._direction = 1.0  # sign of the last accepted deflection increment
         self._trial_state = self.state
+        self._loaded: tuple[Any, ...] = ()  # the last unloading state with F > 0
 
     # --- the path ------------------------------------------------------------------------
     def pressurise(self) -> None:
@@ -123,7 +124,8 @@ class LoadPath:
                     self.onset_refinements += 1
                     continue
                 if rep.converged and self._misses_curve(rep, w_try, dw):
-                    self.increment = dw / 2.0  # the chord would miss the curve: re-take shorter
+                    # the chord would miss the curve: re-take shorter
+                    self.increment = self._retake_increment(rep, w_try, dw)
                     continue
                 if rep.converged:
                     break
@@ -155,31 +157,38 @@ class LoadPath:
         tol = 1e-4 * F_max if tol is None else tol
         self.increment = max(self.increment, s.initial_increment)
         w_floor = -abs(self.records[-1]["w"]) - 1.0
+        self._loaded = self._snapshot()
         while self.F > tol:
             if self.w < w_floor:
                 raise ConvergenceError(
                     f"unloading: the load did not return to zero by w = {self.w}"
                 )
-            w_prev, F_prev = self.w, self.F
-            saved = self._snapshot()
             self.advance(self.w - self.increment, "unload")
-            if self.F >= -tol:
-                continue
-            # overshot: go back and bracket the zero crossing
-            lo, F_lo, hi, F_hi = self.w, self.F, w_prev, F_prev
-            for _ in range(30):
-                self._restore(saved)
-                w_star = lo + (hi - lo) * (0.0 - F_lo) / (F_hi - F_lo)
-                self.increment = abs(self.w - w_star)
-                self.advance(w_star, "unload")
-                if abs(self.F) <= tol or abs(hi - lo) < s.min_increment:
-                    return
-                if self.F > 0:
-                    hi, F_hi = self.w, self.F
-                    saved = self._snapshot()
-                else:
-                    lo, F_lo = self.w, self.F
-            return
+            if self.F < -tol:
+                self._close_zero_load(tol)
+                return
+
+    def _close_zero_load(self, tol: float) -> None:
+        """Find |F| <= ``tol`` between the last unloading step with F > 0 and the overshooting
+        one after it (``ZeroBracket``), each iterate solved from the bracket's loaded end: one
+        short step instead of the whole way from before the overshoot."""
+        saved = self._loaded
+        F_saved = -self.scale * float(saved[1][self.boundary.driven])
+        bracket = ZeroBracket(lo=self.w, F_lo=self.F, hi=saved[3], F_hi=F_saved)
+        for _ in range(30):
+            self._restore(saved)
+            w_star = bracket.next_w()
+            self.increment = abs(self.w - w_star)
+            self.advance(w_star, "unload")
+            if abs(self.F) <= tol or abs(bracket.hi - bracket.lo) < self.settings.min_increment:
+                return
+            bracket = bracket.with_point(self.w, self.F)
+            if self.F > 0:
+                saved = self._snapshot()
+        raise ConvergenceError(
+            f"unloading: the zero load was not found to {tol:.3g} N between w = "
+            f"{bracket.lo:.6g} and {bracket.hi:.6g} mm in 30 regula falsi iterations"
+        )
 
     # --- internals -----------------------------------------------------------------------
     def _misses_curve(self, rep: NewtonReport, w: float, dw: float) -> bool:
@@ -193,6 +202,16 @@ class LoadPath:
             return False
         F_new = -self.scale * float(rep.R[self.boundary.driven])
         return dw > self._curve_increment(recs[-2:], (w, F_new))
+
+    def _retake_increment(self, rep: NewtonReport, w: float, dw: float) -> float:
+        """The increment a chord that misses the curve is re-taken with: the one the parabola
+        through the attempt asks for (x 0.9, as the knee's curvature is underestimated over a
+        long chord), at most half the attempt's (re-taking by halves alone costs a converged,
+        discarded solve per halving)."""
+        s = self.settings
+        F_new = -self.scale * float(rep.R[self.boundary.driven])
+        needed = 0.9 * self._curve_increment(self.records[-2:], (w, F_new))
+        return max(min(dw / 2.0, needed), s.onset_resolution, s.min_increment)
 
     def _resolved_increment(self) -> float:
         """The longest next increment that keeps the curve resolved (``curve_tolerance``)."""
@@ -271,6 +290,8 @@ class LoadPath:
         old_state, self.state = self.state, new_state
         self._record(phase, rep, cuts, old_state)
         self._keep()
+        if phase == "unload" and self.F > 0:
+            self._loaded = self._snapshot()  # the zero-load search's loaded end
         if self.progress is not None:
             r = self.records[-1]
             self.progress(
@@ -376,6 +397,33 @@ class LoadPath:
             stack=self.problem.stack,
             pair_nodes=(self.problem.pairs.lower.copy(), self.problem.pairs.upper.copy()),
         )
+
+
+@dataclass(frozen=True)
+class ZeroBracket:
+    """A bracket of the zero load on the unloading branch: F_lo < 0 at lo, F_hi > 0 at hi.
+
+    Regula falsi with the Illinois rule: an end kept twice in a row has its load halved in the
+    interpolation, which makes the plain method's one-sided creep (each creep a re-solve)
+    superlinear.
+    """
+
+    lo: float
+    F_lo: float
+    hi: float
+    F_hi: float
+    kept: int = 0  # the end kept by the last update: +1 hi, -1 lo, 0 none yet
+
+    def next_w(self) -> float:
+        return self.lo + (self.hi - self.lo) * (0.0 - self.F_lo) / (self.F_hi - self.F_lo)
+
+    def with_point(self, w: float, F: float) -> ZeroBracket:
+        """The bracket after the load F at w (inside it)."""
+        if F > 0:
+            F_lo = 0.5 * self.F_lo if self.kept == -1 else self.F_lo
+            return ZeroBracket(self.lo, F_lo, w, F, kept=-1)
+        F_hi = 0.5 * self.F_hi if self.kept == 1 else self.F_hi
+        return ZeroBracket(w, F, self.hi, F_hi, kept=1)
 
 
 def curve_resolution_increment(w: Sequence[float], F: Sequence[float], error: float) -> float:

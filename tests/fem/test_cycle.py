@@ -1,5 +1,7 @@
 """Load-unload cycles: adaptive path, energy balance, clear failure."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -212,3 +214,54 @@ def test_the_merit_weighs_equilibrium_and_local_equations():
         np.array([100.0, 0, 0]), np.zeros(3), np.array([3.0, 0, 9]), np.array([0, 4.0, 9])
     )
     assert mixed.merit(free) == 5.0  # not |newton|: the iterates' equilibrium and local parts
+
+
+def test_the_zero_load_bracket_closes_where_plain_regula_falsi_creeps():
+    """On a convex branch plain regula falsi keeps one end and creeps from the other side; the
+    Illinois rule halves the kept end's load and closes the bracket superlinearly."""
+    from fem.path import ZeroBracket
+
+    def F(w: float) -> float:  # convex, zero at w = 1: F(0.5) < 0 < F(2)
+        return np.exp(3.0 * (w - 1.0)) - 1.0
+
+    def iterations(illinois: bool) -> int:
+        b = ZeroBracket(lo=0.5, F_lo=F(0.5), hi=2.0, F_hi=F(2.0))
+        for k in range(1, 200):
+            w = b.next_w()
+            if abs(F(w)) <= 1e-10:
+                return k
+            b = b.with_point(w, F(w))
+            if not illinois:
+                b = dataclasses.replace(b, kept=0)
+        return 200
+
+    assert iterations(illinois=True) <= 12
+    assert iterations(illinois=False) >= 4 * iterations(illinois=True)
+
+
+def test_a_missing_chord_is_retaken_at_the_increment_the_parabola_asks_for():
+    """The re-take increment: 0.9 x the parabola's (through the two last points and the
+    attempt), at most half the attempt, at least ``onset_resolution``."""
+    from types import SimpleNamespace
+
+    from fem.path import LoadPath, curve_resolution_increment
+    from fem.settings import PathSettings
+
+    settings = PathSettings(curve_tolerance=1e-3, onset_resolution=0.01)
+    records = [dict(w=0.0, F=0.0), dict(w=0.1, F=1.0), dict(w=0.2, F=2.0)]
+    fake = SimpleNamespace(
+        settings=settings, records=records, scale=1.0, boundary=SimpleNamespace(driven=0)
+    )
+    fake._curve_increment = lambda before, last: LoadPath._curve_increment(fake, before, last)
+
+    def retake(F_new: float, dw: float) -> float:
+        rep = SimpleNamespace(R=np.array([-F_new]))
+        return LoadPath._retake_increment(fake, rep, 0.2 + dw, dw)
+
+    bent = retake(2.3, 0.4)  # a knee: the slope falls from 10 to 0.75
+    h = curve_resolution_increment([0.1, 0.2, 0.6], [1.0, 2.0, 2.3], 1e-3 * 2.3)
+    assert bent == pytest.approx(0.9 * h) and bent < 0.2
+    assert retake(5.98, 0.4) == pytest.approx(0.2)  # nearly straight: half the attempt
+    assert retake(0.0, 0.4) == pytest.approx(0.9 * 0.01633, rel=1e-3)  # a sharp knee
+    fake.settings = PathSettings(curve_tolerance=1e-3, onset_resolution=0.02)
+    assert retake(0.0, 0.4) == pytest.approx(0.02)  # not below the resolution
