@@ -3,10 +3,11 @@
 Continuous Q2 displacement in each layer (total-Lagrangian Saint Venant-Kirchhoff, plane
 strain, ``fem.bulk``), vacuum as a follower pressure on every face of every layer
 (``fem.problem.Loading``; the other vacuum models by name: ``fem.vacuum``), a frictional
-contact law on coincident node pairs between layers
-(``fem.contact``: the seam; ``fem.penalty``: penalty Coulomb; registry ``fem.laws``), the
-test fixture (``fem.configuration``: three-point bending of the half model), Newton with line
-search (``fem.solver``), adaptive displacement-controlled load-unload path (``fem.path``).
+contact law on coincident node pairs between layers (``fem.contact``: the seam;
+``fem.penalty``: penalty Coulomb; registry ``fem.laws``), the test fixture
+(``fem.configuration``: three-point bending of the half model; ``fem.rollers``: on rigid
+rollers), Newton with line search (``fem.solver``), adaptive displacement-controlled
+load-unload path (``fem.path``).
 Settings: ``fem.settings``. Formulation, choices and what was measured: ``docs/``.
 
 Forces: the model is plane strain per unit width; reported loads are the configuration's
@@ -32,6 +33,7 @@ _EXPORTS = {
     "PenaltyCoulomb": "fem.penalty",
     "CONTACT_LAWS": "fem.laws",
     "ThreePointBending": "fem.configuration",
+    "RollerBending": "fem.rollers",
     "FEResult": "fem.result",
     "Loading": "fem.problem",
     "VacuumModel": "fem.vacuum",
@@ -53,6 +55,7 @@ __all__ = [
     "NewtonSettings",
     "PathSettings",
     "PenaltyCoulomb",
+    "RollerBending",
     "SolverSettings",
     "StackProblem",
     "Step",
@@ -71,6 +74,7 @@ if TYPE_CHECKING:
     from fem.penalty import PenaltyCoulomb
     from fem.problem import Loading, StackProblem
     from fem.result import FEResult
+    from fem.rollers import RollerBending
     from fem.settings import (
         ContactSettings,
         ConvergenceError,
