@@ -26,6 +26,10 @@ class SettingsError(ValueError):
     """A solver setting is out of its range; the message names the setting."""
 
 
+# the contact laws ``fem.laws.CONTACT_LAWS`` registers, checked here before any work is done
+CONTACT_LAW_NAMES = ("penalty", "augmented_lagrange")
+
+
 @dataclass(frozen=True)
 class ContactSettings:
     """The frictional interface law between adjacent layers."""
@@ -47,6 +51,10 @@ class ContactSettings:
     max_augmentations: int = 30  # Uzawa updates per step before the increment is cut
 
     def __post_init__(self) -> None:
+        if self.law not in CONTACT_LAW_NAMES:
+            raise SettingsError(
+                f"unknown contact law {self.law!r}; known: {sorted(CONTACT_LAW_NAMES)}"
+            )
         _positive(self, "k_normal", "k_tangent", "augmentation_tolerance", "max_augmentations")
         if not 0.0 < self.complementarity_ratio <= 1.0:
             raise SettingsError(

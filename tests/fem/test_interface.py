@@ -192,15 +192,17 @@ def test_the_penalty_law_satisfies_the_contact_protocol():
 
 def test_registry_builds_the_named_law_and_refuses_unknown_ones():
     from fem.laws import CONTACT_LAWS, contact_law_factory
-    from fem.settings import ContactSettings, SettingsError
+    from fem.settings import CONTACT_LAW_NAMES, ContactSettings, SettingsError
 
     pairs, _ = _two_interfaces()
     law = contact_law_factory("penalty")(pairs, 0.3, 0.068, ContactSettings(k_tangent=3e3))
     assert isinstance(law, PenaltyCoulomb)
     assert (law.friction, law.k_tangent, law.background_pressure) == (0.3, 3e3, 0.068)
-    assert set(CONTACT_LAWS) == {"penalty", "augmented_lagrange"}
+    assert set(CONTACT_LAWS) == set(CONTACT_LAW_NAMES) == {"penalty", "augmented_lagrange"}
     with pytest.raises(SettingsError, match="unknown contact law 'nitsche'"):
         contact_law_factory("nitsche")
+    with pytest.raises(SettingsError, match="unknown contact law 'nitsche'"):
+        ContactSettings(law="nitsche")  # refused with the settings, before any mesh is built
 
 
 def _iterate_case(seed: int, rho: float):

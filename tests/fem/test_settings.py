@@ -48,6 +48,9 @@ def test_each_field_is_defined_once():
         ("complementarity_ratio", 1.5, r"complementarity_ratio must be in \(0, 1\]"),
         ("complementarity_ratio", math.nan, r"complementarity_ratio must be in \(0, 1\]"),
         ("augmented_lagrangian", True, "unknown solver setting 'augmented_lagrangian'"),
+        ("law", "nitsche", "unknown contact law 'nitsche'"),
+        ("augmentation_tolerance", 0.0, "augmentation_tolerance must be a finite number > 0"),
+        ("max_augmentations", 0, "max_augmentations must be a finite number > 0"),
     ],
 )
 def test_bad_values_name_the_setting(key, value, message):

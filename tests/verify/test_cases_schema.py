@@ -69,6 +69,7 @@ BAD = [
     ("w_max = 8.0", 'w_max = "8"', r"\[solver\] w_max"),
     ("w_max = 8.0", "w_max = 1e9", r"\[solver\] w_max"),
     ("unload = true", "unload = true\nk_tangent = -1.0", r"\[solver\] k_tangent"),
+    ("unload = true", 'unload = true\nlaw = "nitsche"', r"\[solver\] law: unknown contact law"),
     ("unload = true", "unload = true\nmax_increment = 0.0", r"\[solver\] max_increment"),
     ("unload = true", "unload = true\nsteps = 3", r"\[solver\] steps"),
     ("unload = true", 'unload = true\nvacuum = "Dead"', r"\[solver\] vacuum must be one of"),
