@@ -237,7 +237,8 @@ class LoadPath:
         s = self.settings
         if s.onset_resolution <= 0 or dw <= s.onset_resolution or self.onset_located:
             return False
-        return bool(np.max(self._slip_fractions(rep.u, self.state)) >= s.onset_fraction)
+        fractions = self._slip_fractions(rep.u, self.state)
+        return bool(np.max(fractions, initial=0.0) >= s.onset_fraction)
 
     def _attempt(self, w_try: float, reversal: bool = False) -> NewtonReport:
         B = self.boundary
@@ -457,12 +458,14 @@ def solve_cycle(
     pressure: float | None = None,
     loading: Loading = DEFAULT_LOADING,
     keep_every: int = 0,
+    configuration: Configuration | None = None,
 ) -> FEResult:
     """Vacuum, load to ``w_max`` [mm], unload to zero load: the paper's test on one stack.
 
     Interface fields and displacements are kept at each of ``field_deflections`` (loading,
     each in (0, w_max)), at ``w_max``, at the end of unloading and, with ``keep_every`` = k > 0,
-    at every k-th converged step. ``friction``/``pressure`` override the specimen's values.
+    at every k-th converged step. ``friction``/``pressure`` override the specimen's values;
+    ``configuration`` is the test fixture (default: the paper's three-point bending).
     Raises ``ValueError`` on a bad path, ``ConvergenceError`` if a step cannot be converged.
     """
     if not (math.isfinite(w_max) and w_max > 0):
@@ -480,6 +483,7 @@ def solve_cycle(
         pressure=pressure,
         progress=progress,
         keep_every=keep_every,
+        configuration=configuration,
     )
     path.pressurise()
     for w in sorted(float(x) for x in field_deflections):

@@ -265,3 +265,14 @@ def test_a_missing_chord_is_retaken_at_the_increment_the_parabola_asks_for():
     assert retake(0.0, 0.4) == pytest.approx(0.9 * 0.01633, rel=1e-3)  # a sharp knee
     fake.settings = PathSettings(curve_tolerance=1e-3, onset_resolution=0.02)
     assert retake(0.0, 0.4) == pytest.approx(0.02)  # not below the resolution
+
+
+def test_a_single_layer_cycles_with_the_default_onset_control():
+    """No interfaces: no slip fraction to locate, and no failure looking for one."""
+    stack = build_stack(
+        Specimen(n_layers=1, span=20.0, overhang=2.0, thickness=0.4),
+        Resolution(element_length=2.0),
+    )
+    r = solve_cycle(stack, SolverSettings.from_flat(initial_increment=0.1), w_max=0.3)
+    assert r.slip_fraction.shape[1] == 0
+    assert r.F.max() > 0 and abs(r.F[-1]) <= 1e-4 * r.F.max()
