@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import gzip
 import io
+import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -32,6 +33,30 @@ FIELD_COLUMNS = {
     "status": "status",
 }
 STATUS = {0: "stick", 1: "slip", 2: "open"}
+# a fixture's fields among a step's (``fem.fixture_law.support_fields``): not per pair
+SUPPORT_PREFIX = "support_"
+# support field -> column of the support CSVs, with its unit (forces: on the whole width)
+SUPPORT_COLUMNS = {
+    "X": "X_mm",
+    "x": "x_mm",
+    "pressure": "pressure_MPa",
+    "traction": "friction_MPa",
+    "weight": "tributary_length_mm",
+    "force_x": "force_x_N",
+    "force_y": "force_y_N",
+}
+# one row per kept step of ``support_reaction.csv``
+REACTION_COLUMNS = (
+    "step",
+    "phase",
+    "w_mm",
+    "F_N",
+    "reaction_x_N",
+    "reaction_y_N",
+    "contact_length_mm",
+    "pressure_max_MPa",
+    "pressure_centre_x_mm",
+)
 
 
 def interface_from_top(k: np.ndarray | int, n_interfaces: int) -> Any:
@@ -51,9 +76,47 @@ def csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return buf.getvalue()
 
 
+def interface_fields(fields: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A step's per-pair fields (without a fixture's, ``SUPPORT_PREFIX``)."""
+    return {k: v for k, v in fields.items() if not k.startswith(SUPPORT_PREFIX)}
+
+
+def support_fields(fields: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A step's fixture fields without their prefix ({} with point supports)."""
+    n = len(SUPPORT_PREFIX)
+    return {k[n:]: np.asarray(v) for k, v in fields.items() if k.startswith(SUPPORT_PREFIX)}
+
+
+def support_table(support: Mapping[str, np.ndarray], width: float) -> dict[str, np.ndarray]:
+    """The fixture's per-node fields under ``SUPPORT_COLUMNS`` (sorted by reference x),
+    forces times the specimen's ``width`` [mm]: [N] on the whole width."""
+    table = {}
+    for key, column in SUPPORT_COLUMNS.items():
+        v = np.asarray(support[key], dtype=float)
+        table[column] = v * width if key.startswith("force") else v
+    return table
+
+
+def reaction_row(
+    step: int, phase: str, w: float, F: float, support: Mapping[str, np.ndarray], width: float
+) -> list[Any]:
+    """One row of ``REACTION_COLUMNS``: the fixture's force on the stack (one support, the
+    whole width) [N], the length of the face in contact (tributary lengths of the nodes with
+    pressure) [mm], the largest pressure [MPa] and the pressure's centre (deformed x) [mm]."""
+    p = np.asarray(support["pressure"], dtype=float)
+    weight = np.asarray(support["weight"], dtype=float)
+    load = p * weight
+    centre = float(np.sum(load * support["x"]) / np.sum(load)) if load.sum() > 0 else math.nan
+    rx, ry = (float(c) * width for c in support["reaction"])
+    length = float(weight[p > 0].sum())
+    values = (w, F, rx, ry, length, float(p.max(initial=0.0)), centre)
+    return [step, phase, *(repr(float(v)) for v in values)]
+
+
 def fields_table(fields: Mapping[str, np.ndarray], n_int: int) -> dict[str, np.ndarray]:
     """The per-pair fields under their CSV column names, interfaces from the top, sorted by
-    interface (from the top) and x."""
+    interface (from the top) and x (a fixture's fields left out)."""
+    fields = interface_fields(fields)
     table = {FIELD_COLUMNS.get(k, k): np.asarray(v) for k, v in fields.items()}
     table["interface_from_top"] = interface_from_top(np.asarray(fields["interface"]), n_int)
     order = np.lexsort((table["x_mm"], table["interface_from_top"]))
@@ -70,6 +133,15 @@ def write_fields_csv(
     keys = list(table)
     rows = [[cell(table[k][i]) for k in keys] for i in range(len(table["x_mm"]))]
     atomic_write_text(path, csv_text(keys, rows))
+
+
+def write_support_csv(
+    support: Mapping[str, np.ndarray], path: str | os.PathLike[str], width: float
+) -> None:
+    """The fixture's contact of one step along the face (``SUPPORT_COLUMNS``)."""
+    table = support_table(support, width)
+    rows = [[cell(v[i]) for v in table.values()] for i in range(len(table["X_mm"]))]
+    atomic_write_text(path, csv_text(list(table), rows))
 
 
 def read_fields_csv(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:

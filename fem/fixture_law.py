@@ -94,4 +94,21 @@ class FixtureLaw:
         return self.inner.stored_energy(u, state.inner) + springs
 
     def fields(self, u: np.ndarray, state: FixtureState) -> dict[str, np.ndarray]:
-        return self.inner.fields(u, state.inner)
+        """The interface law's per-pair fields and the fixture's contact along the face
+        (``support_fields``, under ``fem.fields.SUPPORT_PREFIX``)."""
+        return {**self.inner.fields(u, state.inner), **support_fields(self.contact, u, state)}
+
+
+def support_fields(
+    contact: CircleContact, u: np.ndarray, state: FixtureState
+) -> dict[str, np.ndarray]:
+    """The fixture's contact per node sorted by x (``CircleContact.fields``) with the forces
+    on the stack [N/mm of width], and ``reaction`` (x, y) [N/mm], each key prefixed
+    ``support_`` (``fem.fields.SUPPORT_PREFIX``)."""
+    history = state.fixture
+    out = contact.fields(u, history)
+    order = np.argsort(contact.X[:, 0], kind="stable")
+    forces = contact.forces(u, history)[order]
+    out |= {"force_x": forces[:, 0], "force_y": forces[:, 1]}
+    out["reaction"] = contact.reaction(u, history)
+    return {f"support_{k}": np.asarray(v) for k, v in out.items()}

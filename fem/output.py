@@ -20,6 +20,13 @@ an earlier run in a reused folder are removed first, ``OUTPUT_PATTERNS``):
   pressure_MPa, gap_n_mm, status``; x is the pair's reference abscissa (x = 0 the load point,
   the half model), slip the tangential gap (upper minus lower side), traction_ratio
   t_T / (mu p_N) (|.| <= 1), status ``STATUS``: 0 stick, 1 slip, 2 open;
+- with roller supports (``fem.rollers``), at the same kept steps ``support_step{i:04d}.csv``:
+  the support's contact along the bottom face, per node by reference x (``SUPPORT_COLUMNS``:
+  ``X_mm, x_mm, pressure_MPa, friction_MPa, tributary_length_mm, force_x_N, force_y_N``;
+  x deformed, friction the tangential traction on the roller, forces of the roller on the
+  stack over the whole width b), and ``support_reaction.csv``, one row per kept step
+  (``REACTION_COLUMNS``: step, phase, w, F, the reaction of one support (x, y) [N], the
+  length in contact [mm], the largest pressure [MPa], the pressure's centre x [mm]);
 - ``stack_load.pvd``, ``stack_unload.pvd`` + ``vtu/step{i:04d}.vtu``: the ParaView series
   (pyvista and meshio read them), time = the deflection w [mm], one VTU per step the result
   holds a displacement for; per point ``displacement_mm``, and on interface nodes
@@ -47,7 +54,17 @@ from analytic.files import (
     atomic_write_text,
     remove_outputs,
 )
-from fem.fields import csv_text, fields_table, n_interfaces, write_fields_csv
+from fem.fields import (
+    REACTION_COLUMNS,
+    csv_text,
+    fields_table,
+    interface_fields,
+    n_interfaces,
+    reaction_row,
+    support_fields,
+    write_fields_csv,
+    write_support_csv,
+)
 from fem.images import plot_slip, slip_scale
 from fem.paraview import stack_geometry, write_series, write_xdmf
 from fem.result import FEResult
@@ -58,6 +75,8 @@ OUTPUT_PATTERNS = (
     "curve.csv",
     "run.json",
     "fields_step*.csv",
+    "support_step*.csv",
+    "support_reaction.csv",
     "slip_step*.png",
     "displacement.xdmf",
     "displacement.h5",
@@ -161,7 +180,8 @@ def write_result(result: FEResult, folder: str | os.PathLike[str], images: bool 
     n_int = n_interfaces(result)
     write_curve_csv(result, folder / "curve.csv")
     for step, fields in sorted(result.fields.items()):
-        write_fields_csv(fields, folder / f"fields_step{step:04d}.csv", n_int)
+        write_fields_csv(interface_fields(fields), folder / f"fields_step{step:04d}.csv", n_int)
+    write_support(result, folder)
     if result.stack is not None and result.displacements:
         write_series(result, folder)
         write_xdmf(result, folder / "displacement.xdmf")
@@ -182,6 +202,22 @@ def write_result(result: FEResult, folder: str | os.PathLike[str], images: bool 
     # written last: a folder with run.json holds a whole run
     atomic_write_text(folder / "run.json", json.dumps(run_record(result), indent=2) + "\n")
     return folder
+
+
+def write_support(result: FEResult, folder: Path) -> None:
+    """The support's fields at the kept steps and its reaction per kept step (roller
+    supports only: the steps' fields hold a fixture's, ``fem.fields.SUPPORT_PREFIX``)."""
+    kept = {s: support_fields(f) for s, f in sorted(result.fields.items())}
+    kept = {s: f for s, f in kept.items() if f}
+    if not kept:
+        return
+    width = float(result.metadata["specimen"]["width"])
+    rows = []
+    for step, support in kept.items():
+        write_support_csv(support, folder / f"support_step{step:04d}.csv", width)
+        w, F = float(result.w[step]), float(result.F[step])
+        rows.append(reaction_row(step, str(result.phase[step]), w, F, support, width))
+    atomic_write_text(folder / "support_reaction.csv", csv_text(REACTION_COLUMNS, rows))
 
 
 def _jsonable(v: Any) -> Any:
