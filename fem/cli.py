@@ -24,6 +24,7 @@ from fem.settings import (
     SettingsError,
     SolverSettings,
 )
+from fem.supports import CLI_NAMES, DEFAULT_SUPPORT, KINDS, Support, support_of
 from fem.vacuum import DEFAULT_VACUUM, NAMES, VacuumModel, vacuum_model
 from meshes.cli import add_resolution_arguments, check_mesh_size, resolution_from_args
 
@@ -84,6 +85,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"vacuum load model: {', '.join(NAMES)} (default %(default)s; "
         "docs/formulation.md, 'Vacuum load models')",
     )
+    f = parser.add_argument_group("supports")
+    f.add_argument(
+        "--support",
+        default=DEFAULT_SUPPORT.kind,
+        metavar="KIND",
+        help=f"test fixture's supports: {', '.join(KINDS)} (default %(default)s: the support "
+        "node held; roller: rigid rollers in contact with the bottom face, fem.rollers)",
+    )
+    f.add_argument(
+        "--roller-radius",
+        type=float,
+        default=None,
+        metavar="MM",
+        help=f"roller radius [mm] (with --support roller; default {DEFAULT_SUPPORT.radius:g})",
+    )
+    f.add_argument(
+        "--roller-friction",
+        type=float,
+        default=None,
+        metavar="MU",
+        help="friction between the stack and the rollers (with --support roller; default 0: "
+        "rollers that turn freely)",
+    )
     s.add_argument(
         "--fields-at",
         type=float,
@@ -118,12 +142,13 @@ class SolveInputs:
     unload: bool
     keep_every: int = 0
     vacuum: VacuumModel = DEFAULT_VACUUM
+    support: Support = DEFAULT_SUPPORT
 
 
 def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     """The checked inputs of a run; ``OptionError``, ``SettingsError``, ``SpecimenError``,
-    ``VacuumError`` or ``MeshError`` (all ``ValueError``, each naming the option or field) when
-    a value is bad."""
+    ``VacuumError``, ``SupportError`` or ``MeshError`` (all ``ValueError``, each naming the
+    option or field) when a value is bad."""
     from analytic.files import check_output_dir
     from meshes.resolution import check_against
 
@@ -141,6 +166,7 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     if args.every < 0:
         raise OptionError(f"--every must be >= 0 (0: off), got {args.every}")
     vacuum = vacuum_model(args.vacuum, "--vacuum")
+    support = support_of(args.support, args.roller_radius, args.roller_friction, CLI_NAMES)
     flat = {}
     for option, key in SOLVER_OPTIONS.items():
         value = getattr(args, key)
@@ -164,6 +190,7 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
         unload=not args.no_unload,
         keep_every=args.every,
         vacuum=vacuum,
+        support=support,
     )
 
 
@@ -171,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
     """Solve one case; 0 on success, 2 on bad parameters, 3 if the solver did not converge."""
     try:
         inputs = solve_inputs(args)
-    except ValueError as err:  # OptionError, SettingsError, SpecimenError, MeshError
+    except ValueError as err:  # OptionError, SettingsError, SpecimenError, SupportError, ...
         print(f"layerjam solve: error: {err}", file=sys.stderr)
         return 2
 
@@ -193,11 +220,14 @@ def run(args: argparse.Namespace) -> int:
             unload=inputs.unload,
             keep_every=inputs.keep_every,
             loading=Loading.of(inputs.vacuum),
+            configuration=inputs.support.configuration(inputs.specimen),
         )
     except ConvergenceError as err:
         print(f"\nlayerjam solve: {err}", file=sys.stderr)
         return 3
     result.metadata["vacuum"] = inputs.vacuum.value  # in the run's record
+    if inputs.support.is_roller:  # point-support records stay as they were
+        result.metadata["support"] = inputs.support.as_dict()
     folder = write_result(result, args.out, images=args.images)
     if not args.quiet:
         s = result.metadata

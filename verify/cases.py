@@ -19,13 +19,14 @@ from typing import Any
 
 from analytic.specimen import DEFAULT_W_MAX, Specimen, SpecimenError, preset
 from fem.settings import SettingsError, SolverSettings
+from fem.supports import DEFAULT_SUPPORT, Support, SupportError, support_of
 from fem.vacuum import DEFAULT_VACUUM, VacuumError, VacuumModel, vacuum_model
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 SUITES = ("quick", "paper")
 EXPECT = ("pass", "finding", "fail")
 # the tables of a case file and the keys of [case] and [[check]]
-TABLES = ("case", "specimen", "mesh", "solver", "check")
+TABLES = ("case", "specimen", "mesh", "solver", "support", "check")
 CASE_KEYS = ("name", "study", "claim", "suites", "sweep")
 CHECK_KEYS = ("metric", "against", "rtol", "atol", "minimum", "w", "expect", "reason")
 # a case name is a folder name under --out and reference/: no separators, no "..", no spaces
@@ -37,6 +38,8 @@ SWEEPS = ("n_layers", "pressure", "friction", "overhang")
 PATH_KEYS = ("w_max", "unload", "field_deflections")
 # [solver] keys of the model rather than the solver: the vacuum load model (``fem.vacuum``)
 MODEL_KEYS = ("vacuum",)
+# [support] keys (``fem.supports``): point | roller, the roller radius [mm] and friction
+SUPPORT_KEYS = ("type", "radius", "friction")
 
 
 class CaseError(ValueError):
@@ -131,6 +134,9 @@ class Case:
     load_path: CasePath = CasePath()
     settings: SolverSettings = field(default_factory=SolverSettings)
     vacuum: VacuumModel = DEFAULT_VACUUM  # [solver] vacuum; in key() only when written
+    # [support] as written ({}: none, the point supports; in inputs() and key() only if given)
+    support_table: dict[str, Any] = field(default_factory=dict)
+    support: Support = DEFAULT_SUPPORT
 
     @property
     def w_max(self) -> float:
@@ -145,8 +151,10 @@ class Case:
         return self.load_path.field_deflections
 
     def inputs(self) -> dict[str, Any]:
-        """What determines the FE result (the cache key is made of it)."""
-        return {"specimen": self.specimen.as_dict(), "mesh": self.mesh, "solver": self.solver}
+        """What determines the FE result (the cache key is made of it); the [support] table
+        only when the file has one, so that the keys of the files without it stay as they were."""
+        out = {"specimen": self.specimen.as_dict(), "mesh": self.mesh, "solver": self.solver}
+        return out | ({"support": self.support_table} if self.support_table else {})
 
     def key(self) -> str:
         blob = json.dumps(self.inputs(), sort_keys=True).encode()
@@ -203,6 +211,8 @@ def load_case(path: str | Path) -> Case:
         vacuum = vacuum_model(solver.get("vacuum", DEFAULT_VACUUM), f"{where}: [solver] vacuum")
     except VacuumError as err:
         raise CaseError(str(err)) from None
+    support_table = dict(_optional_table(data, "support", where))
+    support = _support(support_table, where)
     raw_checks = data.get("check", [])
     if not isinstance(raw_checks, list) or not all(isinstance(c, dict) for c in raw_checks):
         raise CaseError(f"{where}: check: must be an array of tables [[check]]")
@@ -225,7 +235,25 @@ def load_case(path: str | Path) -> Case:
         load_path=load_path,
         settings=settings,
         vacuum=vacuum,
+        support_table=support_table,
+        support=support,
     )
+
+
+def _support(table: dict[str, Any], where: str) -> Support:
+    """The [support] table checked (``fem.supports.support_of``); {}: point supports."""
+    _known(table, SUPPORT_KEYS, where, "[support] ", "key")
+    names = {"kind": "type", "radius": "radius", "friction": "friction"}
+    names = {k: f"{where}: [support] {v}" for k, v in names.items()}
+    try:
+        return support_of(
+            table.get("type", DEFAULT_SUPPORT.kind),
+            table.get("radius"),
+            table.get("friction"),
+            names,
+        )
+    except SupportError as err:
+        raise CaseError(str(err)) from None
 
 
 def _known(

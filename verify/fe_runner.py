@@ -98,8 +98,11 @@ def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) 
         field_deflections=case.field_deflections,
         unload=case.unload,
         loading=Loading.of(case.vacuum),
+        configuration=case.support.configuration(case.specimen),
     )
     if case.vacuum is not DEFAULT_VACUUM:  # the default-model records stay as they were
         result.metadata["vacuum"] = case.vacuum.value
+    if case.support.is_roller:  # so do the point-support records
+        result.metadata["support"] = case.support.as_dict()
     fem.output.write_result(result, work / "fe", images=True)
     return fe_curve(result, settings.path.onset_fraction)

@@ -74,7 +74,6 @@ def test_every_method_gets_the_inner_part_and_the_history_travels():
         True,
     )
     assert law.iterate_residuals(None, state) == ("residuals", state.inner)
-    assert law.fields(None, state) == {"state": state.inner}
     assert law.augment(None, state) is None
     assert (law.pairs, law.friction, law.max_augmentations) == ("pairs", 0.4, 0)
     assert fixture_history(state) is state.fixture and fixture_history("plain") is None
@@ -93,3 +92,27 @@ def test_update_advances_both_histories_and_adds_the_dissipation():
     assert np.allclose(new.fixture, fixture) and not np.allclose(new.fixture, state.fixture)
     stored = law.stored_energy(u, new)
     assert stored == 1.5 + contact.stored_energy(u, new.fixture) and stored > 1.5
+
+
+def test_fields_are_the_inner_laws_and_the_fixtures_under_the_support_prefix():
+    """The interface law's fields unchanged, the fixture's contact (``CircleContact.fields``,
+    its nodal forces and its reaction) under ``support_``, evaluated with the fixture's
+    history."""
+    from fem.fields import interface_fields, support_fields
+
+    law, contact = _law()
+    state = law.initial_state()
+    u = np.zeros(10)
+    u[1::2] = -0.05
+    u[0::2] = 0.05  # slipping: the friction depends on the history
+    fields = law.fields(u, state)
+    assert interface_fields(fields) == {"state": state.inner}
+    support = support_fields(fields)
+    want = contact.fields(u, state.fixture)
+    assert set(support) == {*want, "force_x", "force_y", "reaction"}
+    for key, value in want.items():
+        assert np.array_equal(support[key], value)
+    assert np.allclose(support["reaction"], contact.reaction(u, state.fixture))
+    assert np.allclose(support["force_y"].sum(), support["reaction"][1])
+    assert np.any(support["traction"] != 0)  # the history was used
+    assert np.allclose(support["traction"], contact.state(u, state.fixture).traction)

@@ -114,6 +114,7 @@ def test_fields_and_xdmf(run_dir):
     ratio = np.array([float(r["traction_ratio"]) for r in rows])
     assert np.all(np.abs(ratio) <= 1 + 1e-9)  # Coulomb
     assert (run_dir / "displacement.xdmf").exists() and (run_dir / "displacement.h5").exists()
+    assert not list(run_dir.glob("support_*"))  # point supports: no support files
 
 
 def test_read_fields_reads_the_old_column_names(tmp_path, run_dir):

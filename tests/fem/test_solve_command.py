@@ -55,6 +55,16 @@ BAD = [
     (["--refined-length", "2", "--element-length", "1"], "refined_length"),
     (["--vacuum", "dead load"], "--vacuum"),
     (["--vacuum", "FOLLOWER"], "--vacuum"),
+    (["--support", "rollers"], "--support"),
+    (["--support", ""], "--support"),
+    (["--support", "roller", "--roller-radius", "0"], "--roller-radius"),
+    (["--support", "roller", "--roller-radius=-5"], "--roller-radius"),
+    (["--support", "roller", "--roller-radius", "nan"], "--roller-radius"),
+    (["--support", "roller", "--roller-radius", "inf"], "--roller-radius"),
+    (["--support", "roller", "--roller-friction=-0.1"], "--roller-friction"),
+    (["--support", "roller", "--roller-friction", "nan"], "--roller-friction"),
+    (["--roller-radius", "5"], "--roller-radius"),  # with point supports: would be unused
+    (["--roller-friction", "0.3"], "--roller-friction"),
 ]
 
 
@@ -120,6 +130,20 @@ def test_options_reach_the_inputs():
     assert inputs.settings.path.max_increment == 0.05
     assert inputs.w_max == 0.2 and inputs.field_deflections == (0.1, 0.15)
     assert not inputs.unload and math.isfinite(inputs.settings.contact.k_normal)
+
+
+def test_supports_reach_the_inputs_and_their_configuration():
+    from fem.rollers import DEFAULT_RADIUS, RollerBending
+
+    point = cli.solve_inputs(parse(["--out", "x"]))
+    assert not point.support.is_roller and point.support.configuration(point.specimen) is None
+    roller = cli.solve_inputs(parse(["--support", "roller", "--out", "x"]))
+    config = roller.support.configuration(roller.specimen)
+    assert isinstance(config, RollerBending)
+    assert config.radius == DEFAULT_RADIUS and config.friction == 0.0
+    args = ["--support", "roller", "--roller-radius", "2.5", "--roller-friction", "0.3"]
+    config = cli.solve_inputs(parse([*args, "--out", "x"])).support.configuration(Specimen())
+    assert (config.radius, config.friction) == (2.5, 0.3)
 
 
 def test_help_documents_the_units():

@@ -95,6 +95,21 @@ BAD = [
     ('expect = "finding"', 'expect = "fail"\nreason = 3', r"\[\[check\]\] #2: reason"),
     ("rtol = 0.02", 'rtol = 0.02\nreason = "why"', r"\[\[check\]\] #1: reason"),
     ("[mesh]", "mesh = 1\n[meshy]", r"unknown table \[meshy\]"),
+    *(
+        ("unload = true", f"unload = true\n\n[support]\n{text}", match)
+        for text, match in [
+            ('type = "rollers"', r"\[support\] type must be one of point, roller"),
+            ("type = 1", r"\[support\] type must be one of"),
+            ('type = "roller"\nradius = 0', r"\[support\] radius must be a finite radius > 0"),
+            ('type = "roller"\nradius = -5.0', r"\[support\] radius must be"),
+            ('type = "roller"\nradius = nan', r"\[support\] radius must be finite"),
+            ('type = "roller"\nradius = "5"', r"\[support\] radius must be a number"),
+            ('type = "roller"\nfriction = -0.1', r"\[support\] friction must be a finite"),
+            ('type = "roller"\nfriction = inf', r"\[support\] friction must be finite"),
+            ('type = "roller"\ndiameter = 10', r"\[support\] unknown key diameter"),
+            ("radius = 5.0", r"\[support\] radius applies to roller supports only"),
+        ]
+    ),
     ('claim = "a claim"', "claim = 'a", "not valid TOML"),
 ]
 
@@ -131,6 +146,32 @@ def test_the_vacuum_model_loads_and_keys_the_cache_only_when_written(tmp_path):
     assert case["none"].settings == case["dead_end_tension"].settings  # not a solver setting
     assert case["none"].key() != case["dead_end_tension"].key()
     assert "vacuum" not in case["none"].solver  # the stored references' keys are unchanged
+
+
+def test_the_support_loads_and_keys_the_cache_only_when_written(tmp_path):
+    from fem.rollers import DEFAULT_RADIUS, RollerBending
+
+    tables = {
+        "none": "",
+        "point": '[support]\ntype = "point"',
+        "roller": '[support]\ntype = "roller"',
+        "roller-r2.5": '[support]\ntype = "roller"\nradius = 2.5\nfriction = 0.3',
+    }
+    case = {}
+    for name, table in tables.items():
+        p = tmp_path / f"{name}.toml"
+        p.write_text(GOOD.replace("unload = true", f"unload = true\n\n{table}", 1))
+        case[name] = load_case(p)
+    assert not case["none"].support.is_roller and case["none"].support_table == {}
+    assert "support" not in case["none"].inputs()  # the stored references' keys unchanged
+    assert case["none"].support.configuration(case["none"].specimen) is None
+    roller = case["roller"].support.configuration(case["roller"].specimen)
+    assert isinstance(roller, RollerBending) and roller.radius == DEFAULT_RADIUS
+    assert roller.friction == 0.0
+    assert (case["roller-r2.5"].support.radius, case["roller-r2.5"].support.friction) == (2.5, 0.3)
+    keys = {name: c.key() for name, c in case.items()}
+    assert len(set(keys.values())) == len(keys)  # written: a key of its own
+    assert case["none"].settings == case["roller"].settings  # not a solver setting
 
 
 def test_expected_failure_with_a_reason_loads(tmp_path):

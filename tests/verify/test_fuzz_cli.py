@@ -130,6 +130,11 @@ SOLVE = [
     (["--pressure", "nan"], "--pressure"),
     (["--vacuum", "deadload"], "--vacuum"),
     (["--vacuum", ""], "--vacuum"),
+    (["--support", "cylinder"], "--support"),
+    (["--support", "roller", "--roller-radius", "-0"], "--roller-radius"),
+    (["--support", "roller", "--roller-radius", "nan"], "--roller-radius"),
+    (["--support", "roller", "--roller-friction", "-1"], "--roller-friction"),
+    (["--roller-radius", "10"], "--roller-radius"),
     (["--out", "FILE"], "--out"),
     (["--out", "UNDER"], "--out"),
 ]
