@@ -94,3 +94,46 @@ rtol = 0.02
     assert abs(fe.force[-1]) < 1e-3 * fe.force.max()
     assert fe.slip_onset and set(fe.slip_onset) == {1}
     assert fe.meta["steps"] == fe.w.size and fe.meta["newton_iterations"] > 0
+
+
+def test_solve_case_on_rollers_from_the_support_table(tmp_path):
+    """The same tiny stack with ``[support] type = "roller"``: the case's solve runs on the
+    rollers (its record says so, it writes the support files) and not on point supports."""
+    import json
+
+    text = """
+[case]
+name = "tiny-rollers"
+claim = "test"
+suites = ["quick"]
+[specimen]
+n_layers = 2
+span = 20.0
+overhang = 2.0
+pressure = 0.0068
+[mesh]
+element_length = 2.0
+[solver]
+w_max = 0.4
+unload = false
+initial_increment = 0.1
+max_increment = 0.2
+[support]
+type = "roller"
+radius = 2.5
+[[check]]
+metric = "pre_slip_stiffness"
+rtol = 0.02
+"""
+    p = tmp_path / "tiny-rollers.toml"
+    p.write_text(text)
+    rollers = solve_case(load_case(p), tmp_path / "rollers", lambda m: None)
+    run = tmp_path / "rollers" / "fe"
+    record = json.loads((run / "run.json").read_text())
+    assert record["support"] == {"kind": "roller", "radius_mm": 2.5, "friction": 0.0}
+    assert (run / "support_reaction.csv").is_file() and list(run.glob("support_step*.csv"))
+    p.write_text(text.replace('[support]\ntype = "roller"\nradius = 2.5\n', ""))
+    point = solve_case(load_case(p), tmp_path / "point", lambda m: None)
+    assert "support" not in json.loads((tmp_path / "point" / "fe" / "run.json").read_text())
+    assert not list((tmp_path / "point" / "fe").glob("support_*"))
+    assert rollers.force[-1] != pytest.approx(point.force[-1], rel=1e-6)
