@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import sys
 import time
 from collections.abc import Sequence
@@ -25,7 +26,15 @@ from typing import Any
 
 import numpy as np
 
-from .roller_report import ELEMENT_LENGTH, PRESSURE_KPA, W_MAX, Run, specimen_of, write_study
+from .roller_report import (
+    ELEMENT_LENGTH,
+    JSON_NAME,
+    PRESSURE_KPA,
+    W_MAX,
+    Run,
+    specimen_of,
+    write_study,
+)
 
 # the order is the priority: n = 12 and 20 with R = 5 and 2.5 mm first, then friction, R = 10
 # and n = 16
@@ -160,15 +169,54 @@ def provenance(runs: Sequence[Run]) -> dict[str, Any]:
     }
 
 
+def stored_runs(out: Path) -> tuple[list[dict], list[dict], list[dict], list[str]]:
+    """The completed runs of a study in ``out`` (``--resume``): their rows, fields, statuses,
+    and the code revisions they were run at; a damaged study is an error, never resumed."""
+    from .roller_report import Study, read_study
+
+    found = read_study(out)
+    if found is None:
+        return [], [], [], []
+    if not isinstance(found, Study):
+        raise SystemExit(f"roller_study: error: {found.name} in {out} is damaged: {found.reason}")
+    done = {_run_of_status(r) for r in found.runs if r["completed"]}
+    rows = [
+        {**p.run.labels(), "w_mm": p.w, "F_N": p.force, "reaction_y_N": p.reaction,
+         "contact_length_mm": p.contact_length, "centre_mm": p.centre}
+        for p in found.points if p.run in done
+    ]  # fmt: skip
+    fields = [
+        {**f.run.labels(), "face_from_top": f.face, "x_mm": f.x, "pressure_MPa": f.pressure}
+        for f in found.fields
+        if f.run in done
+    ]
+    statuses = [r for r in found.runs if r["completed"]]
+    record = json.loads((out / JSON_NAME).read_text())
+    return rows, fields, statuses, list(record.get("revisions", [record.get("revision", "")]))
+
+
+def _run_of_status(r: dict[str, Any]) -> Run:
+    return Run(int(r["n_layers"]), float(r["radius_mm"]), float(r["roller_friction"]))
+
+
 def run_study(
-    out: Path, runs: Sequence[Run], limit: float, budget: float, echo: Any = print
+    out: Path,
+    runs: Sequence[Run],
+    limit: float,
+    budget: float,
+    echo: Any = print,
+    resume: bool = False,
 ) -> None:
-    rows: list[dict[str, Any]] = []
-    fields: list[dict[str, Any]] = []
-    statuses: list[dict[str, Any]] = []
+    """Solve ``runs`` into ``out`` one by one; ``resume``: keep the completed runs stored
+    there (and the revisions they ran at, under ``revisions``) and solve the others."""
+    rows, fields, statuses, revisions = stored_runs(out) if resume else ([], [], [], [])
     spent = 0.0
     record = provenance(runs)
+    record["revisions"] = list(dict.fromkeys([*revisions, record["revision"]]))
+    done = {_run_of_status(r) for r in statuses}
     for run in runs:
+        if run in done:
+            continue
         if spent > budget:
             statuses.append({**run.labels(), "completed": False, "stopped": "not run (budget)"})
             continue
@@ -176,7 +224,7 @@ def run_study(
         spent += status["seconds"]
         rows += got
         fields += at_max
-        statuses.append({**run.labels(), **status})
+        statuses.append({**run.labels(), **status, "revision": record["revision"]})
         echo(f"{run.label}: {status}", flush=True)
         write_study(out, rows, fields, statuses, record)
     write_study(out, rows, fields, statuses, record)
@@ -198,13 +246,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="start no run after this many seconds of solving (default %(default)g)",
     )
     parser.add_argument("--only", type=int, nargs="*", help="indices into RUNS (default all)")
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the completed runs stored in --out and solve the others",
+    )
     args = parser.parse_args(argv)
     for name in ("run_seconds", "budget_seconds"):
         if not getattr(args, name) > 0:
             print(f"roller_study: error: --{name.replace('_', '-')} must be > 0", file=sys.stderr)
             return 2
     chosen = RUNS if not args.only else tuple(RUNS[i] for i in args.only)
-    run_study(args.out, chosen, args.run_seconds, args.budget_seconds)
+    run_study(args.out, chosen, args.run_seconds, args.budget_seconds, resume=args.resume)
     return 0
 
 
