@@ -18,6 +18,7 @@ from typing import Any
 
 from analytic.files import atomic_write_text
 
+from . import roller_report, roller_section
 from .compare import METRICS
 from .overview import html_overview, markdown_overview
 from .records import CaseRecord, CheckRecord
@@ -45,8 +46,8 @@ class ReportContent:
     # records that do not say so themselves (``CaseRecord.fe_source``/``fe_output``)
     fe_dirs: Mapping[str, Path] = field(default_factory=dict)
     stamp: Mapping[str, str] | None = None  # date, revision, software (default: ``stamp()``)
-    # its strategy_agreement.csv (``verify.strategies``) and vacuum_models/
-    # (``verify.vacuum_models``)
+    # its strategy_agreement.csv (``verify.strategies``), vacuum_models/
+    # (``verify.vacuum_models``) and rollers/ (``verify.roller_report``)
     reference_dir: Path = REFERENCE_DIR
 
 
@@ -305,6 +306,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     st = _stamp(content)
     strategies = read_strategies(content.reference_dir)
     vacuum = read_study(content.reference_dir / VACUUM_FOLDER)
+    rollers = roller_report.read_study(content.reference_dir / roller_report.FOLDER)
     out = [
         f"# {title}",
         "",
@@ -323,6 +325,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
                 ("Studies", bool(studies)),
                 (TITLE, strategies is not None),
                 (VACUUM_TITLE, vacuum is not None),
+                (roller_section.TITLE, rollers is not None),
                 ("Cases", True),
             )
             if shown
@@ -346,6 +349,8 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         out += ['<a id="studies"></a>', ""]
     out += markdown_studies(studies, out_dir) + markdown_strategies(strategies)
     out += markdown_vacuum(vacuum, VACUUM_FIGURE if (out_dir / VACUUM_FIGURE).is_file() else None)
+    roller_figure = roller_section.FIGURE if (out_dir / roller_section.FIGURE).is_file() else None
+    out += roller_section.markdown_rollers(rollers, roller_figure)
     out += [
         '<a id="cases"></a>',
         "",
@@ -456,11 +461,13 @@ def html_page(content: ReportContent, out: Path) -> str:
     n_pass = sum(r.status == "pass" for r in records)
     strategies = read_strategies(content.reference_dir)
     vacuum = read_study(content.reference_dir / VACUUM_FOLDER)
+    rollers = roller_report.read_study(content.reference_dir / roller_report.FOLDER)
     toc = [("findings", "Findings"), ("legend", "Legend")]
     toc += [("overview", "Overview")] if overview else []
     toc += [("studies", "Studies")] if studies else []
     toc += [(ANCHOR, TITLE)] if strategies is not None else []
     toc += [(VACUUM_ANCHOR, VACUUM_TITLE)] if vacuum is not None else []
+    toc += [(roller_section.ANCHOR, roller_section.TITLE)] if rollers is not None else []
     toc += [("cases", "Cases")] + [(anchor(r.name), r.name) for r in records]
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
@@ -485,6 +492,7 @@ def html_page(content: ReportContent, out: Path) -> str:
     if studies:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
     parts += html_strategies(strategies) + html_vacuum(vacuum, _img(out / VACUUM_FIGURE))
+    parts += roller_section.html_rollers(rollers, _img(out / roller_section.FIGURE))
     parts.append("<h2 id='cases'>Cases</h2>")
     parts.append(
         "<table><tr><th>case</th><th>study</th><th>status</th><th>time [s]</th>"
@@ -536,6 +544,9 @@ def write_report(out: Path, content: ReportContent) -> bool:
     figure = write_figure(read_study(content.reference_dir / VACUUM_FOLDER), out / VACUUM_FIGURE)
     if figure is None:  # no stale figure of an earlier study
         (out / VACUUM_FIGURE).unlink(missing_ok=True)
+    rollers = roller_report.read_study(content.reference_dir / roller_report.FOLDER)
+    if roller_section.write_figure(rollers, out / roller_section.FIGURE) is None:
+        (out / roller_section.FIGURE).unlink(missing_ok=True)
     atomic_write_text(out / "summary.md", markdown(content, out))
     atomic_write_text(out / "index.html", html_page(content, out))
     return verdict(content.records)

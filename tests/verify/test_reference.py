@@ -30,10 +30,11 @@ def test_every_paper_case_has_reference_data():
 
 def test_no_stale_reference_folders():
     """Every stored folder belongs to a paper case (or is the report of the stored suite, or
-    a stored study the report reads: ``verify.vacuum_models``)."""
+    a stored study the report reads: ``verify.vacuum_models``, ``verify.roller_report``)."""
+    from verify.roller_report import FOLDER as ROLLERS
     from verify.vacuum_models import FOLDER
 
-    names = {c.name for c in CASES} | {"report", FOLDER}
+    names = {c.name for c in CASES} | {"report", FOLDER, ROLLERS}
     stale = [p.name for p in REFERENCE.glob("*") if p.is_dir() and p.name not in names]
     assert not stale, f"reference folders of no paper case: {stale}"
 
