@@ -82,6 +82,7 @@ class Profile:
 
     run: Run
     band_mean: float  # mean over the interfaces and the mid-span band
+    band_middle: float  # mean over the mid-span band of the middle interface j = n // 2
     support_peak: float  # largest within BAND_MARGIN of x = L/2
     estimate: float  # the capstan estimate's mean over the band
 
@@ -147,7 +148,9 @@ def profiles(study: Study) -> list[Profile]:
             continue
         xs = np.linspace(BAND_MARGIN, half - BAND_MARGIN, 50)
         estimate = float(np.mean(capstan_estimate(run, W_MAX, xs)))
-        out.append(Profile(run, float(ratio[band].mean()), float(ratio[near].max()), estimate))
+        middle = band & (np.array([f.face for f in faces]) == run.n_layers // 2)
+        means = (float(ratio[band].mean()), float(ratio[middle].mean()))
+        out.append(Profile(run, *means, float(ratio[near].max()), estimate))
     return out
 
 
@@ -171,6 +174,7 @@ PROFILE_HEADER = (
     "n",
     "support",
     "p_int/p mid-span (mean)",
+    "p_int/p mid-span, j = n/2",
     "p_int/p peak near the support",
     "capstan estimate 1 + mu (l - x) kappa (mean)",
 )
@@ -196,14 +200,19 @@ def summary(rows: Sequence[Comparison]) -> str:
     parts = []
     for n in sorted({r.run.n_layers for r in rows}):
         mine = [r for r in rows if r.run.n_layers == n]
-        shares = [r.share_removed for r in mine]
+        excess = _span([100 * r.excess_roller for r in mine], "{:+.1f}%")
+        shares = _span([r.share_removed for r in mine], "{:.2f}")
         parts.append(
             f"n = {n}: point supports {100 * mine[0].excess_point:+.1f}% over the clamped "
-            f"model, rollers {100 * min(r.excess_roller for r in mine):+.1f}% to "
-            f"{100 * max(r.excess_roller for r in mine):+.1f}% (share of the excess removed "
-            f"{min(shares):.2f} to {max(shares):.2f})"
+            f"model, rollers {excess} (share of the excess removed {shares}, {len(mine)} "
+            f"roller run{'s' * (len(mine) > 1)})"
         )
     return "; ".join(parts) + "."
+
+
+def _span(values: Sequence[float], fmt: str) -> str:
+    lo, hi = fmt.format(min(values)), fmt.format(max(values))
+    return lo if lo == hi else f"{lo} to {hi}"
 
 
 def _cells(r: Comparison) -> list[str]:
@@ -232,6 +241,7 @@ def _profile_cells(p: Profile) -> list[str]:
         str(p.run.n_layers),
         support,
         f"{p.band_mean:.3f}",
+        f"{p.band_middle:.3f}",
         f"{p.support_peak:.2f}",
         f"{p.estimate:.3f}",
     ]

@@ -60,13 +60,15 @@ def rows(point=1.05, roller=1.02):
 
 
 def fields():
-    """Interface pressure 1.1 p at mid-span, 3 p (point) / 2 p (rollers) at the support."""
+    """Interface pressure 1.1 p at mid-span (1.3 p on the middle interface), 3 p (point) /
+    2 p (rollers) at the support."""
     p = POINT.specimen.pressure
     out = []
     for run, peak in ((POINT, 3.0), (ROLLER, 2.0)):
         for j in range(1, N):
             for x in np.arange(0.0, 90.0, 1.0):
-                ratio = peak if abs(x - 50) < 1 else (1.1 if 5 < x < 45 else 1.0)
+                mid = 1.3 if j == N // 2 else 1.1
+                ratio = peak if abs(x - 50) < 1 else (mid if 5 < x < 45 else 1.0)
                 out.append(
                     {**run.labels(), "face_from_top": j, "x_mm": x, "pressure_MPa": ratio * p}
                 )
@@ -91,7 +93,8 @@ def test_the_comparison_of_a_good_study(tmp_path):
     assert c.curve_deviation == pytest.approx(1 - 1.02 / 1.05)
     assert c.centre_shift == pytest.approx(0.8) and c.contact_length == pytest.approx(0.3)
     by_run = {p.run: p for p in profiles(study)}
-    assert by_run[POINT].band_mean == pytest.approx(1.1)
+    assert by_run[POINT].band_mean == pytest.approx((10 * 1.1 + 1.3) / 11)
+    assert by_run[POINT].band_middle == pytest.approx(1.3)
     assert by_run[POINT].support_peak == pytest.approx(3.0)
     assert by_run[ROLLER].support_peak == pytest.approx(2.0)
 
@@ -190,6 +193,7 @@ def test_the_report_shows_the_section_before_the_cases(tmp_path):
     assert "[Roller supports](#roller-supports)" in md
     assert md.index("## Roller supports") < md.index("## Cases")
     assert "| 12 | 5 | 0.3 | 8 |" in md and "| +5.0% | +2.0% | 0.60 |" in md
+    assert "rollers +2.0% (share of the excess removed 0.60, 1 roller run)" in md
     section = page[page.index("<h2 id='roller-supports'>") : page.index("<h2 id='cases'>")]
     assert "data:image/png;base64," in section and "<td>0.60</td>" in section
     (ref / FOLDER / CSV_NAME).write_text("damaged\n")
