@@ -84,6 +84,8 @@ class Profile:
     band_mean: float  # mean over the interfaces and the mid-span band
     band_middle: float  # mean over the mid-span band of the middle interface j = n // 2
     support_peak: float  # largest within BAND_MARGIN of x = L/2
+    band_excess: float  # int (p_int / p - 1) dx over the band [mm], mean over the interfaces
+    support_excess: float  # the same within BAND_MARGIN of x = L/2 [mm]
     estimate: float  # the capstan estimate's mean over the band
 
 
@@ -148,10 +150,24 @@ def profiles(study: Study) -> list[Profile]:
             continue
         xs = np.linspace(BAND_MARGIN, half - BAND_MARGIN, 50)
         estimate = float(np.mean(capstan_estimate(run, W_MAX, xs)))
-        middle = band & (np.array([f.face for f in faces]) == run.n_layers // 2)
+        face = np.array([f.face for f in faces])
+        middle = band & (face == run.n_layers // 2)
         means = (float(ratio[band].mean()), float(ratio[middle].mean()))
-        out.append(Profile(run, *means, float(ratio[near].max()), estimate))
+        excess = (_excess(x, ratio, face, band), _excess(x, ratio, face, near))
+        out.append(Profile(run, *means, float(ratio[near].max()), *excess, estimate))
     return out
+
+
+def _excess(x: np.ndarray, ratio: np.ndarray, face: np.ndarray, where: np.ndarray) -> float:
+    """int (ratio - 1) dx over ``where`` (trapezoids between its pairs, per interface), the
+    mean over the interfaces [mm]."""
+    out = []
+    for j in np.unique(face):
+        m = where & (face == j)
+        order = np.argsort(x[m])
+        xs, ys = x[m][order], ratio[m][order] - 1
+        out.append(float(np.sum(0.5 * (ys[1:] + ys[:-1]) * np.diff(xs))))
+    return float(np.mean(out))
 
 
 HEADER = (
@@ -176,6 +192,8 @@ PROFILE_HEADER = (
     "p_int/p mid-span (mean)",
     "p_int/p mid-span, j = n/2",
     "p_int/p peak near the support",
+    "int (p_int/p - 1) dx mid-span [mm]",
+    "int (p_int/p - 1) dx near the support [mm]",
     "capstan estimate 1 + mu (l - x) kappa (mean)",
 )
 
@@ -243,6 +261,8 @@ def _profile_cells(p: Profile) -> list[str]:
         f"{p.band_mean:.3f}",
         f"{p.band_middle:.3f}",
         f"{p.support_peak:.2f}",
+        f"{p.band_excess:.2f}",
+        f"{p.support_excess:.2f}",
         f"{p.estimate:.3f}",
     ]
 
@@ -250,8 +270,10 @@ def _profile_cells(p: Profile) -> list[str]:
 def _profile_intro() -> str:
     return (
         f"Interface contact pressure at {W_MAX:g} mm (FE, every interface): its mean in the "
-        f"mid-span band {BAND_MARGIN:g} mm < x < L/2 - {BAND_MARGIN:g} mm and its peak within "
-        f"{BAND_MARGIN:g} mm of the support, against the capstan estimate: the outer layers' "
+        f"mid-span band {BAND_MARGIN:g} mm < x < L/2 - {BAND_MARGIN:g} mm, its peak within "
+        f"{BAND_MARGIN:g} mm of the support, the excess over p integrated along x in both "
+        "zones (mean over the interfaces; times mu p b it is the added friction force of one "
+        "interface), against the capstan estimate: the outer layers' "
         "friction-borne axial force N = mu p (l - x) times the curvature of a centrally loaded "
         "simply supported beam deflected by w, kappa = 24 w (L/2 - x) / L^3 (l = L/2 + L_h)."
     )

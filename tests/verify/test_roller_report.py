@@ -97,6 +97,11 @@ def test_the_comparison_of_a_good_study(tmp_path):
     assert by_run[POINT].band_middle == pytest.approx(1.3)
     assert by_run[POINT].support_peak == pytest.approx(3.0)
     assert by_run[ROLLER].support_peak == pytest.approx(2.0)
+    # 1 mm pairs: the band 5 < x < 45 holds x = 6 .. 44 (38 mm of trapezoids at 0.1, 0.3 on
+    # the middle interface); near the support the peak at x = 50 over two 1 mm trapezoids
+    assert by_run[POINT].band_excess == pytest.approx((10 * 0.1 + 0.3) * 38 / 11)
+    assert by_run[POINT].support_excess == pytest.approx(2.0 * 1.0)
+    assert by_run[ROLLER].support_excess == pytest.approx(1.0 * 1.0)
 
 
 def test_the_capstan_estimate_by_hand():
