@@ -205,3 +205,25 @@ def test_the_report_shows_the_section_before_the_cases(tmp_path):
     write_report(out, content)
     assert not (out / FIGURE).exists()  # no stale figure of a damaged study
     assert "damaged and not used" in (out / "summary.md").read_text()
+
+
+def test_the_stored_study_is_whole_and_states_the_finding():
+    """reference/rollers: read whole; every roller run completed; frictionless rollers leave
+    most of the n = 20 excess (they remove less than half of it), roller friction adds to it
+    at both n; the interface pressure's excess lies along the span (more than twice the one
+    within 5 mm of the support) on rollers and on points alike."""
+    from verify.report import REFERENCE_DIR
+
+    study = read_study(REFERENCE_DIR / FOLDER)
+    assert isinstance(study, Study), study
+    rows = comparisons(study)
+    assert rows and all(r.completed for r in rows)
+    assert {r.run.n_layers for r in rows} >= {12, 20}
+    for r in rows:
+        assert r.excess_point > 0  # the FE over the clamped model on point supports
+        if r.run.friction == 0 and r.run.n_layers == 20:
+            assert 0 < r.share_removed < 0.5
+        if r.run.friction > 0:
+            assert r.share_removed < 0
+    prof = profiles(study)
+    assert prof and all(p.band_excess > 2 * p.support_excess > 0 for p in prof)
