@@ -338,7 +338,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         *legend_lines(),
         "",
     ]
-    findings = _findings(records)
+    findings = _findings(records) + roller_section.findings(rollers)
     if findings or notes:
         out += ['<a id="findings"></a>', "", "## Findings", ""]
         out += [f"- {f}" for f in notes + findings] + [""]
@@ -481,7 +481,7 @@ def html_page(content: ReportContent, out: Path) -> str:
         + "".join(f"<li><a href='#{e(a)}'>{e(t)}</a></li>" for a, t in toc)
         + "</ul>",
     ]
-    findings = notes + _findings(records)
+    findings = notes + _findings(records) + roller_section.findings(rollers)
     parts.append("<h2 id='findings'>Findings</h2><ul>")
     parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
     parts.append("</ul>")

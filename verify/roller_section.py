@@ -228,6 +228,19 @@ def summary(rows: Sequence[Comparison]) -> str:
     return "; ".join(parts) + "."
 
 
+def findings(found: Found) -> list[str]:
+    """The study's finding for the report's Findings list ([] without a usable study)."""
+    if not isinstance(found, Study):
+        return []
+    rows = comparisons(found)
+    if not rows:
+        return []
+    return [
+        f"Roller supports (reference/{FOLDER}, F at {W_MAX:g} mm against the clamped model): "
+        + summary(rows)
+    ]
+
+
 def _span(values: Sequence[float], fmt: str) -> str:
     lo, hi = fmt.format(min(values)), fmt.format(max(values))
     return lo if lo == hi else f"{lo} to {hi}"

@@ -199,6 +199,9 @@ def test_the_report_shows_the_section_before_the_cases(tmp_path):
     assert md.index("## Roller supports") < md.index("## Cases")
     assert "| 12 | 5 | 0.3 | 8 |" in md and "| +5.0% | +2.0% | 0.60 |" in md
     assert "rollers +2.0% (share of the excess removed 0.60, 1 roller run)" in md
+    findings = md[md.index("## Findings") : md.index("## Roller supports")]
+    assert "- Roller supports (reference/rollers, F at 8 mm" in findings
+    assert "<li>Roller supports (reference/rollers" in page
     section = page[page.index("<h2 id='roller-supports'>") : page.index("<h2 id='cases'>")]
     assert "data:image/png;base64," in section and "<td>0.60</td>" in section
     (ref / FOLDER / CSV_NAME).write_text("damaged\n")
