@@ -213,18 +213,23 @@ def intro() -> str:
 
 
 def summary(rows: Sequence[Comparison]) -> str:
+    """Per n: the point supports' excess, and the rollers' without and with roller friction."""
     if not rows:
         return "No roller run to compare."
     parts = []
     for n in sorted({r.run.n_layers for r in rows}):
         mine = [r for r in rows if r.run.n_layers == n]
-        excess = _span([100 * r.excess_roller for r in mine], "{:+.1f}%")
-        shares = _span([r.share_removed for r in mine], "{:.2f}")
-        parts.append(
-            f"n = {n}: point supports {100 * mine[0].excess_point:+.1f}% over the clamped "
-            f"model, rollers {excess} (share of the excess removed {shares}, {len(mine)} "
-            f"roller run{'s' * (len(mine) > 1)})"
-        )
+        text = f"n = {n}: point supports {100 * mine[0].excess_point:+.1f}% over the clamped model"
+        for label, group in (
+            ("frictionless rollers", [r for r in mine if r.run.friction == 0]),
+            ("rollers with friction", [r for r in mine if r.run.friction > 0]),
+        ):
+            if group:
+                excess = _span([100 * r.excess_roller for r in group], "{:+.1f}%")
+                shares = _span([r.share_removed for r in group], "{:.2f}")
+                radii = ", ".join(f"{r.run.radius:g}" for r in group)
+                text += f", {label} {excess} (R = {radii} mm; share of the excess removed {shares})"
+        parts.append(text)
     return "; ".join(parts) + "."
 
 
@@ -309,7 +314,8 @@ def markdown_rollers(found: Found, figure: str | None = None) -> list[str]:
 
 
 def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out = ["| " + " | ".join(h.replace("|", "\\|") for h in header) + " |"]
+    out += ["|" + "---|" * len(header)]
     return out + ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in rows]
 
 

@@ -198,7 +198,9 @@ def test_the_report_shows_the_section_before_the_cases(tmp_path):
     assert "[Roller supports](#roller-supports)" in md
     assert md.index("## Roller supports") < md.index("## Cases")
     assert "| 12 | 5 | 0.3 | 8 |" in md and "| +5.0% | +2.0% | 0.60 |" in md
-    assert "rollers +2.0% (share of the excess removed 0.60, 1 roller run)" in md
+    assert "rollers with friction +2.0% (R = 5 mm; share of the excess removed 0.60)" in md
+    assert "frictionless" not in md  # no frictionless run in this study
+    assert "max \\|F_r/F_p - 1\\| on the curve" in md  # the header's bars escaped
     findings = md[md.index("## Findings") : md.index("## Roller supports")]
     assert "- Roller supports (reference/rollers, F at 8 mm" in findings
     assert "<li>Roller supports (reference/rollers" in page
