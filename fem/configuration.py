@@ -39,7 +39,10 @@ class BoundaryDofs:
 class Configuration(Protocol):
     """A test fixture of a stack: boundary dofs, reported load, pairs in the span."""
 
-    name: str
+    @property
+    def name(self) -> str:
+        """The fixture's name (read-only: the configurations are frozen dataclasses)."""
+        ...
 
     @property
     def force_scale(self) -> float:

@@ -218,12 +218,17 @@ def _run_of(r: Mapping[str, Any]) -> Run:
         raise DamagedFile(f"support = {support!r} is not one of {POINT}, {ROLLER}")
     if not (isinstance(n, int) and n >= 2):
         raise DamagedFile(f"n_layers = {n!r} is not a stack (an integer >= 2)")
-    for name, v in (("radius_mm", radius), ("roller_friction", mu)):
-        if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-            raise DamagedFile(f"{name} = {v!r} is not a finite number >= 0")
-    if (support == ROLLER) != (radius > 0):
+    r_mm, mu_r = _length("radius_mm", radius), _length("roller_friction", mu)
+    if (support == ROLLER) != (r_mm > 0):
         raise DamagedFile(f"support = {support} with radius_mm = {radius!r}")
-    return Run(n, float(radius), float(mu))
+    return Run(n, r_mm, mu_r)
+
+
+def _length(name: str, v: object) -> float:
+    """``v`` as a finite number >= 0 (a radius or a friction), else ``DamagedFile``."""
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v < 0:
+        raise DamagedFile(f"{name} = {v!r} is not a finite number >= 0")
+    return float(v)
 
 
 def _rows(path: Path, columns: tuple[str, ...]) -> list[dict[str, str]]:

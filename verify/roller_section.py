@@ -25,6 +25,7 @@ import html
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -361,7 +362,7 @@ def write_figure(found: Found, path: Path) -> Path | None:
 
     plt = pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(11.5, 4.4), dpi=100)
-    colours = {}
+    colours: dict[int, str] = {}
     for c in comparisons(found):
         point, roller = found.curve(Run(c.run.n_layers)), found.curve(c.run)
         ws = sorted(set(point) & set(roller))
@@ -393,7 +394,7 @@ def write_figure(found: Found, path: Path) -> Path | None:
     return path
 
 
-def _pressure_panel(found: Study, ax: object) -> None:
+def _pressure_panel(found: Study, ax: Any) -> None:
     runs = list(dict.fromkeys(f.run for f in found.fields))
     if not runs:
         return
@@ -404,9 +405,10 @@ def _pressure_panel(found: Study, ax: object) -> None:
         p = run.specimen.pressure
         faces = [f for f in found.fields if f.run == run and f.face < n]
         for j, style in ((1, "-"), (n // 2, "--"), (n - 1, ":")):
-            xs = sorted((f.x, f.pressure / p) for f in faces if f.face == j)
+            points = sorted((f.x, f.pressure / p) for f in faces if f.face == j)
             kind = f"R = {run.radius:g}" if run.is_roller else "point"
-            ax.plot(*zip(*xs, strict=True), style, color=f"C{k}", lw=1, label=f"{kind}, j = {j}")
+            label = f"{kind}, j = {j}"
+            ax.plot(*zip(*points, strict=True), style, color=f"C{k}", lw=1, label=label)
     xs = np.linspace(0.0, shown[0].half_span, 100)
     ax.plot(xs, capstan_estimate(shown[0], W_MAX, xs), "k--", lw=1.5, label="capstan estimate")
     ax.set_ylim(0, 3)
