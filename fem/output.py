@@ -1,45 +1,6 @@
-"""Writing a run: F-w curve (CSV), JSON record, interface fields (CSV), ParaView series, images.
-
-One numbering in every file: interfaces **j = 1 .. n-1 counted from the top** (interface j lies
-between layers j and j+1, layers i = 1 .. n from the top: layer 1 carries the load), as in the
-analytical model's tables. The mesh numbers them k = 0 .. n-2 from the bottom (``meshes.tags``);
-j = n - 1 - k.
-
-Files written by ``write_result(result, folder)`` (each atomically, ``analytic.files``; the files of
-an earlier run in a reused folder are removed first, ``OUTPUT_PATTERNS``):
-
-- ``curve.csv``: one row per converged step (pandas reads it): step, phase, w [mm], F [N]
-  (total load, 2 x reaction x b), iterations, cuts, the relative residual the step was accepted
-  at and the rule that accepted it ("rtol" or "stalled"), energies [N mm] and, per interface j,
-  the share of its pairs between the supports that slip in the step (``slip_fraction_j{j}``);
-- ``run.json``: parameters, mesh, solver settings, per step the iterations, cuts, accepted
-  residual and rule, the accepted attempt's residual history and its stick/slip/open status
-  changes per iteration (a crawl is visible there), wall time, timings, software versions;
-- ``fields_step{i:04d}.csv``: per-pair interface fields along x at the kept steps
-  (``FIELD_COLUMNS``): ``interface_from_top, x_mm, slip_mm, plastic_slip_mm, traction_ratio,
-  pressure_MPa, gap_n_mm, status``; x is the pair's reference abscissa (x = 0 the load point,
-  the half model), slip the tangential gap (upper minus lower side), traction_ratio
-  t_T / (mu p_N) (|.| <= 1), status ``STATUS``: 0 stick, 1 slip, 2 open;
-- with roller supports (``fem.rollers``), at the same kept steps ``support_step{i:04d}.csv``:
-  the support's contact along the bottom face, per node by reference x (``SUPPORT_COLUMNS``:
-  ``X_mm, x_mm, pressure_MPa, friction_MPa, tributary_length_mm, force_x_N, force_y_N``;
-  x deformed, friction the tangential traction on the roller, forces of the roller on the
-  stack over the whole width b), and ``support_reaction.csv``, one row per kept step
-  (``REACTION_COLUMNS``: step, phase, w, F, the reaction of one support (x, y) [N], the
-  length in contact [mm], the largest pressure [MPa], the pressure's centre x [mm]);
-- ``stack_load.pvd``, ``stack_unload.pvd`` + ``vtu/step{i:04d}.vtu``: the ParaView series
-  (pyvista and meshio read them), time = the deflection w [mm], one VTU per step the result
-  holds a displacement for; per point ``displacement_mm``, and on interface nodes
-  ``slip_mm``, ``plastic_slip_mm``, ``traction_ratio``, ``pressure_MPa``, ``status`` (NaN / -1
-  elsewhere); per cell ``layer_from_top`` (quads, 0 on lines) and ``interface_from_top`` (one
-  line cell per pair segment along each interface, 0 on quads). Loading and unloading are two
-  series because both pass the same w;
-- ``displacement.xdmf`` (+ ``.h5``): mesh and displacement at the same steps for DOLFINx users,
-  time = w [mm] (meshio reads only one grid of it; use the PVD series);
-- ``slip_step{i:04d}.png`` (``images=True``): the deformed stack with each interface coloured by
-  |slip| on one colour scale for all steps of the run (stated in the colorbar), load point,
-  support and overhang marked, and below it slip along x per interface (cf. the paper's Fig. 5b).
-"""
+"""Writing a run: F-w curve (CSV), JSON record, interface and support fields (CSV), ParaView
+series, XDMF and slip images, each file atomically, interfaces numbered j = 1 .. n-1 from the
+top. The files and their columns: docs/output-files.md."""
 
 from __future__ import annotations
 
