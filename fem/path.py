@@ -123,12 +123,12 @@ class LoadPath:
                     self.increment = dw / 2.0  # locate the first slip: re-take a shorter step
                     self.onset_refinements += 1
                     continue
-                if rep.converged and self._misses_curve(rep, w_try, dw):
-                    # the chord would miss the curve: re-take shorter
-                    self.increment = self._retake_increment(rep, w_try, dw)
-                    continue
                 if rep.converged:
-                    break
+                    needed = self._missing_chord(rep, w_try, dw)
+                    if needed is None:
+                        break
+                    self.increment = retake_increment(dw, needed, s)  # re-take shorter
+                    continue
                 cuts += 1
                 self.increment = dw / 2.0
                 if cuts > s.max_cuts or self.increment < s.min_increment:
@@ -173,8 +173,8 @@ class LoadPath:
         one after it (``ZeroBracket``), each iterate solved from the bracket's loaded end: one
         short step instead of the whole way from before the overshoot."""
         saved = self._loaded
-        F_saved = -self.scale * float(saved[1][self.boundary.driven])
-        bracket = ZeroBracket(lo=self.w, F_lo=self.F, hi=saved[3], F_hi=F_saved)
+        _, R_saved, _, w_saved, *_ = saved
+        bracket = ZeroBracket(lo=self.w, F_lo=self.F, hi=w_saved, F_hi=self._load(R_saved))
         for _ in range(30):
             self._restore(saved)
             w_star = bracket.next_w()
@@ -191,27 +191,18 @@ class LoadPath:
         )
 
     # --- internals -----------------------------------------------------------------------
-    def _misses_curve(self, rep: NewtonReport, w: float, dw: float) -> bool:
-        """This converged attempt's chord misses the curve by more than ``curve_tolerance``
-        (x the largest |F|) and is longer than ``onset_resolution``: then it is re-taken."""
+    def _missing_chord(self, rep: NewtonReport, w: float, dw: float) -> float | None:
+        """The increment the curve asks for (``curve_resolution_increment`` through the two
+        last points and this converged attempt) if the attempt is longer than it and than
+        ``onset_resolution``: then it is re-taken; None if its chord resolves the curve."""
         s = self.settings
         recs = self.records
         if s.curve_tolerance <= 0 or dw <= s.onset_resolution or self._resume is not None:
-            return False
+            return None
         if len(recs) < 3 or recs[-2]["phase"] != recs[-1]["phase"]:
-            return False
-        F_new = -self.scale * float(rep.R[self.boundary.driven])
-        return dw > self._curve_increment(recs[-2:], (w, F_new))
-
-    def _retake_increment(self, rep: NewtonReport, w: float, dw: float) -> float:
-        """The increment a chord that misses the curve is re-taken with: the one the parabola
-        through the attempt asks for (x 0.9, as the knee's curvature is underestimated over a
-        long chord), at most half the attempt's (re-taking by halves alone costs a converged,
-        discarded solve per halving)."""
-        s = self.settings
-        F_new = -self.scale * float(rep.R[self.boundary.driven])
-        needed = 0.9 * self._curve_increment(self.records[-2:], (w, F_new))
-        return max(min(dw / 2.0, needed), s.onset_resolution, s.min_increment)
+            return None
+        needed = self._curve_increment(recs[-2:], (w, self._load(rep.R)))
+        return needed if dw > needed else None
 
     def _resolved_increment(self) -> float:
         """The longest next increment that keeps the curve resolved (``curve_tolerance``)."""
@@ -256,12 +247,7 @@ class LoadPath:
         law = self.problem.law
         rep = self.solver.solve(self.u, state, dofs, values, reversal)
         reports = [rep]
-        for _ in range(law.max_augmentations + 1):
-            if not rep.converged:
-                break
-            updated = law.augment(rep.u, state)
-            if updated is None:
-                break
+        while rep.converged and (updated := law.augment(rep.u, state)) is not None:
             if len(reports) > law.max_augmentations:
                 rep = replace(rep, converged=False)
                 break
@@ -314,7 +300,11 @@ class LoadPath:
     @property
     def F(self) -> float:
         """Total load [N] at the current state (2 b x reaction of the half model)."""
-        return -self.scale * float(self.R[self.boundary.driven])
+        return self._load(self.R)
+
+    def _load(self, R: np.ndarray) -> float:
+        """The reported load [N] of the residual ``R`` (its reaction at the driven dof)."""
+        return -self.scale * float(R[self.boundary.driven])
 
     def _record(self, phase: str, rep: NewtonReport, cuts: int, state: Any = None) -> None:
         P = self.problem
@@ -440,6 +430,14 @@ def curve_resolution_increment(w: Sequence[float], F: Sequence[float], error: fl
     if curvature == 0.0:
         return math.inf
     return math.sqrt(8.0 * error / curvature)
+
+
+def retake_increment(dw: float, needed: float, settings: PathSettings) -> float:
+    """The increment a step of length ``dw`` whose chord misses the curve is re-taken with:
+    0.9 x the ``needed`` one (over a long chord the knee's curvature is underestimated), at
+    most half of ``dw`` (re-taking by halves alone costs a converged, discarded solve per
+    halving), at least ``onset_resolution``."""
+    return max(min(dw / 2.0, 0.9 * needed), settings.onset_resolution, settings.min_increment)
 
 
 def grown_increment(dw: float, settings: PathSettings) -> float:

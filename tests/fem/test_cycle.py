@@ -242,28 +242,22 @@ def test_the_zero_load_bracket_closes_where_plain_regula_falsi_creeps():
 def test_a_missing_chord_is_retaken_at_the_increment_the_parabola_asks_for():
     """The re-take increment: 0.9 x the parabola's (through the two last points and the
     attempt), at most half the attempt, at least ``onset_resolution``."""
-    from types import SimpleNamespace
-
-    from fem.path import LoadPath, curve_resolution_increment
+    from fem.path import curve_resolution_increment, retake_increment
     from fem.settings import PathSettings
 
     settings = PathSettings(curve_tolerance=1e-3, onset_resolution=0.01)
-    records = [dict(w=0.0, F=0.0), dict(w=0.1, F=1.0), dict(w=0.2, F=2.0)]
-    fake = SimpleNamespace(
-        settings=settings, records=records, scale=1.0, boundary=SimpleNamespace(driven=0)
-    )
-    fake._curve_increment = lambda before, last: LoadPath._curve_increment(fake, before, last)
 
-    def retake(F_new: float, dw: float) -> float:
-        rep = SimpleNamespace(R=np.array([-F_new]))
-        return LoadPath._retake_increment(fake, rep, 0.2 + dw, dw)
+    def retake(F_new: float, dw: float) -> float:  # after (0.1, 1) and (0.2, 2)
+        F_scale = max(2.0, abs(F_new))
+        needed = curve_resolution_increment([0.1, 0.2, 0.2 + dw], [1.0, 2.0, F_new], 1e-3 * F_scale)
+        return retake_increment(dw, needed, settings)
 
     bent = retake(2.3, 0.4)  # a knee: the slope falls from 10 to 0.75
     h = curve_resolution_increment([0.1, 0.2, 0.6], [1.0, 2.0, 2.3], 1e-3 * 2.3)
     assert bent == pytest.approx(0.9 * h) and bent < 0.2
     assert retake(5.98, 0.4) == pytest.approx(0.2)  # nearly straight: half the attempt
     assert retake(0.0, 0.4) == pytest.approx(0.9 * 0.01633, rel=1e-3)  # a sharp knee
-    fake.settings = PathSettings(curve_tolerance=1e-3, onset_resolution=0.02)
+    settings = PathSettings(curve_tolerance=1e-3, onset_resolution=0.02)
     assert retake(0.0, 0.4) == pytest.approx(0.02)  # not below the resolution
 
 
