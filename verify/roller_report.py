@@ -14,7 +14,6 @@ finite number, a support unknown, a point twice) is never used: ``read_study`` r
 from __future__ import annotations
 
 import csv
-import hashlib
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -25,7 +24,9 @@ from typing import Any
 from analytic.specimen import Specimen, preset
 from fem.supports import POINT, ROLLER, Support
 
+from .fe_store import sha256_of
 from .io import write_csv, write_json
+from .stored import DamagedFile, read_table, why
 
 CSV_NAME = "rollers.csv"
 FIELDS_NAME = "roller_fields.csv"
@@ -37,10 +38,6 @@ ELEMENT_LENGTH = 2.0  # mm, far from the load point and the support (0.5 mm ther
 LABELS = ("n_layers", "support", "radius_mm", "roller_friction")
 COLUMNS = (*LABELS, "w_mm", "F_N", "reaction_y_N", "contact_length_mm", "centre_mm")
 FIELD_COLUMNS = (*LABELS, "face_from_top", "x_mm", "pressure_MPa")
-
-
-class DamagedFile(ValueError):
-    """A file of the study cannot be used (the message says why)."""
 
 
 def specimen_of(n_layers: int) -> Specimen:
@@ -149,12 +146,8 @@ def write_study(
     folder.mkdir(parents=True, exist_ok=True)
     write_csv(folder / CSV_NAME, rows=[{c: r[c] for c in COLUMNS} for r in rows])
     write_csv(folder / FIELDS_NAME, rows=[{c: r[c] for c in FIELD_COLUMNS} for r in fields])
-    sums = {name: _sha256(folder / name) for name in (CSV_NAME, FIELDS_NAME)}
+    sums = {name: sha256_of(folder / name) for name in (CSV_NAME, FIELDS_NAME)}
     write_json(folder / JSON_NAME, {**provenance, "runs": list(runs), "checksums": sums})
-
-
-def _sha256(path: Path) -> str:
-    return "sha256:" + hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def read_study(folder: Path) -> Found:
@@ -165,18 +158,18 @@ def read_study(folder: Path) -> Found:
     try:
         record = _record(folder / JSON_NAME)
     except (OSError, UnicodeDecodeError, ValueError) as err:
-        return Damaged(JSON_NAME, _why(err))
+        return Damaged(JSON_NAME, why(err))
     tables = {}
     for name, columns in ((CSV_NAME, COLUMNS), (FIELDS_NAME, FIELD_COLUMNS)):
         try:
             path = folder / name
             if not path.is_file():
                 raise DamagedFile("missing")
-            if record["checksums"].get(name) != _sha256(path):
+            if record["checksums"].get(name) != sha256_of(path):
                 raise DamagedFile("its sha256 is not the one its record holds")
-            tables[name] = _rows(path, columns)
+            tables[name] = read_table(path, columns)
         except (OSError, UnicodeDecodeError, csv.Error, DamagedFile) as err:
-            return Damaged(name, _why(err))
+            return Damaged(name, why(err))
     try:
         points = tuple(_point(i + 2, r) for i, r in enumerate(tables[CSV_NAME]))
         _unique([(p.run, p.w) for p in points], "a point appears twice")
@@ -231,17 +224,6 @@ def _length(name: str, v: object) -> float:
     return float(v)
 
 
-def _rows(path: Path, columns: tuple[str, ...]) -> list[dict[str, str]]:
-    with open(path, newline="") as f:
-        table = list(csv.DictReader(f))
-    if not table:
-        raise DamagedFile("no rows")
-    missing = [c for c in columns if c not in table[0]]
-    if missing:
-        raise DamagedFile(f"missing column{'s' * (len(missing) > 1)} {', '.join(missing)}")
-    return table
-
-
 def _parsed(line: int, r: Mapping[str, Any], numbers: Sequence[str]) -> tuple[Run, dict]:
     def number(col: str) -> float:
         text = (r.get(col) or "").strip()
@@ -284,7 +266,3 @@ def _field(line: int, r: Mapping[str, Any]) -> FieldPoint:
 def _unique(keys: Sequence[Any], message: str) -> None:
     if len(set(keys)) != len(keys):
         raise DamagedFile(message)
-
-
-def _why(err: Exception) -> str:
-    return str(err) if isinstance(err, DamagedFile) else f"{type(err).__name__}: {err}"

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .stored import DamagedFile, read_table, why
+
 CSV_NAME = "strategy_agreement.csv"
 JSON_NAME = "strategy_agreement.json"
 DEVIATIONS = ("loading_dev", "unloading_dev", "F_wmax_rel")  # finite numbers
@@ -41,10 +43,6 @@ HEADER = (
     "median ref / cand.",
     "seconds ref / cand.",
 )
-
-
-class DamagedFile(ValueError):
-    """The CSV or its sidecar cannot be used (the message says why)."""
 
 
 @dataclass(frozen=True)
@@ -119,25 +117,19 @@ def read_strategies(folder: Path) -> Found:
     try:
         rows = read_rows(path)
     except (OSError, UnicodeDecodeError, csv.Error, DamagedFile) as err:
-        return Damaged(CSV_NAME, _why(err))
+        return Damaged(CSV_NAME, why(err))
     sidecar = Path(folder) / JSON_NAME
     if not sidecar.is_file():
         return Strategies(rows)
     try:
         return read_sidecar(sidecar, rows)
     except (OSError, UnicodeDecodeError, ValueError) as err:
-        return Damaged(JSON_NAME, _why(err))
+        return Damaged(JSON_NAME, why(err))
 
 
 def read_rows(path: Path) -> tuple[Agreement, ...]:
     """The CSV's rows; ``DamagedFile`` naming the first problem."""
-    with open(path, newline="") as f:
-        table = list(csv.DictReader(f))
-    if not table:
-        raise DamagedFile("no rows")
-    missing = [c for c in COLUMNS if c not in table[0]]
-    if missing:
-        raise DamagedFile(f"missing column{'s' * (len(missing) > 1)} {', '.join(missing)}")
+    table = read_table(path, COLUMNS)
     rows = tuple(_row(i + 2, r) for i, r in enumerate(table))  # line 1 is the header
     cases = [r.case for r in rows]
     if len(set(cases)) != len(cases):
@@ -301,7 +293,3 @@ def _positive(x: object) -> bool:
 
 def _damaged(d: Damaged) -> str:
     return f"{d.name} (reference folder) is damaged and not used: {d.reason}."
-
-
-def _why(err: Exception) -> str:
-    return str(err) if isinstance(err, DamagedFile) else f"{type(err).__name__}: {err}"

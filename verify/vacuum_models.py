@@ -18,7 +18,6 @@ share of the friction-borne load F_follower - K_free w.
 from __future__ import annotations
 
 import csv
-import hashlib
 import html
 import json
 import math
@@ -31,7 +30,9 @@ import numpy as np
 
 from analytic.specimen import Specimen, SpecimenError, preset
 
+from .fe_store import sha256_of
 from .io import write_csv, write_json
+from .stored import DamagedFile, read_table, why
 
 CSV_NAME = "vacuum_models.csv"
 JSON_NAME = "vacuum_models.json"
@@ -46,10 +47,6 @@ STOP_CHARS = 60  # a stopped run's reason in the table, cut to this length
 ANCHOR = "vacuum-load-models"
 TITLE = "Vacuum load models"
 FIGURE = "vacuum_models.png"  # written into the report folder (``write_figure``)
-
-
-class DamagedFile(ValueError):
-    """A file of the study cannot be used (the message says why)."""
 
 
 @dataclass(frozen=True)
@@ -104,12 +101,12 @@ def write_study(
     ``runs`` (n_layers, pressure_kPa, model, completed, stopped, cost) and the CSV's sha256."""
     folder.mkdir(parents=True, exist_ok=True)
     write_csv(folder / CSV_NAME, rows=[{c: r[c] for c in COLUMNS} for r in rows])
-    record = {**provenance, "runs": list(runs), "checksums": {CSV_NAME: _sha256(folder / CSV_NAME)}}
+    record = {
+        **provenance,
+        "runs": list(runs),
+        "checksums": {CSV_NAME: sha256_of(folder / CSV_NAME)},
+    }
     write_json(folder / JSON_NAME, record)
-
-
-def _sha256(path: Path) -> str:
-    return "sha256:" + hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def specimen_of(n_layers: int, pressure_kpa: float) -> Specimen:
@@ -145,14 +142,14 @@ def read_study(folder: Path) -> Found:
     try:
         record = _record(folder / JSON_NAME)
     except (OSError, UnicodeDecodeError, ValueError) as err:
-        return Damaged(JSON_NAME, _why(err))
+        return Damaged(JSON_NAME, why(err))
     try:
         want = record["checksums"].get(CSV_NAME)
-        if want != _sha256(path):
+        if want != sha256_of(path):
             raise DamagedFile("its sha256 is not the one its record holds")
         points = read_points(path)
     except (OSError, UnicodeDecodeError, csv.Error, DamagedFile) as err:
-        return Damaged(CSV_NAME, _why(err))
+        return Damaged(CSV_NAME, why(err))
     return Study(points, tuple(record["runs"]), str(record.get("revision", "")))
 
 
@@ -182,13 +179,7 @@ def _run_ok(r: object) -> bool:
 
 def read_points(path: Path) -> tuple[Point, ...]:
     """The CSV's rows; ``DamagedFile`` naming the first problem."""
-    with open(path, newline="") as f:
-        table = list(csv.DictReader(f))
-    if not table:
-        raise DamagedFile("no rows")
-    missing = [c for c in COLUMNS if c not in table[0]]
-    if missing:
-        raise DamagedFile(f"missing column{'s' * (len(missing) > 1)} {', '.join(missing)}")
+    table = read_table(path, COLUMNS)
     points = tuple(_point(i + 2, r) for i, r in enumerate(table))  # line 1 is the header
     keys = [(p.n_layers, p.pressure_kpa, p.model, p.w) for p in points]
     if len(set(keys)) != len(keys):
@@ -394,10 +385,6 @@ def _g(x: float | None, digits: int = 3) -> str:
 
 def _damaged(d: Damaged) -> str:
     return f"{d.name} (reference/{FOLDER}) is damaged and not used: {d.reason}."
-
-
-def _why(err: Exception) -> str:
-    return str(err) if isinstance(err, DamagedFile) else f"{type(err).__name__}: {err}"
 
 
 def write_figure(found: Found, path: Path) -> Path | None:
