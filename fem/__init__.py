@@ -4,10 +4,10 @@ Continuous Q2 displacement in each layer (total-Lagrangian Saint Venant-Kirchhof
 strain, ``fem.bulk``), vacuum as a follower pressure on every face of every layer
 (``fem.problem.Loading``; the other vacuum models by name: ``fem.vacuum``), a frictional
 contact law on coincident node pairs between layers (``fem.contact``: the seam;
-``fem.penalty``: penalty Coulomb; registry ``fem.laws``), the test fixture
-(``fem.configuration``: three-point bending of the half model; ``fem.rollers``: on rigid
-rollers), Newton with line search (``fem.solver``), adaptive displacement-controlled
-load-unload path (``fem.path``).
+``fem.penalty``: penalty Coulomb and its augmented-Lagrangian form; registry ``fem.laws``),
+the test fixture (``fem.configuration``: three-point bending of the half model;
+``fem.rollers``: on rigid rollers), Newton with line search (``fem.solver``), adaptive
+displacement-controlled load-unload path (``fem.path``).
 Settings: ``fem.settings``. Formulation, choices and what was measured: ``docs/``.
 
 Forces: the model is plane strain per unit width; reported loads are the configuration's
