@@ -5,7 +5,10 @@ on the model's curves (both hypotheses) and the FE's with the same estimators (t
 ``verify.measured``), and optionally identifies mu (and E) from it (``analytic.identify``) and
 draws the model's Monte Carlo bands from scatter in mu, E, p, h (``analytic.uncertainty``).
 Writes ``metrics.csv``, ``metrics.md``, ``compare.png`` and, when asked, ``fit.csv`` and
-``bands.csv`` in ``--out``. Units: mm, N, MPa.
+``bands.csv`` in ``--out``, and last ``comparison.json`` (the record the report reads). The
+options, or a comparison file that gives them (``--case``, ``verify.comparison_file``), make one
+``Comparison``; ``compare_measured`` runs it (``layerjam verify`` calls it for the comparison
+files of its suite). Units: mm, N, MPa.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -23,10 +27,21 @@ from analytic import HYPOTHESES, Identification, Specimen, identify
 from analytic.files import atomic_write_text, check_output_dir
 from analytic.identify import parse_parameters
 from analytic.scaling import scales, shape
-from analytic.specimen_options import add_specimen_arguments, check_deflection, specimen_from_args
+from analytic.specimen_options import (
+    OPTIONS,
+    add_specimen_arguments,
+    specimen_from_args,
+)
 from analytic.uncertainty import Bands, bands, parse_scatter
 
-from .io import write_csv
+from .comparison_file import (
+    OPTION_NAMES,
+    Comparison,
+    check_comparison,
+    load_comparison,
+    shown,
+)
+from .io import write_csv, write_json
 from .measured import (
     F_UNITS,
     LOCAL_WINDOW,
@@ -41,16 +56,23 @@ from .measured import (
 )
 from .plots import finish_load_axes, pyplot, save_figure
 
+REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
+RECORD = "comparison.json"  # written last: a folder with it holds a whole comparison
 LABELS = {"clamped": "model, clamped (this paper)", "simply_supported": "model, simply supp. [71]"}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--measured", type=Path, required=True, metavar="CSV", help="measured load-unload curve"
+        "--case",
+        type=Path,
+        metavar="TOML",
+        help="a comparison file (docs/case-files.md): the options below, as a file; "
+        "with it give only --out, --no-plot and --reference-dir",
     )
+    parser.add_argument("--measured", type=Path, metavar="CSV", help="measured load-unload curve")
     parser.add_argument("--w-unit", choices=sorted(W_UNITS), help="unit of w if the file has none")
     parser.add_argument("--f-unit", choices=sorted(F_UNITS), help="unit of F if the file has none")
-    add_specimen_arguments(parser)
+    add_specimen_arguments(parser, default=None)
     parser.add_argument(
         "--fe-reference",
         type=Path,
@@ -76,10 +98,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--bootstrap",
         type=int,
-        default=200,
         metavar="B",
-        help="residual-bootstrap refits "
-        "for the fit's second interval (default %(default)s; 0: none)",
+        help="residual-bootstrap refits for the fit's second interval (default 200; 0: none)",
     )
     parser.add_argument(
         "--scatter",
@@ -88,123 +108,215 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="Monte Carlo bands: e.g. mu=normal:0.05 p=uniform:0.1 E=normal:100:abs "
         "(relative unless :abs; P one of mu, E, p, h)",
     )
-    parser.add_argument("--samples", type=int, default=10_000, help="Monte Carlo samples")
-    parser.add_argument("--seed", type=int, default=0, help="random seed (bootstrap, bands)")
+    parser.add_argument("--samples", type=int, help="Monte Carlo samples (default 10000)")
+    parser.add_argument("--seed", type=int, help="random seed (bootstrap, bands; default 0)")
     parser.add_argument(
         "--hypothesis",
         choices=(*HYPOTHESES, "both"),
-        default="both",
         help="model(s) for the fit and the bands (default both)",
+    )
+    parser.add_argument(
+        "--reference-dir",
+        type=Path,
+        default=REFERENCE_DIR,
+        metavar="DIR",
+        help="where a comparison file's fe_reference (a case name) is stored (default %(default)s)",
     )
     parser.add_argument("--out", type=Path, default=Path("compare-out"), help="output folder")
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
 
 
-def _at_w(text: str | None, spec: Specimen) -> list[float] | None:
+# the options a comparison file replaces (``--case``): none of them may be given with it
+FILE_OPTIONS = (
+    "measured",
+    "w_unit",
+    "f_unit",
+    "preset",
+    *(o.field for o in OPTIONS),
+    "fe_reference",
+    "at_w",
+    "fit",
+    "fit_w_max",
+    "bootstrap",
+    "scatter",
+    "samples",
+    "seed",
+    "hypothesis",
+)
+
+
+def _at_w(text: str | None) -> tuple[float, ...] | None:
     if text is None:
         return None
     try:
-        values = [float(v) for v in text.split(",") if v.strip()]
+        return tuple(float(v) for v in text.split(",") if v.strip())
     except ValueError:
         raise ValueError(f"--at-w must be deflections in mm separated by commas: {text}") from None
-    if not values:
-        raise ValueError("--at-w: no deflection given")
-    return [check_deflection(spec, v, "--at-w") for v in values]
+
+
+def comparison_from_args(args: argparse.Namespace) -> Comparison:
+    """The comparison the options describe (``--case``: the file's), checked; ``ValueError``
+    naming the option or the file's key."""
+    if args.case is not None:
+        given = [name for name in FILE_OPTIONS if getattr(args, name, None) is not None]
+        if given:
+            flag = "--" + given[0].replace("_", "-")
+            raise ValueError(f"{flag}: not with --case (the comparison file gives it)")
+        return load_comparison(args.case, args.reference_dir)
+    if args.measured is None:
+        raise ValueError("--measured: a measured curve is needed (or --case FILE)")
+    default = lambda value, fallback: fallback if value is None else value  # noqa: E731
+    hypothesis = default(args.hypothesis, "both")
+    comparison = Comparison(
+        measured=args.measured,
+        specimen=specimen_from_args(args),
+        w_unit=args.w_unit,
+        f_unit=args.f_unit,
+        fe_reference=args.fe_reference,
+        at_w=_at_w(args.at_w),
+        fit=parse_parameters(args.fit.split(",")) if args.fit else (),
+        fit_w_max=args.fit_w_max,
+        bootstrap=default(args.bootstrap, 200),
+        scatter=parse_scatter(args.scatter) if args.scatter else (),
+        samples=default(args.samples, 10_000),
+        seed=default(args.seed, 0),
+        hypotheses=HYPOTHESES if hypothesis == "both" else (hypothesis,),
+    )
+    check_comparison(comparison, OPTION_NAMES)
+    return comparison
 
 
 def run(args: argparse.Namespace) -> int:
     # every option checked before the file is read and anything written
-    spec = specimen_from_args(args)
+    comparison = comparison_from_args(args)
     out = check_output_dir(args.out, "--out")
-    at_w = _at_w(args.at_w, spec)
-    params = parse_parameters(args.fit.split(",")) if args.fit else None
-    if args.fit_w_max is not None:
-        check_deflection(spec, args.fit_w_max, "--fit-w-max")
-    if not 0 <= args.bootstrap <= 10_000:
-        raise ValueError(f"--bootstrap must be in [0, 10000], got {args.bootstrap}")
-    scatter = parse_scatter(args.scatter) if args.scatter else None
-    if not 1 <= args.samples <= 10**6:
-        raise ValueError(f"--samples must be in [1, 1000000], got {args.samples}")
-    if spec.slip_stress <= 0 or spec.n_layers < 2:
-        raise ValueError("the comparison needs n_layers >= 2 and friction * pressure > 0")
-    hyps = HYPOTHESES if args.hypothesis == "both" else (args.hypothesis,)
+    compare_measured(comparison, out, plot=not args.no_plot)
+    return 0
+
+
+def compare_measured(
+    c: Comparison, out: Path, plot: bool = True, say: Callable[[str], None] = print
+) -> dict[str, Any]:
+    """Read the curve, compute the metrics, the fit and the bands of ``c``; write
+    ``metrics.csv``, ``metrics.md``, ``fit.csv``, ``bands.csv``, ``compare.png`` and last the
+    record ``RECORD`` (what the report reads) into ``out``; return the record."""
+    spec = c.specimen
     fe = None
-    if args.fe_reference is not None:
-        if not args.fe_reference.is_dir():
-            raise ValueError(f"--fe-reference: {args.fe_reference}: no such folder")
+    if c.fe_reference is not None:
         from .fe_store import load_fe
 
-        fe = load_fe(args.fe_reference)
-    meas = read_measured(args.measured, args.w_unit, args.f_unit)
+        fe = load_fe(c.fe_reference)
+    meas = read_measured(c.measured, c.w_unit, c.f_unit)
     if meas.w_max > spec.span:
         raise ValueError(f"the measured peak deflection {meas.w_max:g} mm exceeds the span")
-    if at_w is None:
-        at_w = [0.5 * meas.w_max, meas.w_max]
+    at_w = list(c.at_w) if c.at_w is not None else [0.5 * meas.w_max, meas.w_max]
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in (RECORD, "fit.csv", "bands.csv", "compare.png"):
+        (out / stale).unlink(missing_ok=True)
 
-    print(
+    say(
         f"measured: {meas.source}: {meas.w.size} rows ({(~meas.unloading).sum()} loading, "
         f"{meas.unloading.sum()} unloading), columns {meas.columns[0]!r} [{meas.units[0]}], "
         f"{meas.columns[1]!r} [{meas.units[1]}], peak w = {meas.w_max:g} mm"
     )
-    print(f"specimen: {spec}")
+    say(f"specimen: {spec}")
     rows = metrics(meas, spec, fe, at_w)
     table = markdown(rows, fe is not None)
-    print("\n" + table)
+    say("\n" + table)
     write_csv(out / "metrics.csv", rows=rows)
     atomic_write_text(out / "metrics.md", table + "\n\n" + METHODS + "\n")
 
     fits: dict[str, Identification] = {}
-    if params is not None:
-        print(f"\nidentification of {', '.join(params)} (least squares on the analytic model):")
+    if c.fit:
+        say(f"\nidentification of {', '.join(c.fit)} (least squares on the analytic model):")
         start = time.perf_counter()
-        for hyp in hyps:
+        for hyp in c.hypotheses:
             fits[hyp] = identify(
                 spec,
                 meas.w,
                 meas.force,
                 meas.unloading,
-                parameters=params,
+                parameters=c.fit,
                 hypothesis=hyp,
-                w_fit_max=args.fit_w_max,
-                bootstrap=args.bootstrap,
-                seed=args.seed,
+                w_fit_max=c.fit_w_max,
+                bootstrap=c.bootstrap,
+                seed=c.seed,
             )
-            print(f"  {hyp}:\n    " + fits[hyp].summary().replace("\n", "\n    "))
-        print(f"  ({time.perf_counter() - start:.2f} s)")
-        write_csv(out / "fit.csv", rows=[_fit_row(h, r) for h, r in fits.items()])
+            say(f"  {hyp}:\n    " + fits[hyp].summary().replace("\n", "\n    "))
+        say(f"  ({time.perf_counter() - start:.2f} s)")
+        write_csv(out / "fit.csv", rows=[_fit_row(h, r, c.truth) for h, r in fits.items()])
 
     band: dict[str, Bands] = {}
-    if scatter is not None:
+    band_rows: list[dict[str, Any]] = []
+    if c.scatter:
         start = time.perf_counter()
-        for hyp in hyps:
+        for hyp in c.hypotheses:
             band[hyp] = bands(
-                spec, scatter, meas.w_max, hypothesis=hyp, samples=args.samples, seed=args.seed
+                spec,
+                c.scatter,
+                meas.w_max,
+                hypothesis=hyp,
+                samples=c.samples,
+                seed=c.seed,
             )
         took = time.perf_counter() - start
-        print(
-            f"\nbands ({args.samples} samples, {', '.join(s.text() for s in scatter)}; "
-            f"{took:.2f} s):"
-        )
+        given = ", ".join(s.text() for s in c.scatter)
+        say(f"\nbands ({c.samples} samples, {given}; {took:.2f} s):")
         columns: dict[str, Any] = {}
-        for hyp, b in band.items():
-            k = np.argmin(np.abs(b.w - meas.w_max))
+        for label, b in band.items():
+            k = int(np.argmin(np.abs(b.w - meas.w_max)))
             lo, med, hi = b.loading[:, k]
             elo, emed, ehi = b.energy
-            print(
-                f"  {hyp}: F({b.w[k]:g} mm) median {med:.4g} N, 5-95% [{lo:.4g}, {hi:.4g}]; "
+            say(
+                f"  {label}: F({b.w[k]:g} mm) median {med:.4g} N, 5-95% [{lo:.4g}, {hi:.4g}]; "
                 f"loop energy median {emed:.4g} N mm, 5-95% [{elo:.4g}, {ehi:.4g}]"
+            )
+            band_rows.append(
+                {
+                    "hypothesis": label,
+                    "w_mm": float(b.w[k]),
+                    "F_p05_N": float(lo),
+                    "F_p50_N": float(med),
+                    "F_p95_N": float(hi),
+                    "energy_p05_Nmm": float(elo),
+                    "energy_p50_Nmm": float(emed),
+                    "energy_p95_Nmm": float(ehi),
+                }
             )
             columns["w_mm"] = b.w
             for name, row in zip(("p05", "p50", "p95"), b.loading, strict=True):
-                columns[f"F_{hyp}_{name}_N"] = row
+                columns[f"F_{label}_{name}_N"] = row
             for name, row in zip(("p05", "p50", "p95"), b.unloading[:, ::-1], strict=True):
-                columns[f"F_unload_{hyp}_{name}_N"] = row
+                columns[f"F_unload_{label}_{name}_N"] = row
         write_csv(out / "bands.csv", columns=columns)
-    if not args.no_plot:
-        png = plot(out / "compare.png", meas, spec, fe, fits, band)
-        print(f"\nplot: {png}")
-    print(f"tables: {out / 'metrics.csv'}, {out / 'metrics.md'}")
-    return 0
+    if plot:
+        png = draw(out / "compare.png", meas, spec, fe, fits, band)
+        say(f"\nplot: {png}")
+    say(f"tables: {out / 'metrics.csv'}, {out / 'metrics.md'}")
+    record = {
+        "name": c.name,
+        "claim": c.claim,
+        "source": shown(c.source),
+        "measured": {
+            "file": shown(c.measured),
+            "rows": int(meas.w.size),
+            "unloading_rows": int(meas.unloading.sum()),
+            "peak_w_mm": float(meas.w_max),
+        },
+        "specimen": spec.as_dict(),
+        "fe_reference": shown(c.fe_reference),
+        "metrics": rows,
+        "fit": [_fit_row(h, r, c.truth) for h, r in fits.items()],
+        "fit_parameters": list(c.fit),
+        "fit_w_max_mm": c.fit_w_max,
+        "truth": dict(c.truth),
+        "scatter": [s.text() for s in c.scatter],
+        "samples": c.samples if c.scatter else 0,
+        "bands": band_rows,
+        "figure": "compare.png" if plot else "",
+    }
+    write_json(out / RECORD, record)
+    return record
 
 
 METHODS = (
@@ -333,7 +445,7 @@ def _fmt(v: float, ratio: bool = False) -> str:
     return f"{v:.4f}" if ratio else f"{v:.4g}"
 
 
-def _fit_row(hyp: str, r: Identification) -> dict[str, Any]:
+def _fit_row(hyp: str, r: Identification, truth: Mapping[str, float]) -> dict[str, Any]:
     row: dict[str, Any] = {"hypothesis": hyp, "points": r.n_points, "rms_N": r.rms_residual}
     for p in r.parameters:
         row[p] = r.estimate[p]
@@ -341,11 +453,15 @@ def _fit_row(hyp: str, r: Identification) -> dict[str, Any]:
         row[f"{p}_lo"], row[f"{p}_hi"] = r.interval[p]
         if p in r.bootstrap_interval:
             row[f"{p}_boot_lo"], row[f"{p}_boot_hi"] = r.bootstrap_interval[p]
+        if p in truth:
+            row[f"{p}_true"] = truth[p]
+            row[f"{p}_bias"] = r.estimate[p] / truth[p] - 1.0
+            row[f"{p}_covered"] = bool(r.covers(p, truth[p]))
     row["level"] = r.level
     return row
 
 
-def plot(
+def draw(
     path: Path,
     meas: MeasuredCurve,
     spec: Specimen,

@@ -18,8 +18,9 @@ from typing import Any
 
 from analytic.files import atomic_write_text
 
-from . import roller_report, roller_section
+from . import comparison_section, roller_report, roller_section
 from .compare import METRICS
+from .comparisons import ComparisonRecord
 from .overview import html_overview, markdown_overview
 from .records import CaseRecord, CheckRecord
 from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
@@ -49,6 +50,8 @@ class ReportContent:
     # its strategy_agreement.csv (``verify.strategies``), vacuum_models/
     # (``verify.vacuum_models``) and rollers/ (``verify.roller_report``)
     reference_dir: Path = REFERENCE_DIR
+    # the suite's measured-curve comparisons (``verify.comparisons.read_comparisons``)
+    comparisons: Sequence[ComparisonRecord] = ()
 
 
 # every status of a case or a check, in one legend
@@ -149,9 +152,10 @@ def _read(path: Path) -> CaseRecord:
     return CaseRecord.from_json(json.loads(path.read_text()), where=str(path))
 
 
-def verdict(records: Sequence[CaseRecord]) -> bool:
-    """True when every case ran and no check that must pass failed."""
-    return bool(records) and all(r.status == "pass" for r in records)
+def verdict(records: Sequence[CaseRecord], comparisons: Sequence[ComparisonRecord] = ()) -> bool:
+    """True when every case ran, no check that must pass failed and every comparison ran."""
+    ran = not any(c.error for c in comparisons)
+    return bool(records) and all(r.status == "pass" for r in records) and ran
 
 
 def _fmt(x: Any) -> str:
@@ -301,7 +305,7 @@ def _source_counts(content: ReportContent) -> str:
 def markdown(content: ReportContent, out_dir: Path) -> str:
     records, title, notes = content.records, content.title, list(content.notes)
     studies, overview = content.studies, content.overview
-    ok = verdict(records)
+    ok = verdict(records, content.comparisons)
     n_pass = sum(r.status == "pass" for r in records)
     st = _stamp(content)
     strategies = read_strategies(content.reference_dir)
@@ -326,6 +330,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
                 (TITLE, strategies is not None),
                 (VACUUM_TITLE, vacuum is not None),
                 (roller_section.TITLE, rollers is not None),
+                (comparison_section.TITLE, bool(content.comparisons)),
                 ("Cases", True),
             )
             if shown
@@ -339,6 +344,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         "",
     ]
     findings = _findings(records) + roller_section.findings(rollers)
+    findings += comparison_section.findings(content.comparisons)
     if findings or notes:
         out += ['<a id="findings"></a>', "", "## Findings", ""]
         out += [f"- {f}" for f in notes + findings] + [""]
@@ -351,6 +357,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     out += markdown_vacuum(vacuum, VACUUM_FIGURE if (out_dir / VACUUM_FIGURE).is_file() else None)
     roller_figure = roller_section.FIGURE if (out_dir / roller_section.FIGURE).is_file() else None
     out += roller_section.markdown_rollers(rollers, roller_figure)
+    out += comparison_section.markdown_comparisons(content.comparisons)
     out += [
         '<a id="cases"></a>',
         "",
@@ -455,7 +462,7 @@ def html_legend() -> list[str]:
 def html_page(content: ReportContent, out: Path) -> str:
     records, title, notes = content.records, content.title, list(content.notes)
     studies, overview = content.studies, content.overview
-    ok = verdict(records)
+    ok = verdict(records, content.comparisons)
     e = html.escape
     st = _stamp(content)
     n_pass = sum(r.status == "pass" for r in records)
@@ -468,6 +475,8 @@ def html_page(content: ReportContent, out: Path) -> str:
     toc += [(ANCHOR, TITLE)] if strategies is not None else []
     toc += [(VACUUM_ANCHOR, VACUUM_TITLE)] if vacuum is not None else []
     toc += [(roller_section.ANCHOR, roller_section.TITLE)] if rollers is not None else []
+    if content.comparisons:
+        toc += [(comparison_section.ANCHOR, comparison_section.TITLE)]
     toc += [("cases", "Cases")] + [(anchor(r.name), r.name) for r in records]
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
@@ -482,6 +491,7 @@ def html_page(content: ReportContent, out: Path) -> str:
         + "</ul>",
     ]
     findings = notes + _findings(records) + roller_section.findings(rollers)
+    findings += comparison_section.findings(content.comparisons)
     parts.append("<h2 id='findings'>Findings</h2><ul>")
     parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
     parts.append("</ul>")
@@ -493,6 +503,7 @@ def html_page(content: ReportContent, out: Path) -> str:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
     parts += html_strategies(strategies) + html_vacuum(vacuum, _img(out / VACUUM_FIGURE))
     parts += roller_section.html_rollers(rollers, _img(out / roller_section.FIGURE))
+    parts += comparison_section.html_comparisons(content.comparisons)
     parts.append("<h2 id='cases'>Cases</h2>")
     parts.append(
         "<table><tr><th>case</th><th>study</th><th>status</th><th>time [s]</th>"
@@ -549,4 +560,4 @@ def write_report(out: Path, content: ReportContent) -> bool:
         (out / roller_section.FIGURE).unlink(missing_ok=True)
     atomic_write_text(out / "summary.md", markdown(content, out))
     atomic_write_text(out / "index.html", html_page(content, out))
-    return verdict(content.records)
+    return verdict(content.records, content.comparisons)

@@ -20,6 +20,8 @@ from typing import Any
 from analytic.files import check_output_dir
 
 from .cases import CASES_DIR, SUITES, Case, load_suite, not_installed
+from .comparison_file import load_comparisons
+from .comparisons import read_comparisons, run_comparisons
 from .fe_store import RECORD, DamagedResult, has_fe, load_fe, save_fe, save_slip_fields
 from .findings import analytic_findings
 from .overview import overview_rows, write_overview
@@ -145,6 +147,13 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     reference_dir = args.reference_dir if args.reference_dir is not None else REFERENCE_DIR
     if args.use_reference and not reference_dir.is_dir():
         raise ValueError(not_installed("--reference-dir", reference_dir, REFERENCE_DIR))
+    # the measured-curve comparisons of the suite (cases/measured/), checked now, run after the
+    # cases on rank 0 when the whole suite runs
+    comparisons = (
+        []
+        if args.case or single
+        else load_comparisons(args.suite, args.cases_dir / "measured", reference_dir)
+    )
     if not args.use_reference and not args.report_only:
         check_output_dir(args.cache, "--cache")
     failure = None
@@ -186,22 +195,32 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     if single or rank != 0:
         return 0
     records = read_records(args.out, names)
+    if comparisons and not args.report_only:
+        run_comparisons(comparisons, args.out)
+    compared = read_comparisons(args.out, [c.name for c in comparisons])
     title = f"layerjam verification: {args.suite} suite"
     curves = fe_curves(records, fe_dirs(cases, args))
     studies = write_studies(args.out, records, sweeps_of(cases), curves)
     overview = overview_rows(records, curves)
     write_overview(args.out, overview)
     content = ReportContent(
-        records, title, analytic_findings(), studies, overview, reference_dir=reference_dir
+        records,
+        title,
+        analytic_findings(),
+        studies,
+        overview,
+        reference_dir=reference_dir,
+        comparisons=compared,
     )
-    write_report(args.out, content)
-    ok = bool(records) and all(r.status == "pass" for r in records)
+    ok = write_report(args.out, content)
     known = sum(c.status == "known-disagreement" for r in records for c in r.checks)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
         f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r.status == 'pass' for r in records)}"
         f"/{len(records)} cases pass"
         + (f"; {known} known disagreement{'s' * (known != 1)} (expect = fail)" if known else "")
+        + (f"; {len(compared)} measured-curve comparisons" if compared else "")
+        + "".join(f"; comparison {c.name}: {c.error}" for c in compared if c.error)
         + ")"
     )
     return 0 if ok else 1
