@@ -27,6 +27,11 @@ INTRO = (
     "(95% interval from the Jacobian and a residual bootstrap); the model's 5-95% bands from "
     "the stated scatter. A synthetic curve states the parameters that made it ([truth])."
 )
+CAPTIONS = (
+    "Metrics (the same estimator on every curve; the model sampled at the measured w):",
+    "Identified (least squares on the analytic model, both branches unless a w_max is given):",
+    "Bands at the measured peak (Monte Carlo quantiles) against the measured values:",
+)
 METRIC_HEADER = ("metric", "unit", "measured", "clamped", "simply supp.", "FE")
 FIT_HEADER = (
     "hypothesis",
@@ -175,11 +180,11 @@ def markdown_comparisons(records: Sequence[ComparisonRecord]) -> list[str]:
             continue
         data = rec.data
         out += [f"Claim: {data['claim']}", "", _describe(data), ""]
-        out += _md_table(METRIC_HEADER, metric_rows(data)) + [""]
+        out += [CAPTIONS[0], ""] + _md_table(METRIC_HEADER, metric_rows(data)) + [""]
         if data["fit"]:
-            out += _md_table(FIT_HEADER, fit_rows(data)) + [""]
+            out += [CAPTIONS[1], ""] + _md_table(FIT_HEADER, fit_rows(data)) + [""]
         if data["bands"]:
-            out += _md_table(BAND_HEADER, band_rows(data)) + [""]
+            out += [CAPTIONS[2], ""] + _md_table(BAND_HEADER, band_rows(data)) + [""]
         if data["figure"] and (rec.folder / data["figure"]).is_file():
             out += [f"![{rec.name}](measured/{rec.name}/{data['figure']})", ""]
     return out
@@ -208,11 +213,11 @@ def html_comparisons(records: Sequence[ComparisonRecord]) -> list[str]:
             f"<p><b>Claim</b> {e(data['claim'])}</p>",
             f"<p class='stamp'>{e(_describe(data))}</p>",
         ]
-        parts.append(_html_table(METRIC_HEADER, metric_rows(data)))
+        parts += [f"<p>{e(CAPTIONS[0])}</p>", _html_table(METRIC_HEADER, metric_rows(data))]
         if data["fit"]:
-            parts.append(_html_table(FIT_HEADER, fit_rows(data)))
+            parts += [f"<p>{e(CAPTIONS[1])}</p>", _html_table(FIT_HEADER, fit_rows(data))]
         if data["bands"]:
-            parts.append(_html_table(BAND_HEADER, band_rows(data)))
+            parts += [f"<p>{e(CAPTIONS[2])}</p>", _html_table(BAND_HEADER, band_rows(data))]
         png = rec.folder / data["figure"] if data["figure"] else None
         if png is not None and png.is_file():
             encoded = base64.b64encode(png.read_bytes()).decode()
