@@ -108,6 +108,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="friction between the stack and the rollers (with --support roller; default 0: "
         "rollers that turn freely)",
     )
+    f.add_argument(
+        "--nose-radius",
+        type=float,
+        default=None,
+        metavar="MM",
+        help="load through a frictionless rigid loading nose of this radius [mm] (with "
+        "--support roller; default: at the top node)",
+    )
     s.add_argument(
         "--fields-at",
         type=float,
@@ -166,7 +174,9 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
     if args.every < 0:
         raise OptionError(f"--every must be >= 0 (0: off), got {args.every}")
     vacuum = vacuum_model(args.vacuum, "--vacuum")
-    support = support_of(args.support, args.roller_radius, args.roller_friction, CLI_NAMES)
+    support = support_of(
+        args.support, args.roller_radius, args.roller_friction, CLI_NAMES, args.nose_radius
+    )
     flat = {}
     for option, key in SOLVER_OPTIONS.items():
         value = getattr(args, key)

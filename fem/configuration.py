@@ -6,7 +6,9 @@ how the model's reaction at the driven dof becomes the reported load, and which 
 count for the slip fractions. ``StackProblem`` and ``LoadPath`` ask it and nothing else about
 the fixture, so a cantilever or roller supports are a second class beside ``ThreePointBending``.
 A configuration may also have ``fixture_contact(V, coords, facet_tags, degree)``: a fixture in
-contact with the stack whose residual and tangent ``StackProblem`` adds (``fem.rollers``).
+contact with the stack whose residual and tangent ``StackProblem`` adds (``fem.rollers``), and
+``loading_nose(...)``: a fixture that drives the test instead of the driven dof (its descent
+is the deflection, its force the load).
 """
 
 from __future__ import annotations
@@ -24,15 +26,19 @@ class BoundaryDofs:
     """Dofs of the unrolled displacement vector that a test prescribes."""
 
     held: np.ndarray  # (k,) int32, zero displacement in every step (the vacuum step included)
-    driven: int  # free in the vacuum step, then moved by -w from where the vacuum left it
+    # free in the vacuum step, then moved by -w from where the vacuum left it; None: the test
+    # is driven by a fixture in contact (a loading nose, ``fem.rollers.LoadingNose``)
+    driven: int | None
 
     def all(self) -> np.ndarray:
         """Every prescribed dof, the driven one last (its value last in ``values``)."""
-        return np.concatenate([self.held, [self.driven]]).astype(np.int32)
+        driven = [] if self.driven is None else [self.driven]
+        return np.concatenate([self.held, driven]).astype(np.int32)
 
     def values(self, driven_value: float) -> np.ndarray:
-        out = np.zeros(self.held.size + 1)
-        out[-1] = driven_value
+        out = np.zeros(self.all().size)
+        if self.driven is not None:
+            out[-1] = driven_value
         return out
 
 

@@ -87,6 +87,7 @@ class LoadPath:
         self._direction = 1.0  # sign of the last accepted deflection increment
         self._trial_state = self.state
         self._loaded: tuple[Any, ...] = ()  # the last unloading state with F > 0
+        self._du_dw: np.ndarray | None = None  # the last step's du/dw, with a loading nose
 
     # --- the path ------------------------------------------------------------------------
     def pressurise(self) -> None:
@@ -101,9 +102,13 @@ class LoadPath:
             )
         self.u, self.R = rep.u, rep.R
         self.state, _ = P.law.update(self.u, state)
-        self.u_load0 = float(self.u[self.boundary.driven])
+        if P.nose is not None:  # w counts from where the nose touches the pressurised stack
+            self.u_load0 = P.nose.touching_descent(self.u)
+            P.nose_descent = self.u_load0
+        else:
+            self.u_load0 = float(self.u[self._driven])
         self._fp = P.pressure_forces(self.u)
-        self._energy0 = (P.strain_energy(self.u), P.law.stored_energy(self.u, self.state))
+        self._energy0 = (P.strain_energy(self.u), self._stored_energy(self.u, self.state))
         self._record("vacuum", rep, 0)
         self._keep()
 
@@ -174,7 +179,8 @@ class LoadPath:
         short step instead of the whole way from before the overshoot."""
         saved = self._loaded
         _, R_saved, _, w_saved, *_ = saved
-        bracket = ZeroBracket(lo=self.w, F_lo=self.F, hi=w_saved, F_hi=self._load(R_saved))
+        F_saved = self._load(saved[0], R_saved, w_saved)
+        bracket = ZeroBracket(lo=self.w, F_lo=self.F, hi=w_saved, F_hi=F_saved)
         for _ in range(30):
             self._restore(saved)
             w_star = bracket.next_w()
@@ -201,7 +207,7 @@ class LoadPath:
             return None
         if len(recs) < 3 or recs[-2]["phase"] != recs[-1]["phase"]:
             return None
-        needed = self._curve_increment(recs[-2:], (w, self._load(rep.R)))
+        needed = self._curve_increment(recs[-2:], (w, self._load(rep.u, rep.R, w)))
         return needed if dw > needed else None
 
     def _resolved_increment(self) -> float:
@@ -233,19 +239,33 @@ class LoadPath:
 
     def _attempt(self, w_try: float, reversal: bool = False) -> NewtonReport:
         B = self.boundary
+        self.problem.nose_descent = self.u_load0 + w_try  # a nose (if any) to w_try
         rep, self._trial_state = self._solve(
-            self.state, B.all(), B.values(self.u_load0 - w_try), reversal
+            self.state, B.all(), B.values(self.u_load0 - w_try), reversal, self._start(w_try)
         )
         return rep
 
+    def _start(self, w_try: float) -> np.ndarray | None:
+        """Newton's start with a loading nose: the last step's du/dw extrapolated to
+        ``w_try``, so that the stack follows a nose that moves away from it (from the accepted
+        step it would start out of contact, held by nothing); None: the accepted step."""
+        if self.problem.nose is None or self._du_dw is None:
+            return None
+        return self.u + (w_try - self.w) * self._du_dw
+
     def _solve(
-        self, state: Any, dofs: np.ndarray, values: np.ndarray, reversal: bool = False
+        self,
+        state: Any,
+        dofs: np.ndarray,
+        values: np.ndarray,
+        reversal: bool = False,
+        start: np.ndarray | None = None,
     ) -> tuple[NewtonReport, Any]:
         """Newton from the accepted step, then, for a law with multipliers, re-solves with
         them updated until ``augment`` finds them converged (Uzawa); the report counts every
         iteration. Not converged if a re-solve fails or ``max_augmentations`` do not suffice."""
         law = self.problem.law
-        rep = self.solver.solve(self.u, state, dofs, values, reversal)
+        rep = self.solver.solve(self.u if start is None else start, state, dofs, values, reversal)
         reports = [rep]
         while rep.converged and (updated := law.augment(rep.u, state)) is not None:
             if len(reports) > law.max_augmentations:
@@ -268,8 +288,13 @@ class LoadPath:
         du = rep.u - self.u
         fp = P.pressure_forces(rep.u)
         e = self._energy
-        i = self.boundary.driven
-        e["work"] += 0.5 * (self.R[i] + rep.R[i]) * du[i]
+        if P.nose is None:
+            i = self._driven
+            e["work"] += 0.5 * (self.R[i] + rep.R[i]) * du[i]
+        else:  # the nose's force over its travel
+            F_before, F_after = self._load(self.u, self.R, self.w), self._load(rep.u, rep.R, w)
+            e["work"] += 0.5 * (F_before + F_after) * (w - self.w) / self.scale
+            self._du_dw = (rep.u - self.u) / (w - self.w)
         e["pressure_work"] -= 0.5 * float(np.dot(self._fp + fp, du))
         new_state, diss = P.law.update(rep.u, self._trial_state)
         e["dissipation"] += diss
@@ -300,11 +325,28 @@ class LoadPath:
     @property
     def F(self) -> float:
         """Total load [N] at the current state (2 b x reaction of the half model)."""
-        return self._load(self.R)
+        return self._load(self.u, self.R, self.w)
 
-    def _load(self, R: np.ndarray) -> float:
-        """The reported load [N] of the residual ``R`` (its reaction at the driven dof)."""
-        return -self.scale * float(R[self.boundary.driven])
+    def _load(self, u: np.ndarray, R: np.ndarray, w: float) -> float:
+        """The reported load [N] at deflection ``w``: the residual ``R``'s reaction at the
+        driven dof, or a loading nose's force on the stack at ``u``."""
+        nose = self.problem.nose
+        if nose is not None:
+            return self.scale * nose.load(u, self.u_load0 + w)
+        return -self.scale * float(R[self._driven])
+
+    @property
+    def _driven(self) -> int:
+        driven = self.boundary.driven
+        if driven is None:
+            raise ValueError(f"{self.problem.configuration.name}: no driven dof and no nose")
+        return driven
+
+    def _stored_energy(self, u: np.ndarray, state: Any) -> float:
+        """The springs of the interfaces, of a fixture and of a loading nose [N mm/mm]."""
+        P = self.problem
+        nose = 0.0 if P.nose is None else P.nose.stored_energy(u, P.nose_descent)
+        return P.law.stored_energy(u, state) + nose
 
     def _record(self, phase: str, rep: NewtonReport, cuts: int, state: Any = None) -> None:
         P = self.problem
@@ -313,7 +355,7 @@ class LoadPath:
         if phase == "load" and np.max(frac, initial=0.0) >= self.settings.onset_fraction:
             self.onset_located = True
         U_bulk = P.strain_energy(self.u) - self._energy0[0]
-        U_int = P.law.stored_energy(self.u, self.state) - self._energy0[1]
+        U_int = self._stored_energy(self.u, self.state) - self._energy0[1]
         self.records.append(
             dict(
                 w=self.w,

@@ -185,6 +185,11 @@ class StackProblem:
         self.fixture = contact(self.V, self.coords, stack.facet_tags, degree) if contact else None
         if self.fixture is not None:  # its history and energy go with the law's
             self.law = FixtureLaw(self.law, self.fixture)
+        # a fixture that drives the test (a loading nose) and where it is: the path sets
+        # ``nose_descent`` before each solve
+        nose = getattr(self.configuration, "loading_nose", None)
+        self.nose = nose(self.V, self.coords, stack.facet_tags, degree) if nose else None
+        self.nose_descent = 0.0
         # per pair 0 stick, 1 slip, 2 open, as the last Jacobian linearised it
         self.last_status = np.zeros(self.pairs.size, dtype=np.int64)
 
@@ -281,6 +286,8 @@ class StackProblem:
         bulk = self._b.array[: self.n_dofs].copy()
         if self.fixture is not None:
             bulk += self.fixture.residual(u, self.n_dofs, fixture_history(state))
+        if self.nose is not None:
+            bulk += self.nose.residual(u, self.n_dofs, self.nose_descent)
 
         def with_interfaces(local: np.ndarray) -> np.ndarray:
             return bulk + assemble_residual(self.pairs, local, self.n_dofs)
@@ -316,6 +323,8 @@ class StackProblem:
             )
         if self.fixture is not None:
             _add_node_blocks(A, *self.fixture.tangent_blocks(u, fixture_history(state)))
+        if self.nose is not None:
+            _add_node_blocks(A, *self.nose.tangent_blocks(u, self.nose_descent))
         A.assemble()
         return A
 

@@ -15,7 +15,7 @@ Coulomb by return mapping on the arc coordinate s = R phi (``CircleContact``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -204,6 +204,40 @@ class CircleContact:
 
 
 @dataclass(frozen=True)
+class LoadingNose:
+    """The loading nose: a frictionless rigid circle above the top face at x = 0, moved down
+    by its descent d (centre (0, n h + R - d)); ``contact`` is its contact with the top face's
+    nodes at d = 0. The test drives d, and the load is the nose's force on the stack."""
+
+    contact: CircleContact
+
+    def at(self, descent: float) -> CircleContact:
+        cx, cy = self.contact.circle.center
+        moved = RigidCircle((cx, cy - descent), self.contact.circle.radius)
+        return replace(self.contact, circle=moved)
+
+    def touching_descent(self, u: np.ndarray) -> float:
+        """The descent at which the nose touches the stack at ``u`` (the least gap at d = 0)."""
+        return float(self.contact.state(u).gap.min())
+
+    def residual(self, u: np.ndarray, n_dofs: int, descent: float) -> np.ndarray:
+        return self.at(descent).residual(u, n_dofs)
+
+    def tangent_blocks(self, u: np.ndarray, descent: float) -> tuple[np.ndarray, np.ndarray]:
+        return self.at(descent).tangent_blocks(u)
+
+    def load(self, u: np.ndarray, descent: float) -> float:
+        """The nose's downward force on the stack [N/mm of width] (half model)."""
+        return -float(self.at(descent).reaction(u)[1])
+
+    def stored_energy(self, u: np.ndarray, descent: float) -> float:
+        return self.at(descent).stored_energy(u)
+
+    def fields(self, u: np.ndarray, descent: float) -> dict[str, np.ndarray]:
+        return self.at(descent).fields(u)
+
+
+@dataclass(frozen=True)
 class RollerBending:
     """Three-point bending on the half model with a rigid roller of ``radius`` as the support.
 
@@ -211,7 +245,10 @@ class RollerBending:
     x = 0, the total load F = 2 x reaction x b), but the bottom layer rests on the roller
     (``CircleContact`` on its bottom face) instead of a held node, with Coulomb ``friction``
     (its history goes with the law's: ``fem.fixture_law``). ``k_normal`` None: ``K_NORMAL``;
-    ``k_tangent`` None: the interfaces' (``ContactSettings.k_tangent``).
+    ``k_tangent`` None: the interfaces' (``ContactSettings.k_tangent``). ``nose_radius``: the
+    load through a frictionless rigid loading nose of that radius (``LoadingNose``; w is its
+    travel from touching the stack after the vacuum, F = 2 b x its force) instead of the top
+    node; None: the top node.
     """
 
     specimen: Specimen
@@ -219,6 +256,7 @@ class RollerBending:
     friction: float = 0.0  # mu stack-roller; 0: the paper's rollers turn freely (Section 3)
     k_normal: float | None = None
     k_tangent: float | None = None
+    nose_radius: float | None = None
     name: str = "roller_bending"
 
     def __post_init__(self) -> None:
@@ -230,6 +268,9 @@ class RollerBending:
             k = getattr(self, name)
             if k is not None and not (np.isfinite(k) and k > 0):
                 raise ValueError(f"roller {name} must be > 0, got {k!r}")
+        r = self.nose_radius
+        if r is not None and not (np.isfinite(r) and r > 0):
+            raise ValueError(f"nose radius must be a finite length > 0 mm, got {r!r}")
 
     @property
     def circle(self) -> RigidCircle:
@@ -249,8 +290,11 @@ class RollerBending:
         from meshes import tags
 
         sym = fem.locate_dofs_topological(V, 1, facet_tags.find(tags.SYMMETRY))
+        held = (2 * np.asarray(sym, dtype=np.int64)).astype(np.int32)
+        if self.nose_radius is not None:
+            return BoundaryDofs(held, None)  # the nose drives the test
         load = nearest_node(coords, self.load_point, 1e-6 * self.specimen.thickness)
-        return BoundaryDofs((2 * np.asarray(sym, dtype=np.int64)).astype(np.int32), 2 * load + 1)
+        return BoundaryDofs(held, 2 * load + 1)
 
     def span_mask(self, x: np.ndarray) -> np.ndarray:
         return x <= 0.5 * self.specimen.span
@@ -273,3 +317,25 @@ class RollerBending:
         return CircleContact(
             self.circle, line.lower, line.X, line.weight, k_n, seat, self.friction, k_t
         )
+
+    def loading_nose(
+        self, V: Any, coords: np.ndarray, facet_tags: Any, degree: int
+    ) -> LoadingNose | None:
+        """The nose's contact with the top face's nodes within its radius of x = 0 (None
+        without a nose), with the roller's normal penalty and seat."""
+        if self.nose_radius is None:
+            return None
+        from dolfinx import fem
+
+        from fem.interface import pairs_from_lines
+        from meshes import tags
+
+        top = np.asarray(fem.locate_dofs_topological(V, 1, facet_tags.find(tags.TOP)))
+        line = pairs_from_lines([top], [top], coords, degree)
+        near = line.X[:, 0] <= self.nose_radius
+        R = self.nose_radius
+        circle = RigidCircle((0.0, self.load_point[1] + R), R)
+        k_n = K_NORMAL if self.k_normal is None else self.k_normal
+        seat = SEAT * self.specimen.thickness
+        nodes, X, weight = line.lower[near], line.X[near], line.weight[near]
+        return LoadingNose(CircleContact(circle, nodes, X, weight, k_n, seat))

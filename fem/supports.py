@@ -1,7 +1,8 @@
 """The test's supports as an input: point supports (the default) or rigid rollers.
 
-``support_of(kind, radius, friction, names)`` checks the three values of ``layerjam solve
---support/--roller-radius/--roller-friction`` or of a case file's ``[support]`` table and
+``support_of(kind, radius, friction, names, nose_radius)`` checks the values of ``layerjam
+solve --support/--roller-radius/--roller-friction/--nose-radius`` or of a case file's
+``[support]`` table and
 returns a ``Support``; ``SupportError`` (a ``ValueError``) names the parameter as the caller
 spells it (``names``). ``Support.configuration(specimen)`` is the ``fem.path.solve_cycle``
 configuration: None for point supports (``ThreePointBending``, today's behaviour), a
@@ -19,8 +20,13 @@ from fem.rollers import DEFAULT_RADIUS, RollerBending
 
 KINDS = ("point", "roller")
 POINT, ROLLER = KINDS
-# the caller's names of the three parameters (a CLI's options, a case file's keys)
-CLI_NAMES = {"kind": "--support", "radius": "--roller-radius", "friction": "--roller-friction"}
+# the caller's names of the parameters (a CLI's options, a case file's keys)
+CLI_NAMES = {
+    "kind": "--support",
+    "radius": "--roller-radius",
+    "friction": "--roller-friction",
+    "nose_radius": "--nose-radius",
+}
 
 
 class SupportError(ValueError):
@@ -29,11 +35,13 @@ class SupportError(ValueError):
 
 @dataclass(frozen=True)
 class Support:
-    """Point supports, or rollers of ``radius`` [mm] with roller ``friction`` (mu)."""
+    """Point supports, or rollers of ``radius`` [mm] with roller ``friction`` (mu), loaded
+    at the top node or, with ``nose_radius`` [mm], through a frictionless loading nose."""
 
     kind: str = POINT
     radius: float = DEFAULT_RADIUS
     friction: float = 0.0
+    nose_radius: float | None = None
 
     @property
     def is_roller(self) -> bool:
@@ -43,12 +51,15 @@ class Support:
         """The configuration of ``solve_cycle`` (None: the default point supports)."""
         if not self.is_roller:
             return None
-        return RollerBending(specimen, radius=self.radius, friction=self.friction)
+        return RollerBending(
+            specimen, radius=self.radius, friction=self.friction, nose_radius=self.nose_radius
+        )
 
     def as_dict(self) -> dict[str, Any]:
         if not self.is_roller:
             return {"kind": POINT}
-        return {"kind": ROLLER, "radius_mm": self.radius, "friction": self.friction}
+        out = {"kind": ROLLER, "radius_mm": self.radius, "friction": self.friction}
+        return out | ({"nose_radius_mm": self.nose_radius} if self.nose_radius is not None else {})
 
 
 DEFAULT_SUPPORT = Support()
@@ -59,12 +70,15 @@ def support_of(
     radius: object = None,
     friction: object = None,
     names: Mapping[str, str] = CLI_NAMES,
+    nose_radius: object = None,
 ) -> Support:
-    """The checked support; ``radius``/``friction`` None: the defaults (5 mm, 0). Rollers'
-    parameters with point supports are refused (they would be silently unused)."""
+    """The checked support; ``radius``/``friction`` None: the defaults (5 mm, 0);
+    ``nose_radius`` None: no nose. Rollers' parameters (the nose's too) with point supports
+    are refused (they would be silently unused)."""
     if not isinstance(kind, str) or kind not in KINDS:
         raise SupportError(f"{names['kind']} must be one of {', '.join(KINDS)}, got {kind!r}")
-    given = [k for k, v in (("radius", radius), ("friction", friction)) if v is not None]
+    values = (("radius", radius), ("friction", friction), ("nose_radius", nose_radius))
+    given = [k for k, v in values if v is not None]
     if kind == POINT and given:
         raise SupportError(f"{names[given[0]]} applies to roller supports only ({names['kind']})")
     r = DEFAULT_RADIUS if radius is None else _number(radius, names["radius"])
@@ -73,7 +87,10 @@ def support_of(
         raise SupportError(f"{names['radius']} must be a finite radius > 0 [mm], got {r:g}")
     if not mu >= 0:
         raise SupportError(f"{names['friction']} must be a finite friction >= 0, got {mu:g}")
-    return Support(kind, float(r), float(mu))
+    nose = None if nose_radius is None else _number(nose_radius, names["nose_radius"])
+    if nose is not None and not nose > 0:
+        raise SupportError(f"{names['nose_radius']} must be a finite radius > 0 [mm], got {nose:g}")
+    return Support(kind, float(r), float(mu), nose)
 
 
 def _number(value: object, name: str) -> float:

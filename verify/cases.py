@@ -38,8 +38,9 @@ SWEEPS = ("n_layers", "pressure", "friction", "overhang")
 PATH_KEYS = ("w_max", "unload", "field_deflections")
 # [solver] keys of the model rather than the solver: the vacuum load model (``fem.vacuum``)
 MODEL_KEYS = ("vacuum",)
-# [support] keys (``fem.supports``): point | roller, the roller radius [mm] and friction
-SUPPORT_KEYS = ("type", "radius", "friction")
+# [support] keys (``fem.supports``): point | roller, the roller radius [mm] and friction, the
+# loading nose's radius [mm]
+SUPPORT_KEYS = ("type", "radius", "friction", "nose_radius")
 
 
 class CaseError(ValueError):
@@ -244,13 +245,16 @@ def _support(table: dict[str, Any], where: str) -> Support:
     """The [support] table checked (``fem.supports.support_of``); {}: point supports."""
     _known(table, SUPPORT_KEYS, where, "[support] ", "key")
     names = {"kind": "type", "radius": "radius", "friction": "friction"}
-    names = {k: f"{where}: [support] {v}" for k, v in names.items()}
+    names = {
+        k: f"{where}: [support] {v}" for k, v in (names | {"nose_radius": "nose_radius"}).items()
+    }
     try:
         return support_of(
             table.get("type", DEFAULT_SUPPORT.kind),
             table.get("radius"),
             table.get("friction"),
             names,
+            table.get("nose_radius"),
         )
     except SupportError as err:
         raise CaseError(str(err)) from None

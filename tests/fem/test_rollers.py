@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from analytic.specimen import Specimen
-from fem.rollers import CircleContact, RigidCircle, RollerBending
+from fem.configuration import BoundaryDofs
+from fem.rollers import CircleContact, LoadingNose, RigidCircle, RollerBending
 
 
 def test_gap_and_normal_against_finite_differences():
@@ -169,3 +170,63 @@ def test_roller_friction_acts_at_the_coulomb_limit_and_dissipates():
     assert on.any() and np.allclose(np.abs(s.traction[on]), 0.3 * s.pressure[on], rtol=1e-6)
     assert r.dissipation[-1] > 0
     assert F[0.3] > 1.005 * F[0.0]
+
+
+def test_the_nose_moves_down_with_its_descent_and_pushes_down():
+    """A nose of R = 5 mm above nodes on y = 0: touching at d = 0, at d = 0.01 mm it presses
+    them down (a force on the stack along -y, ``load`` > 0) and its tangent is the moved
+    circle's; without a driven dof the test prescribes the held dofs only."""
+    X = np.c_[np.linspace(0.0, 0.5, 6), np.zeros(6)]
+    nose = LoadingNose(
+        CircleContact(RigidCircle((0.0, 5.0), 5.0), np.arange(6), X, np.full(6, 0.1), 1e3)
+    )
+    u = np.zeros(12)
+    assert nose.touching_descent(u) == pytest.approx(0.0, abs=1e-12)
+    assert nose.load(u, 0.0) == 0.0
+    assert nose.at(0.01).circle.center == (0.0, 4.99)
+    assert nose.load(u, 0.01) > 0 and nose.residual(u, 12, 0.01)[1] > 0  # R = int - ext
+    assert nose.load(u, 0.01) == pytest.approx(-nose.at(0.01).reaction(u)[1])
+    u[1::2] = -0.02  # the stack moved away: no force
+    assert nose.load(u, 0.01) == 0.0 and nose.touching_descent(u) == pytest.approx(0.02)
+    free = BoundaryDofs(np.array([0, 2], dtype=np.int32), None)
+    assert list(free.all()) == [0, 2] and list(free.values(-1.0)) == [0.0, 0.0]
+    with pytest.raises(ValueError, match="nose radius"):
+        RollerBending(Specimen(), nose_radius=-1.0)
+
+
+def test_a_loading_nose_loads_the_beam_as_the_top_node_and_unloads():
+    """H = 0.4 mm, L = 40 mm on R = 10 mm rollers, loaded by a frictionless R = 5 mm nose to
+    1 mm and back: F within 0.1% of the top node's load (measured 5e-5; the nose's contact is
+    a node or two at x = 0), the nose's force is the rollers' reaction (equilibrium), its
+    contact stays at the symmetry plane, the load returns to zero and work = stored +
+    dissipated within 0.5% of the work (measured 5e-4)."""
+    from fem.path import LoadPath
+    from fem.settings import SolverSettings
+    from meshes import Resolution, build_stack
+
+    spec = Specimen(n_layers=1, thickness=0.4, span=40.0, overhang=10.0, pressure=0.0068)
+    stack = build_stack(spec, Resolution(element_length=1.0, refined_length=0.05))
+    settings = SolverSettings.from_flat(onset_resolution=0.0)
+    F = {}
+    for nose in (None, 5.0):
+        config = RollerBending(spec, radius=10.0, nose_radius=nose)
+        path = LoadPath(stack, settings, configuration=config)
+        path.pressurise()
+        for w in (0.5, 1.0):
+            path.advance(w, "load")
+            F[nose, w] = path.F
+        if nose is None:
+            continue
+        P = path.problem
+        assert P.boundary.driven is None and P.nose is not None
+        reaction = 2 * spec.width * P.fixture.reaction(path.u)[1]
+        assert reaction == pytest.approx(path.F, rel=1e-6)
+        touching = P.nose.fields(path.u, P.nose_descent)
+        loaded = touching["pressure"] > 0
+        assert loaded.any() and touching["x"][loaded].max() < 0.1
+        path.unload_to_zero_force()
+        r = path.result()
+        assert abs(r.F[-1]) <= 1e-3 * F[nose, 1.0]
+        assert np.abs(r.energy_balance_error()).max() <= 5e-3 * r.work.max()
+    for w in (0.5, 1.0):
+        assert F[5.0, w] == pytest.approx(F[None, w], rel=1e-3)

@@ -65,6 +65,9 @@ BAD = [
     (["--support", "roller", "--roller-friction", "nan"], "--roller-friction"),
     (["--roller-radius", "5"], "--roller-radius"),  # with point supports: would be unused
     (["--roller-friction", "0.3"], "--roller-friction"),
+    (["--support", "roller", "--nose-radius", "0"], "--nose-radius"),
+    (["--support", "roller", "--nose-radius", "nan"], "--nose-radius"),
+    (["--nose-radius", "5"], "--nose-radius"),  # with point supports: would be unused
 ]
 
 
@@ -144,6 +147,10 @@ def test_supports_reach_the_inputs_and_their_configuration():
     args = ["--support", "roller", "--roller-radius", "2.5", "--roller-friction", "0.3"]
     config = cli.solve_inputs(parse([*args, "--out", "x"])).support.configuration(Specimen())
     assert (config.radius, config.friction) == (2.5, 0.3)
+    assert config.nose_radius is None
+    nosed = cli.solve_inputs(parse([*args, "--nose-radius", "5", "--out", "x"])).support
+    assert nosed.configuration(Specimen()).nose_radius == 5.0
+    assert nosed.as_dict()["nose_radius_mm"] == 5.0
 
 
 def test_help_documents_the_units():

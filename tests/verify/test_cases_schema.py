@@ -108,6 +108,9 @@ BAD = [
             ('type = "roller"\nfriction = inf', r"\[support\] friction must be finite"),
             ('type = "roller"\ndiameter = 10', r"\[support\] unknown key diameter"),
             ("radius = 5.0", r"\[support\] radius applies to roller supports only"),
+            ('type = "roller"\nnose_radius = 0', r"\[support\] nose_radius must be a finite"),
+            ('type = "roller"\nnose_radius = "5"', r"\[support\] nose_radius must be a number"),
+            ("nose_radius = 5.0", r"\[support\] nose_radius applies to roller supports only"),
         ]
     ),
     ('claim = "a claim"', "claim = 'a", "not valid TOML"),
