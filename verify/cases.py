@@ -162,9 +162,8 @@ class Case:
         return hashlib.sha256(blob).hexdigest()[:16]
 
 
-def load_case(path: str | Path) -> Case:
-    """Read and check a case file; ``CaseError`` naming the file, the table and the key."""
-    path = Path(path)
+def read_toml(path: Path, tables: tuple[str, ...]) -> dict[str, Any]:
+    """A TOML file's tables, none but ``tables``; ``CaseError`` naming the file otherwise."""
     where = str(path)
     try:
         data = tomllib.loads(path.read_text())
@@ -172,7 +171,15 @@ def load_case(path: str | Path) -> Case:
         raise CaseError(f"{where}: not valid TOML: {err}") from None
     except (OSError, UnicodeDecodeError) as err:
         raise CaseError(f"{where}: cannot read: {err}") from None
-    _known(data, TABLES, where, "", "table")
+    _known(data, tables, where, "", "table")
+    return data
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and check a case file; ``CaseError`` naming the file, the table and the key."""
+    path = Path(path)
+    where = str(path)
+    data = read_toml(path, TABLES)
     head = _table(data, "case", where)
     _known(head, CASE_KEYS, where, "[case] ", "key")
     for key in ("name", "claim"):

@@ -11,7 +11,6 @@ file, the table and the key. The format, with an example: docs/case-files.md.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +33,7 @@ from .cases import (
     _optional_table,
     _specimen,
     _table,
+    read_toml,
 )
 from .measured import F_UNITS, W_UNITS
 
@@ -120,13 +120,7 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
     ``reference_dir``, or is a folder relative to the file); ``CaseError`` naming the key."""
     path = Path(path)
     where = str(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as err:
-        raise CaseError(f"{where}: not valid TOML: {err}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise CaseError(f"{where}: cannot read: {err}") from None
-    _known(data, TABLES, where, "", "table")
+    data = read_toml(path, TABLES)
     head = _table(data, "comparison", where)
     _known(head, COMPARISON_KEYS, where, "[comparison] ", "key")
     name = head.get("name")
