@@ -41,6 +41,7 @@ from .comparison_file import (
     load_comparison,
     shown,
 )
+from .fe_refine import DEFAULT_ELEMENT_LENGTH, FERefinement, refine_friction
 from .io import write_csv, write_json
 from .measured import (
     F_UNITS,
@@ -102,6 +103,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="residual-bootstrap refits for the fit's second interval (default 200; 0: none)",
     )
     parser.add_argument(
+        "--refine-fe",
+        action="store_true",
+        default=None,
+        help="refine the fitted mu on FE curves of the specimen (verify.fe_refine; with "
+        "--fit mu; a few FE solves)",
+    )
+    parser.add_argument(
+        "--fe-element-length",
+        type=float,
+        metavar="MM",
+        help=f"element length of the refinement's mesh [mm] (default {DEFAULT_ELEMENT_LENGTH:g})",
+    )
+    parser.add_argument(
         "--scatter",
         nargs="+",
         metavar="P=DIST:W",
@@ -138,6 +152,8 @@ FILE_OPTIONS = (
     "fit",
     "fit_w_max",
     "bootstrap",
+    "refine_fe",
+    "fe_element_length",
     "scatter",
     "samples",
     "seed",
@@ -181,6 +197,8 @@ def comparison_from_args(args: argparse.Namespace) -> Comparison:
         samples=default(args.samples, 10_000),
         seed=default(args.seed, 0),
         hypotheses=HYPOTHESES if hypothesis == "both" else (hypothesis,),
+        refine_fe=bool(args.refine_fe),
+        fe_element_length=default(args.fe_element_length, DEFAULT_ELEMENT_LENGTH),
     )
     check_comparison(comparison, OPTION_NAMES)
     return comparison
@@ -244,7 +262,31 @@ def compare_measured(
             )
             say(f"  {hyp}:\n    " + fits[hyp].summary().replace("\n", "\n    "))
         say(f"  ({time.perf_counter() - start:.2f} s)")
-        write_csv(out / "fit.csv", rows=[_fit_row(h, r, c.truth) for h, r in fits.items()])
+    fit_rows = [_fit_row(h, r, c.truth) for h, r in fits.items()]
+    if c.refine_fe:
+        first = fits.get("clamped", next(iter(fits.values())))
+        say(f"\nmu refined on FE curves ({c.fe_element_length:g} mm elements), from the "
+            f"{first.hypothesis} estimate:")  # fmt: skip
+        refined = refine_friction(
+            spec,
+            meas.w,
+            meas.force,
+            meas.unloading,
+            first.estimate["friction"],
+            c.fe_element_length,
+            c.fit_w_max,
+            say=say,
+        )
+        lo, hi = refined.interval
+        say(
+            f"  friction = {refined.estimate:.5g} +- {refined.std_error:.2g} (se); "
+            f"{100 * refined.level:g}% interval [{lo:.5g}, {hi:.5g}]; RMS residual "
+            f"{refined.rms_residual:.3g} N; {len(refined.history)} FE solves, "
+            f"{refined.seconds:.0f} s"
+        )
+        fit_rows.append(_refined_row(refined, c.truth))
+    if fit_rows:
+        write_csv(out / "fit.csv", rows=fit_rows)
 
     band: dict[str, Bands] = {}
     band_rows: list[dict[str, Any]] = []
@@ -306,7 +348,7 @@ def compare_measured(
         "specimen": spec.as_dict(),
         "fe_reference": shown(c.fe_reference),
         "metrics": rows,
-        "fit": [_fit_row(h, r, c.truth) for h, r in fits.items()],
+        "fit": fit_rows,
         "fit_parameters": list(c.fit),
         "fit_w_max_mm": c.fit_w_max,
         "truth": dict(c.truth),
@@ -459,6 +501,18 @@ def _fit_row(hyp: str, r: Identification, truth: Mapping[str, float]) -> dict[st
             row[f"{p}_covered"] = bool(r.covers(p, truth[p]))
     row["level"] = r.level
     return row
+
+
+def _refined_row(r: FERefinement, truth: Mapping[str, float]) -> dict[str, Any]:
+    """The FE refinement as a row of fit.csv (hypothesis "fe")."""
+    row: dict[str, Any] = {"hypothesis": "fe", "points": r.n_points, "rms_N": r.rms_residual}
+    row |= {"friction": r.estimate, "friction_se": r.std_error}
+    row["friction_lo"], row["friction_hi"] = r.interval
+    if "friction" in truth:
+        row["friction_true"] = truth["friction"]
+        row["friction_bias"] = r.estimate / truth["friction"] - 1.0
+        row["friction_covered"] = bool(r.covers(truth["friction"]))
+    return row | {"level": r.level, "fe_solves": len(r.history)}
 
 
 def draw(

@@ -35,13 +35,14 @@ from .cases import (
     _table,
     read_toml,
 )
+from .fe_refine import DEFAULT_ELEMENT_LENGTH
 from .measured import F_UNITS, W_UNITS
 
 COMPARISONS_DIR = CASES_DIR / "measured"
 TABLES = ("comparison", "measured", "specimen", "fit", "scatter", "truth")
 COMPARISON_KEYS = ("name", "claim", "suites", "hypothesis", "seed")
 MEASURED_KEYS = ("file", "w_unit", "f_unit", "at_w", "fe_reference")
-FIT_KEYS = ("parameters", "w_max", "bootstrap")
+FIT_KEYS = ("parameters", "w_max", "bootstrap", "refine_fe", "fe_element_length")
 SCATTER_SETTINGS = ("samples",)  # the other [scatter] keys are parameters: mu, E, p, h
 MAX_BOOTSTRAP = 10_000
 
@@ -66,6 +67,8 @@ class Comparison:
     samples: int = 10_000
     seed: int = 0
     hypotheses: tuple[Hypothesis, ...] = HYPOTHESES
+    refine_fe: bool = False  # mu refined on FE curves (``verify.fe_refine``)
+    fe_element_length: float = DEFAULT_ELEMENT_LENGTH  # [mm] the refinement's mesh
     truth: Mapping[str, float] = field(default_factory=dict)
     name: str = ""
     claim: str = ""
@@ -81,6 +84,8 @@ OPTION_NAMES = {
     "samples": "--samples",
     "fe_reference": "--fe-reference",
     "specimen": "the specimen",
+    "refine_fe": "--refine-fe",
+    "fe_element_length": "--fe-element-length",
 }
 FILE_NAMES = {
     "at_w": "[measured] at_w",
@@ -89,6 +94,8 @@ FILE_NAMES = {
     "samples": "[scatter] samples",
     "fe_reference": "[measured] fe_reference",
     "specimen": "[specimen]",
+    "refine_fe": "[fit] refine_fe",
+    "fe_element_length": "[fit] fe_element_length",
 }
 
 
@@ -110,6 +117,13 @@ def check_comparison(c: Comparison, names: Mapping[str, str]) -> None:
     if spec.slip_stress <= 0 or spec.n_layers < 2:
         raise ValueError(
             f"{names['specimen']}: the comparison needs n_layers >= 2 and friction * pressure > 0"
+        )
+    if c.refine_fe and c.fit != ("friction",):
+        raise ValueError(f"{names['refine_fe']}: refines mu alone: needs the fit of mu only")
+    h = c.fe_element_length
+    if not (isinstance(h, int | float) and math.isfinite(h) and 0 < h <= spec.span):
+        raise ValueError(
+            f"{names['fe_element_length']} must be an element length in (0, L] mm, got {h!r}"
         )
     if c.fe_reference is not None and not c.fe_reference.is_dir():
         raise ValueError(f"{names['fe_reference']}: {c.fe_reference}: no such folder")
@@ -190,6 +204,14 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
     if fit_w_max is not None and not _is_number(fit_w_max):
         raise CaseError(f"{where}: [fit] w_max: must be a deflection [mm], got {fit_w_max!r}")
     bootstrap = _integer(fit_table, "bootstrap", 200, f"{where}: [fit] bootstrap")
+    refine_fe = fit_table.get("refine_fe", False)
+    if not isinstance(refine_fe, bool):
+        raise CaseError(f"{where}: [fit] refine_fe: must be true or false, got {refine_fe!r}")
+    fe_element_length = fit_table.get("fe_element_length", DEFAULT_ELEMENT_LENGTH)
+    if not _is_number(fe_element_length):
+        raise CaseError(
+            f"{where}: [fit] fe_element_length: must be a length [mm], got {fe_element_length!r}"
+        )
 
     scatter_table = _optional_table(data, "scatter", where)
     samples = _integer(scatter_table, "samples", 10_000, f"{where}: [scatter] samples")
@@ -235,6 +257,8 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
         samples=samples,
         seed=seed,
         hypotheses=HYPOTHESES if hypothesis == "both" else (hypothesis,),
+        refine_fe=refine_fe,
+        fe_element_length=float(fe_element_length),
         truth=truth,
         name=name,
         claim=claim,

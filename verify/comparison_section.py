@@ -139,8 +139,9 @@ def findings(records: Sequence[ComparisonRecord]) -> list[str]:
                 if p + "_true" not in r:
                     continue
                 covered = "covers" if r[p + "_covered"] else "does not cover"
+                fit = "FE-refined" if r["hypothesis"] == "fe" else r["hypothesis"]
                 out.append(
-                    f"measured curve {rec.name}: the {r['hypothesis']} fit gives {p} = "
+                    f"measured curve {rec.name}: the {fit} fit gives {p} = "
                     f"{r[p]:.4g} [{r[p + '_lo']:.4g}, {r[p + '_hi']:.4g}] against the true "
                     f"{r[p + '_true']:g} ({100 * r[p + '_bias']:+.1f}%); the 95% interval "
                     f"{covered} it"
