@@ -5,10 +5,10 @@ in every step, and the one driven dof whose prescribed displacement is the defle
 how the model's reaction at the driven dof becomes the reported load, and which interface pairs
 count for the slip fractions. ``StackProblem`` and ``LoadPath`` ask it and nothing else about
 the fixture, so a cantilever or roller supports are a second class beside ``ThreePointBending``.
-A configuration may also have ``fixture_contact(V, coords, facet_tags, degree)``: a fixture in
-contact with the stack whose residual and tangent ``StackProblem`` adds (``fem.rollers``), and
-``loading_nose(...)``: a fixture that drives the test instead of the driven dof (its descent
-is the deflection, its force the load).
+It also says which rigid fixtures touch the stack (None where it has none): ``fixture_contact``,
+a fixture in contact whose residual and tangent ``StackProblem`` adds (the rollers), and
+``loading_nose``, a fixture that drives the test instead of the driven dof (its descent is the
+deflection, its force the load; ``fem.rollers``).
 """
 
 from __future__ import annotations
@@ -63,6 +63,14 @@ class Configuration(Protocol):
         """The pairs at reference abscissae ``x`` that count for an interface's slip fraction."""
         ...
 
+    def fixture_contact(self, V: Any, coords: np.ndarray, facet_tags: Any, degree: int) -> Any:
+        """A rigid fixture in contact with the stack (``fem.rollers.CircleContact``), or None."""
+        ...
+
+    def loading_nose(self, V: Any, coords: np.ndarray, facet_tags: Any, degree: int) -> Any:
+        """The fixture that drives the test (``fem.rollers.LoadingNose``), or None."""
+        ...
+
 
 @dataclass(frozen=True)
 class ThreePointBending:
@@ -103,6 +111,14 @@ class ThreePointBending:
 
     def span_mask(self, x: np.ndarray) -> np.ndarray:
         return x <= 0.5 * self.specimen.span
+
+    def fixture_contact(self, V: Any, coords: np.ndarray, facet_tags: Any, degree: int) -> None:
+        """None: the support is a held node."""
+        return None
+
+    def loading_nose(self, V: Any, coords: np.ndarray, facet_tags: Any, degree: int) -> None:
+        """None: the load is applied at the driven node."""
+        return None
 
 
 def nearest_node(x: np.ndarray, point: tuple[float, float], tol: float) -> int:

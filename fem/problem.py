@@ -181,14 +181,13 @@ class StackProblem:
         self._A0 = self._constant_part(vacuum_tangent)
         self.boundary = self.configuration.boundary_dofs(self.V, self.coords, stack.facet_tags)
         # a fixture in contact with the stack (``fem.rollers``); None: the fixture is dofs only
-        contact = getattr(self.configuration, "fixture_contact", None)
-        self.fixture = contact(self.V, self.coords, stack.facet_tags, degree) if contact else None
+        config, ft = self.configuration, stack.facet_tags
+        self.fixture = config.fixture_contact(self.V, self.coords, ft, degree)
         if self.fixture is not None:  # its history and energy go with the law's
             self.law = FixtureLaw(self.law, self.fixture)
         # a fixture that drives the test (a loading nose) and where it is: the path sets
         # ``nose_descent`` before each solve
-        nose = getattr(self.configuration, "loading_nose", None)
-        self.nose = nose(self.V, self.coords, stack.facet_tags, degree) if nose else None
+        self.nose = config.loading_nose(self.V, self.coords, ft, degree)
         self.nose_descent = 0.0
         # per pair 0 stick, 1 slip, 2 open, as the last Jacobian linearised it
         self.last_status = np.zeros(self.pairs.size, dtype=np.int64)

@@ -49,6 +49,12 @@ def test_a_second_configuration_is_a_second_class(stack4):
         def span_mask(self, x: np.ndarray) -> np.ndarray:
             return base.span_mask(x)
 
+        def fixture_contact(self, V, coords, facet_tags, degree) -> None:
+            return None
+
+        def loading_nose(self, V, coords, facet_tags, degree) -> None:
+            return None
+
     a = LoadPath(stack4)
     b = LoadPath(stack4, configuration=Doubled())
     for path in (a, b):
