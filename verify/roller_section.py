@@ -363,10 +363,13 @@ def write_figure(found: Found, path: Path) -> Path | None:
     plt = pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(11.5, 4.4), dpi=100)
     colours: dict[int, str] = {}
+    styles = {2.5: ":", 5.0: "-", 10.0: "--"}
+    radii: set[float] = set()
     for c in comparisons(found):
         point, roller = found.curve(Run(c.run.n_layers)), found.curve(c.run)
         ws = sorted(set(point) & set(roller))
-        style = {2.5: ":", 5.0: "-", 10.0: "--"}.get(c.run.radius, "-.")
+        style = styles.get(c.run.radius, "-.")
+        radii.add(c.run.radius)
         colour = colours.setdefault(c.run.n_layers, f"C{len(colours)}")
         marker = "o" if c.run.friction > 0 else None
         left.plot(
@@ -376,7 +379,6 @@ def write_figure(found: Found, path: Path) -> Path | None:
             color=colour,
             marker=marker,
             ms=3,
-            label=f"n = {c.run.n_layers}, R = {c.run.radius:g}, mu_r = {c.run.friction:g}",
         )
     left.axhline(1.0, color="k", lw=0.8)
     left.set_xlabel("w [mm]")
@@ -384,7 +386,16 @@ def write_figure(found: Found, path: Path) -> Path | None:
     left.set_title("rollers against point supports (same mesh)")
     left.title.set_fontsize(9)
     left.grid(alpha=0.3)
-    left.legend(fontsize=7)
+    # a key, not a line each: colour = n, line style = R, a marker = roller friction
+    from matplotlib.lines import Line2D
+
+    key = [Line2D([], [], color=c, label=f"n = {n}") for n, c in sorted(colours.items())]
+    key += [
+        Line2D([], [], ls=styles.get(r, "-."), color="0.35", label=f"R = {r:g} mm")
+        for r in sorted(radii)
+    ]
+    key.append(Line2D([], [], marker="o", ms=3, color="0.35", label="markers: mu_r > 0"))
+    left.legend(handles=key, fontsize=7, ncol=2)
     _pressure_panel(found, right)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
