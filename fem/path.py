@@ -261,9 +261,10 @@ class LoadPath:
         reversal: bool = False,
         start: np.ndarray | None = None,
     ) -> tuple[NewtonReport, Any]:
-        """Newton from the accepted step, then, for a law with multipliers, re-solves with
-        them updated until ``augment`` finds them converged (Uzawa); the report counts every
-        iteration. Not converged if a re-solve fails or ``max_augmentations`` do not suffice."""
+        """Newton from the accepted step (or ``start``), then, for a law with multipliers,
+        re-solves with them updated until ``augment`` finds them converged (Uzawa); the report
+        counts every iteration. Not converged if a re-solve fails or ``max_augmentations`` do
+        not suffice."""
         law = self.problem.law
         rep = self.solver.solve(self.u if start is None else start, state, dofs, values, reversal)
         reports = [rep]
