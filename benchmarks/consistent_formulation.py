@@ -43,9 +43,15 @@ DEFAULT_RUNS = (
 
 
 def cases() -> list[DeepSlipCase]:
-    """The quick suite's 4-layer stack (L = 40 mm, 6.8 kPa, to 0.6 mm) and the deep-slip set."""
+    """The quick suite's 4-layer stack (L = 40 mm, 6.8 kPa, to 0.6 mm), the deep-slip set, and
+    ``n4-L20`` at the paper's 68 kPa (its yardstick, to the same 1 mm)."""
     n4 = Specimen(n_layers=4, span=40.0, overhang=10.0, pressure=0.0068)
-    return [DeepSlipCase("quick-n4", n4, 1.0, 0.6), *deep_slip_cases()]
+    deep = deep_slip_cases()
+    n4_l20 = next(c for c in deep if c.name == "n4-L20")
+    p68 = DeepSlipCase(
+        "n4-L20-p68", n4_l20.specimen.with_(pressure=0.068), n4_l20.element_length, n4_l20.w_max
+    )
+    return [DeepSlipCase("quick-n4", n4, 1.0, 0.6), *deep, p68]
 
 
 def parse_run(text: str) -> tuple[str, float, float]:
