@@ -219,7 +219,11 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
         f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r.status == 'pass' for r in records)}"
         f"/{len(records)} cases pass"
         + (f"; {known} known disagreement{'s' * (known != 1)} (expect = fail)" if known else "")
-        + (f"; {len(compared)} measured-curve comparisons" if compared else "")
+        + (
+            f"; {len(compared)} measured-curve comparison{'s' * (len(compared) != 1)}"
+            if compared
+            else ""
+        )
         + "".join(f"; comparison {c.name}: {c.error}" for c in compared if c.error)
         + ")"
     )

@@ -227,7 +227,7 @@ def test_verify_runs_the_suites_comparisons(tmp_path, monkeypatch, capsys):
     assert main(["verify", *common]) == 0
     summary = (out / "summary.md").read_text()
     assert "## Measured curves" in summary and "### model-made" in summary
-    assert "1 measured-curve comparisons" in capsys.readouterr().out
+    assert "1 measured-curve comparison)" in capsys.readouterr().out
     (out / "measured" / "model-made" / "comparison.json").write_text("{")
     assert main(["verify", *common, "--report-only"]) == 1  # read back, found damaged
     assert "damaged" in (out / "summary.md").read_text()
