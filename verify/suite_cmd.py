@@ -148,11 +148,12 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     if args.use_reference and not reference_dir.is_dir():
         raise ValueError(not_installed("--reference-dir", reference_dir, REFERENCE_DIR))
     # the measured-curve comparisons of the suite (cases/measured/), checked now, run after the
-    # cases on rank 0 when the whole suite runs
+    # cases on rank 0 when the whole suite runs; a comparison names the FE reference stored with
+    # it (the checkout's reference/), whatever --reference-dir gives the cases
     comparisons = (
         []
         if args.case or single
-        else load_comparisons(args.suite, args.cases_dir / "measured", reference_dir)
+        else load_comparisons(args.suite, args.cases_dir / "measured", REFERENCE_DIR)
     )
     if not args.use_reference and not args.report_only:
         check_output_dir(args.cache, "--cache")

@@ -220,13 +220,17 @@ def test_verify_runs_the_suites_comparisons(tmp_path, monkeypatch, capsys):
     measured = cases / "measured"
     measured.mkdir()
     _model_curve(measured / "curve.csv")
-    (measured / "model-made.toml").write_text(BASE)
+    # the comparison's FE reference is the checkout's, whatever --reference-dir says
+    with_fe = BASE.replace("at_w = [4.0, 8.0]", 'at_w = [4.0, 8.0]\nfe_reference = "fig4b-n20"')
+    (measured / "model-made.toml").write_text(with_fe)
     monkeypatch.setattr(cmd, "_solver", lambda: lambda c, w, p: model_fe(c))
     out = tmp_path / "out"
     common = ["--cases-dir", str(cases), "--cache", str(tmp_path / "cache"), "--out", str(out)]
-    assert main(["verify", *common]) == 0
+    elsewhere = ["--reference-dir", str(tmp_path / "elsewhere")]
+    assert main(["verify", *common, *elsewhere]) == 0
     summary = (out / "summary.md").read_text()
     assert "## Measured curves" in summary and "### model-made" in summary
+    assert "FE: reference/fig4b-n20" in summary
     assert "1 measured-curve comparison)" in capsys.readouterr().out
     (out / "measured" / "model-made" / "comparison.json").write_text("{")
     assert main(["verify", *common, "--report-only"]) == 1  # read back, found damaged
