@@ -66,7 +66,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--report-only",
         action="store_true",
-        help="write the report from the records already in --out",
+        help="write the report from the records already in --out (the measured-curve "
+        "comparisons, seconds, run with it)",
     )
     parser.add_argument(
         "--use-reference",
@@ -147,8 +148,8 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     reference_dir = args.reference_dir if args.reference_dir is not None else REFERENCE_DIR
     if args.use_reference and not reference_dir.is_dir():
         raise ValueError(not_installed("--reference-dir", reference_dir, REFERENCE_DIR))
-    # the measured-curve comparisons of the suite (cases/measured/), checked now, run after the
-    # cases on rank 0 when the whole suite runs; a comparison names the FE reference stored with
+    # the measured-curve comparisons of the suite (cases/measured/), checked now, run with the
+    # report on rank 0 (not by --case-index jobs); a comparison names the FE reference stored with
     # it (the checkout's reference/), whatever --reference-dir gives the cases
     comparisons = (
         []
@@ -196,7 +197,7 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     if single or rank != 0:
         return 0
     records = read_records(args.out, names)
-    if comparisons and not args.report_only:
+    if comparisons:  # seconds (analytic): run with the report, also from --report-only
         run_comparisons(comparisons, args.out)
     compared = read_comparisons(args.out, [c.name for c in comparisons])
     title = f"layerjam verification: {args.suite} suite"

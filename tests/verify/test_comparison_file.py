@@ -232,9 +232,11 @@ def test_verify_runs_the_suites_comparisons(tmp_path, monkeypatch, capsys):
     assert "## Measured curves" in summary and "### model-made" in summary
     assert "FE: reference/fig4b-n20" in summary
     assert "1 measured-curve comparison)" in capsys.readouterr().out
-    (out / "measured" / "model-made" / "comparison.json").write_text("{")
-    assert main(["verify", *common, "--report-only"]) == 1  # read back, found damaged
-    assert "damaged" in (out / "summary.md").read_text()
+    # --report-only (after --case-index jobs) runs the comparisons with the report
+    record = out / "measured" / "model-made" / "comparison.json"
+    record.unlink()
+    assert main(["verify", *common, "--report-only"]) == 0
+    assert record.is_file() and "### model-made" in (out / "summary.md").read_text()
     other = tmp_path / "o2"
     assert main(["verify", *common[:4], "--out", str(other), "--case", "a-n20"]) == 0
     assert not (other / "measured").exists()
