@@ -23,6 +23,8 @@ from fem.supports import DEFAULT_SUPPORT, Support, SupportError, support_of
 from fem.vacuum import DEFAULT_VACUUM, VacuumError, VacuumModel, vacuum_model
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
+# the stored FE references, the studies and their report, beside the case files in a checkout
+REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 SUITES = ("quick", "paper")
 EXPECT = ("pass", "finding", "fail")
 # the tables of a case file and the keys of [case] and [[check]]

@@ -34,6 +34,7 @@ from analytic.specimen_options import (
 )
 from analytic.uncertainty import Bands, bands, parse_scatter
 
+from .cases import REFERENCE_DIR
 from .comparison_file import (
     OPTION_NAMES,
     Comparison,
@@ -57,7 +58,6 @@ from .measured import (
 )
 from .plots import finish_load_axes, pyplot, save_figure
 
-REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 RECORD = "comparison.json"  # written last: a folder with it holds a whole comparison
 LABELS = {"clamped": "model, clamped (this paper)", "simply_supported": "model, simply supp. [71]"}
 

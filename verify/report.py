@@ -19,6 +19,7 @@ from typing import Any
 from analytic.files import atomic_write_text
 
 from . import comparison_section, roller_report, roller_section
+from .cases import REFERENCE_DIR
 from .compare import METRICS
 from .comparisons import ComparisonRecord
 from .overview import html_overview, markdown_overview
@@ -30,8 +31,6 @@ from .vacuum_models import FIGURE as VACUUM_FIGURE
 from .vacuum_models import FOLDER as VACUUM_FOLDER
 from .vacuum_models import TITLE as VACUUM_TITLE
 from .vacuum_models import html_vacuum, markdown_vacuum, read_study, write_figure
-
-REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from typing import Any
 
 from analytic.files import check_output_dir
 
-from .cases import CASES_DIR, SUITES, Case, load_suite, not_installed
+from .cases import CASES_DIR, REFERENCE_DIR, SUITES, Case, load_suite, not_installed
 from .comparison_file import load_comparisons
 from .comparisons import read_comparisons, run_comparisons
 from .fe_store import RECORD, DamagedResult, has_fe, load_fe, save_fe, save_slip_fields
@@ -29,8 +29,6 @@ from .provenance import provenance
 from .report import ReportContent, read_records, write_report
 from .studies import fe_curves, write_studies
 from .suite import fe_dir, run_cases
-
-REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
