@@ -496,9 +496,7 @@ def _fit_row(hyp: str, r: Identification, truth: Mapping[str, float]) -> dict[st
         if p in r.bootstrap_interval:
             row[f"{p}_boot_lo"], row[f"{p}_boot_hi"] = r.bootstrap_interval[p]
         if p in truth:
-            row[f"{p}_true"] = truth[p]
-            row[f"{p}_bias"] = r.estimate[p] / truth[p] - 1.0
-            row[f"{p}_covered"] = bool(r.covers(p, truth[p]))
+            row |= _against_truth(p, r.estimate[p], r.interval[p], truth[p])
     row["level"] = r.level
     return row
 
@@ -509,10 +507,16 @@ def _refined_row(r: FERefinement, truth: Mapping[str, float]) -> dict[str, Any]:
     row |= {"friction": r.estimate, "friction_se": r.std_error}
     row["friction_lo"], row["friction_hi"] = r.interval
     if "friction" in truth:
-        row["friction_true"] = truth["friction"]
-        row["friction_bias"] = r.estimate / truth["friction"] - 1.0
-        row["friction_covered"] = bool(r.covers(truth["friction"]))
+        row |= _against_truth("friction", r.estimate, r.interval, truth["friction"])
     return row | {"level": r.level, "fe_solves": len(r.history)}
+
+
+def _against_truth(
+    p: str, estimate: float, interval: tuple[float, float], true: float
+) -> dict[str, Any]:
+    """A fit row's columns against the value that made a synthetic curve."""
+    lo, hi = interval
+    return {f"{p}_true": true, f"{p}_bias": estimate / true - 1.0, f"{p}_covered": lo <= true <= hi}
 
 
 def draw(
