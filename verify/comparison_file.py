@@ -19,7 +19,6 @@ from typing import Any
 from analytic import HYPOTHESES, Specimen
 from analytic.identify import FIT_ALIASES, IdentificationError, parse_parameters
 from analytic.slip import Hypothesis
-from analytic.specimen import SpecimenError
 from analytic.specimen_options import check_deflection
 from analytic.uncertainty import MAX_SAMPLES, Scatter, ScatterError, parse_scatter
 
@@ -135,6 +134,40 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
     path = Path(path)
     where = str(path)
     data = read_toml(path, TABLES)
+    # read in the file's order, so that the first bad key is the one named
+    head = _head_table(data, where)
+    measured = _measured_table(data, where)
+    specimen = _specimen(_optional_table(data, "specimen", where), where)
+    fit = _fit_table(data, where)
+    scatter = _scatter_table(data, where)
+    truth = _truth_table(data, where)
+    file, fe_reference = measured.pop("file"), measured.pop("fe_reference")
+    folder = None
+    if fe_reference is not None:
+        named = "/" not in fe_reference and "\\" not in fe_reference
+        folder = reference_dir / fe_reference if named else path.parent / fe_reference
+    comparison = Comparison(
+        measured=path.parent / file,
+        specimen=specimen,
+        fe_reference=folder,
+        **measured,
+        **head,
+        **fit,
+        **scatter,
+        truth=truth,
+        source=path,
+    )
+    try:
+        check_comparison(comparison, {k: f"{where}: {v}" for k, v in FILE_NAMES.items()})
+    except ValueError as err:
+        raise CaseError(str(err)) from None
+    if not comparison.measured.is_file():
+        raise CaseError(f"{where}: [measured] file: {comparison.measured}: no such file")
+    return comparison
+
+
+def _head_table(data: dict[str, Any], where: str) -> dict[str, Any]:
+    """[comparison]: name, claim, suites, the hypotheses and the seed, checked."""
     head = _table(data, "comparison", where)
     _known(head, COMPARISON_KEYS, where, "[comparison] ", "key")
     name = head.get("name")
@@ -157,21 +190,30 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
             f"{where}: [comparison] hypothesis: must be one of {(*HYPOTHESES, 'both')}, "
             f"got {hypothesis!r}"
         )
-    seed = _integer(head, "seed", 0, f"{where}: [comparison] seed")
+    return {
+        "name": name,
+        "claim": claim,
+        "suites": tuple(suites),
+        "hypotheses": HYPOTHESES if hypothesis == "both" else (hypothesis,),
+        "seed": _integer(head, "seed", 0, f"{where}: [comparison] seed"),
+    }
 
+
+def _measured_table(data: dict[str, Any], where: str) -> dict[str, Any]:
+    """[measured]: the file and fe_reference as written, the units and at_w, checked."""
     measured = _table(data, "measured", where)
     _known(measured, MEASURED_KEYS, where, "[measured] ", "key")
     file = measured.get("file")
     if not isinstance(file, str) or not file.strip():
         raise CaseError(f"{where}: [measured] file: needs the path of the measured curve")
-    units = {}
+    out: dict[str, Any] = {"file": file}
     for key, table in (("w_unit", W_UNITS), ("f_unit", F_UNITS)):
         unit = measured.get(key)
         if unit is not None and unit not in table:
             raise CaseError(
                 f"{where}: [measured] {key}: must be one of {', '.join(table)}, got {unit!r}"
             )
-        units[key] = unit
+        out[key] = unit
     at_w = measured.get("at_w")
     if at_w is not None and (
         not isinstance(at_w, list) or not all(_is_number(w) and math.isfinite(w) for w in at_w)
@@ -179,14 +221,18 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
         raise CaseError(
             f"{where}: [measured] at_w: must be a list of deflections [mm], got {at_w!r}"
         )
+    out["at_w"] = tuple(float(w) for w in at_w) if at_w is not None else None
     fe_reference = measured.get("fe_reference")
     if fe_reference is not None and (not isinstance(fe_reference, str) or not fe_reference):
         raise CaseError(
             f"{where}: [measured] fe_reference: must be a stored case's name or a folder, "
             f"got {fe_reference!r}"
         )
-    specimen = _specimen(_optional_table(data, "specimen", where), where)
+    return out | {"fe_reference": fe_reference}
 
+
+def _fit_table(data: dict[str, Any], where: str) -> dict[str, Any]:
+    """[fit]: the parameters (Specimen fields), w_max, bootstrap and the FE refinement."""
     fit_table = _optional_table(data, "fit", where)
     _known(fit_table, FIT_KEYS, where, "[fit] ", "key")
     params: tuple[str, ...] = ()
@@ -203,7 +249,6 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
     fit_w_max = fit_table.get("w_max")
     if fit_w_max is not None and not _is_number(fit_w_max):
         raise CaseError(f"{where}: [fit] w_max: must be a deflection [mm], got {fit_w_max!r}")
-    bootstrap = _integer(fit_table, "bootstrap", 200, f"{where}: [fit] bootstrap")
     refine_fe = fit_table.get("refine_fe", False)
     if not isinstance(refine_fe, bool):
         raise CaseError(f"{where}: [fit] refine_fe: must be true or false, got {refine_fe!r}")
@@ -212,12 +257,21 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
         raise CaseError(
             f"{where}: [fit] fe_element_length: must be a length [mm], got {fe_element_length!r}"
         )
+    return {
+        "fit": params,
+        "fit_w_max": float(fit_w_max) if fit_w_max is not None else None,
+        "bootstrap": _integer(fit_table, "bootstrap", 200, f"{where}: [fit] bootstrap"),
+        "refine_fe": refine_fe,
+        "fe_element_length": float(fe_element_length),
+    }
 
-    scatter_table = _optional_table(data, "scatter", where)
-    samples = _integer(scatter_table, "samples", 10_000, f"{where}: [scatter] samples")
-    scatter: tuple[Scatter, ...] = ()
-    items = {k: v for k, v in scatter_table.items() if k not in SCATTER_SETTINGS}
-    for key, value in items.items():
+
+def _scatter_table(data: dict[str, Any], where: str) -> dict[str, Any]:
+    """[scatter]: the parameters' distributions (as ``--scatter`` items) and the samples."""
+    table = _optional_table(data, "scatter", where)
+    samples = _integer(table, "samples", 10_000, f"{where}: [scatter] samples")
+    items = {k: v for k, v in table.items() if k not in SCATTER_SETTINGS}
+    for key, value in items.items():  # one by one, so that the message names the key
         if not isinstance(value, str):
             raise CaseError(
                 f'{where}: [scatter] {key}: must be "DIST:WIDTH[:abs]" such as "normal:0.05", '
@@ -227,53 +281,20 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
             parse_scatter([f"{key}={value}"])
         except ScatterError as err:
             raise CaseError(f"{where}: [scatter] {key}: {err}") from None
-    if items:
-        scatter = parse_scatter([f"{k}={v}" for k, v in items.items()])
+    scatter = parse_scatter([f"{k}={v}" for k, v in items.items()]) if items else ()
+    return {"scatter": scatter, "samples": samples}
 
-    truth_table = _optional_table(data, "truth", where)
+
+def _truth_table(data: dict[str, Any], where: str) -> dict[str, float]:
+    """[truth]: the values that made a synthetic curve, by Specimen field."""
     truth: dict[str, float] = {}
-    for key, value in truth_table.items():
+    for key, value in _optional_table(data, "truth", where).items():
         if key not in FIT_ALIASES:
             raise CaseError(f"{where}: [truth] unknown key {key}; known: {', '.join(FIT_ALIASES)}")
         if not (_is_number(value) and math.isfinite(value) and value > 0):
             raise CaseError(f"{where}: [truth] {key}: must be a number > 0, got {value!r}")
         truth[FIT_ALIASES[key]] = float(value)
-
-    folder = None
-    if fe_reference is not None:
-        named = "/" not in fe_reference and "\\" not in fe_reference
-        folder = reference_dir / fe_reference if named else path.parent / fe_reference
-    comparison = Comparison(
-        measured=path.parent / file,
-        specimen=specimen,
-        w_unit=units["w_unit"],
-        f_unit=units["f_unit"],
-        fe_reference=folder,
-        at_w=tuple(float(w) for w in at_w) if at_w is not None else None,
-        fit=params,
-        fit_w_max=float(fit_w_max) if fit_w_max is not None else None,
-        bootstrap=bootstrap,
-        scatter=scatter,
-        samples=samples,
-        seed=seed,
-        hypotheses=HYPOTHESES if hypothesis == "both" else (hypothesis,),
-        refine_fe=refine_fe,
-        fe_element_length=float(fe_element_length),
-        truth=truth,
-        name=name,
-        claim=claim,
-        suites=tuple(suites),
-        source=path,
-    )
-    try:
-        check_comparison(comparison, {k: f"{where}: {v}" for k, v in FILE_NAMES.items()})
-    except SpecimenError as err:
-        raise CaseError(str(err)) from None
-    except ValueError as err:
-        raise CaseError(str(err)) from None
-    if not comparison.measured.is_file():
-        raise CaseError(f"{where}: [measured] file: {comparison.measured}: no such file")
-    return comparison
+    return truth
 
 
 def shown(path: Path | None) -> str:
