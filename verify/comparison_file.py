@@ -124,6 +124,16 @@ def check_comparison(c: Comparison, names: Mapping[str, str]) -> None:
         raise ValueError(
             f"{names['fe_element_length']} must be an element length in (0, L] mm, got {h!r}"
         )
+    if c.refine_fe:  # the refinement's mesh, checked as the FE runs check theirs
+        from meshes.cli import check_mesh_size
+        from meshes.resolution import MeshError, Resolution, check_against
+
+        try:
+            resolution = Resolution(element_length=h)
+            check_against(spec, resolution)
+            check_mesh_size(spec, resolution)
+        except MeshError as err:
+            raise ValueError(f"{names['fe_element_length']}: {err}") from None
     if c.fe_reference is not None and not c.fe_reference.is_dir():
         raise ValueError(f"{names['fe_reference']}: {c.fe_reference}: no such folder")
 
