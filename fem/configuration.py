@@ -98,15 +98,10 @@ class ThreePointBending:
         return 2.0 * self.specimen.width  # half model per unit width -> whole specimen
 
     def boundary_dofs(self, V: Any, coords: np.ndarray, facet_tags: Any) -> BoundaryDofs:
-        from dolfinx import fem
-
-        from meshes import tags
-
         tol = 1e-6 * self.specimen.thickness
-        sym = fem.locate_dofs_topological(V, 1, facet_tags.find(tags.SYMMETRY))
         support = nearest_node(coords, self.support_point, tol)
         load = nearest_node(coords, self.load_point, tol)
-        held = np.concatenate([2 * np.asarray(sym, dtype=np.int64), [2 * support + 1]])
+        held = np.concatenate([symmetry_dofs(V, facet_tags), [2 * support + 1]])
         return BoundaryDofs(held.astype(np.int32), 2 * load + 1)
 
     def span_mask(self, x: np.ndarray) -> np.ndarray:
@@ -119,6 +114,16 @@ class ThreePointBending:
     def loading_nose(self, V: Any, coords: np.ndarray, facet_tags: Any, degree: int) -> None:
         """None: the load is applied at the driven node."""
         return None
+
+
+def symmetry_dofs(V: Any, facet_tags: Any) -> np.ndarray:
+    """The u_x dofs of the half model's symmetry edge x = 0 (int64), held in every step."""
+    from dolfinx import fem
+
+    from meshes import tags
+
+    sym = fem.locate_dofs_topological(V, 1, facet_tags.find(tags.SYMMETRY))
+    return 2 * np.asarray(sym, dtype=np.int64)
 
 
 def nearest_node(x: np.ndarray, point: tuple[float, float], tol: float) -> int:

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from analytic.specimen import Specimen
-from fem.configuration import BoundaryDofs, nearest_node
+from fem.configuration import BoundaryDofs, nearest_node, symmetry_dofs
 from fem.settings import ContactSettings
 
 DEFAULT_RADIUS = 5.0  # mm: the paper's support rollers, 1 cm in diameter (Section 3)
@@ -285,12 +285,7 @@ class RollerBending:
         return 2.0 * self.specimen.width  # half model per unit width -> whole specimen
 
     def boundary_dofs(self, V: Any, coords: np.ndarray, facet_tags: Any) -> BoundaryDofs:
-        from dolfinx import fem
-
-        from meshes import tags
-
-        sym = fem.locate_dofs_topological(V, 1, facet_tags.find(tags.SYMMETRY))
-        held = (2 * np.asarray(sym, dtype=np.int64)).astype(np.int32)
+        held = symmetry_dofs(V, facet_tags).astype(np.int32)
         if self.nose_radius is not None:
             return BoundaryDofs(held, None)  # the nose drives the test
         load = nearest_node(coords, self.load_point, 1e-6 * self.specimen.thickness)
@@ -303,20 +298,21 @@ class RollerBending:
         self, V: Any, coords: np.ndarray, facet_tags: Any, degree: int
     ) -> CircleContact:
         """The roller's contact with the bottom face's nodes (sorted by x, with weights)."""
-        from dolfinx import fem
-
-        from fem.interface import pairs_from_lines
         from meshes import tags
 
-        bottom = np.asarray(fem.locate_dofs_topological(V, 1, facet_tags.find(tags.BOTTOM)))
-        line = pairs_from_lines([bottom], [bottom], coords, degree)  # one side: its weights
-        default = ContactSettings()
-        k_n = K_NORMAL if self.k_normal is None else self.k_normal
-        k_t = default.k_tangent if self.k_tangent is None else self.k_tangent
-        seat = SEAT * self.specimen.thickness
+        nodes, X, weight = face_nodes(V, coords, facet_tags, degree, tags.BOTTOM)
+        k_t = ContactSettings().k_tangent if self.k_tangent is None else self.k_tangent
         return CircleContact(
-            self.circle, line.lower, line.X, line.weight, k_n, seat, self.friction, k_t
+            self.circle, nodes, X, weight, self._k_normal, self._seat, self.friction, k_t
         )
+
+    @property
+    def _k_normal(self) -> float:
+        return K_NORMAL if self.k_normal is None else self.k_normal
+
+    @property
+    def _seat(self) -> float:
+        return SEAT * self.specimen.thickness
 
     def loading_nose(
         self, V: Any, coords: np.ndarray, facet_tags: Any, degree: int
@@ -325,17 +321,27 @@ class RollerBending:
         without a nose), with the roller's normal penalty and seat."""
         if self.nose_radius is None:
             return None
-        from dolfinx import fem
-
-        from fem.interface import pairs_from_lines
         from meshes import tags
 
-        top = np.asarray(fem.locate_dofs_topological(V, 1, facet_tags.find(tags.TOP)))
-        line = pairs_from_lines([top], [top], coords, degree)
-        near = line.X[:, 0] <= self.nose_radius
+        nodes, X, weight = face_nodes(V, coords, facet_tags, degree, tags.TOP)
+        near = X[:, 0] <= self.nose_radius
         R = self.nose_radius
         circle = RigidCircle((0.0, self.load_point[1] + R), R)
-        k_n = K_NORMAL if self.k_normal is None else self.k_normal
-        seat = SEAT * self.specimen.thickness
-        nodes, X, weight = line.lower[near], line.X[near], line.weight[near]
-        return LoadingNose(CircleContact(circle, nodes, X, weight, k_n, seat))
+        contact = CircleContact(
+            circle, nodes[near], X[near], weight[near], self._k_normal, self._seat
+        )
+        return LoadingNose(contact)
+
+
+def face_nodes(
+    V: Any, coords: np.ndarray, facet_tags: Any, degree: int, tag: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The nodes of an outer face (facet ``tag``) sorted by x: indices, reference coordinates
+    and tributary lengths [mm] (``fem.interface.pairs_from_lines`` on the face alone)."""
+    from dolfinx import fem
+
+    from fem.interface import pairs_from_lines
+
+    face = np.asarray(fem.locate_dofs_topological(V, 1, facet_tags.find(tag)))
+    line = pairs_from_lines([face], [face], coords, degree)  # one side: its weights
+    return line.lower, line.X, line.weight
