@@ -49,21 +49,17 @@ def main() -> None:
     parser.add_argument("--nose-radius", type=float, default=5.0)
     args = parser.parse_args()
 
-    from fem.path import LoadPath
     from fem.rollers import RollerBending
-    from fem.settings import SolverSettings
-    from meshes import Resolution, build_stack
-    from verify.roller_report import ELEMENT_LENGTH, Run
-    from verify.roller_study import checkpoints
+    from verify.roller_report import Run
+    from verify.roller_study import checkpoints, study_path
 
     top, status = stored(args.n_layers, args.radius, args.friction)
-    spec = Run(args.n_layers, args.radius, args.friction).specimen
-    stack = build_stack(spec, Resolution(element_length=ELEMENT_LENGTH))
+    run = Run(args.n_layers, args.radius, args.friction)
     config = RollerBending(
-        spec, radius=args.radius, friction=args.friction, nose_radius=args.nose_radius
+        run.specimen, radius=args.radius, friction=args.friction, nose_radius=args.nose_radius
     )
     t0 = time.perf_counter()
-    path = LoadPath(stack, SolverSettings(), configuration=config)
+    path = study_path(run, configuration=config)
     path.pressurise()
     print(
         f"n = {args.n_layers}, 68 kPa, rollers R = {args.radius:g} mm, mu_r = "

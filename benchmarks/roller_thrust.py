@@ -38,16 +38,12 @@ def point_loads(n: int) -> dict[float, float]:
 
 def solve(n: int, radius: float, friction: float) -> list[dict[str, float]]:
     from fem.fields import support_fields
-    from fem.path import LoadPath
-    from fem.settings import SolverSettings
-    from meshes import Resolution, build_stack
-    from verify.roller_report import ELEMENT_LENGTH, Run
-    from verify.roller_study import checkpoints
+    from verify.roller_report import Run
+    from verify.roller_study import checkpoints, study_path
 
     run = Run(n, radius, friction)
     spec = run.specimen
-    stack = build_stack(spec, Resolution(element_length=ELEMENT_LENGTH))
-    path = LoadPath(stack, SolverSettings(), configuration=run.support.configuration(spec))
+    path = study_path(run)
     path.pressurise()
     coords = path.problem.coords
     mid = np.flatnonzero(np.abs(coords[:, 0]) < 1e-9)

@@ -110,11 +110,22 @@ def _rounded(row: dict[str, Any]) -> dict[str, Any]:
     return {k: float(f"{v:.{digits}g}") if isinstance(v, float) else v for k, v in row.items()}
 
 
+def study_path(run: Run, configuration: Any = None, progress: Any = None) -> Any:
+    """The ``fem.path.LoadPath`` of a run on the study's mesh and settings, not yet pressurised;
+    ``configuration``: another fixture for the run's specimen (default: the run's support)."""
+    from fem.path import LoadPath
+    from fem.settings import SolverSettings
+    from meshes import Resolution, build_stack
+
+    spec = run.specimen
+    stack = build_stack(spec, Resolution(element_length=ELEMENT_LENGTH))
+    config = run.support.configuration(spec) if configuration is None else configuration
+    return LoadPath(stack, SolverSettings(), progress=progress, configuration=config)
+
+
 def solve_run(run: Run, limit: float) -> tuple[list[dict], list[dict], dict[str, Any]]:
     """The checkpoint rows, the fields at w_max and the status of one run."""
-    from fem.path import LoadPath
-    from fem.settings import ConvergenceError, SolverSettings
-    from meshes import Resolution, build_stack
+    from fem.settings import ConvergenceError
 
     t0 = time.perf_counter()
 
@@ -122,10 +133,7 @@ def solve_run(run: Run, limit: float) -> tuple[list[dict], list[dict], dict[str,
         if time.perf_counter() - t0 > limit:
             raise _OutOfTime(f"over {limit:g} s at w = {step.w:.4g} mm")
 
-    spec = run.specimen
-    stack = build_stack(spec, Resolution(element_length=ELEMENT_LENGTH))
-    config = run.support.configuration(spec)
-    path = LoadPath(stack, SolverSettings(), progress=watch, configuration=config)
+    path = study_path(run, progress=watch)
     rows: list[dict[str, Any]] = []
     fields: list[dict[str, Any]] = []
     status: dict[str, Any] = {"completed": True, "stopped": ""}
