@@ -122,12 +122,22 @@ def _read(path):
 
 def test_compare_case_is_the_same_comparison_as_its_options(tmp_path, capsys):
     by_file, by_options = tmp_path / "file", tmp_path / "options"
-    assert main(["compare", "--case", str(SHIPPED), "--out", str(by_file), "--no-plot"]) == 0
-    options = ["--measured", str(ROOT / "data" / "measured" / "synthetic-paper-n20.csv")]
+    # the shipped file beside a copy of it (its curve in the same place), at_w off the default
+    shipped = SHIPPED.read_text()
+    assert "at_w = [4.0, 8.0]" in shipped
+    (tmp_path / "cases" / "measured").mkdir(parents=True)
+    copy = tmp_path / "cases" / "measured" / "copy.toml"
+    copy.write_text(shipped.replace("at_w = [4.0, 8.0]", "at_w = [3.0, 6.5]"))
+    (tmp_path / "data" / "measured").mkdir(parents=True)
+    curve = ROOT / "data" / "measured" / "synthetic-paper-n20.csv"
+    (tmp_path / "data" / "measured" / curve.name).write_bytes(curve.read_bytes())
+    assert main(["compare", "--case", str(copy), "--out", str(by_file), "--no-plot"]) == 0
+    options = ["--measured", str(curve)]
     options += ["--preset", "paper-n20", "--fe-reference", str(REFERENCE / "fig4b-n20")]
-    options += ["--at-w", "4,8", "--fit", "mu", "--scatter", "mu=normal:0.05", "p=uniform:0.1"]
+    options += ["--at-w", "3,6.5", "--fit", "mu", "--scatter", "mu=normal:0.05", "p=uniform:0.1"]
     assert main(["compare", *options, "--out", str(by_options), "--no-plot"]) == 0
     capsys.readouterr()
+    assert "F_at_6.5mm" in (by_file / "metrics.csv").read_text()
     assert (by_file / "metrics.csv").read_text() == (by_options / "metrics.csv").read_text()
     assert (by_file / "bands.csv").read_text() == (by_options / "bands.csv").read_text()
     fit_file, fit_options = _read(by_file / "fit.csv"), _read(by_options / "fit.csv")
@@ -191,6 +201,8 @@ def test_a_damaged_record_or_curve_is_named_and_fails_the_verdict(folder, tmp_pa
     [damaged] = read_comparisons(out, ["model-made"])
     assert damaged.error.startswith("damaged: JSONDecodeError")
     assert "damaged" in "".join(html_comparisons([damaged]))
+    assert f"**{damaged.error}**" in markdown_comparisons([damaged])
+    assert findings([damaged]) == [f"measured curve model-made: {damaged.error}"]
     assert not verdict([_passing_record()], [damaged]) and verdict([_passing_record()], [])
     # the curve itself damaged after the file was checked: an error record, not a comparison
     (folder / "curve.csv").write_text("w_mm,F_N\n0,0\n1,nan\n")
@@ -245,3 +257,12 @@ def test_verify_runs_the_suites_comparisons(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(cmd, "_solver", lambda: pytest.fail("must not solve"))
     assert main(["verify", *common[:4], "--out", str(tmp_path / "o3")]) == 2
     assert "[fit] bootstrap" in capsys.readouterr().err
+
+
+def test_a_fit_against_the_truth_is_covered_only_inside_its_interval():
+    from verify.compare_cmd import _against_truth
+
+    for true, covered in ((0.49, False), (0.5, True), (0.55, True), (0.6, True), (0.61, False)):
+        row = _against_truth("friction", 0.55, (0.5, 0.6), true)
+        assert row["friction_covered"] is covered, true
+        assert row["friction_bias"] == pytest.approx(0.55 / true - 1)
