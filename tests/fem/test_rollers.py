@@ -210,7 +210,11 @@ def test_a_loading_nose_loads_the_beam_as_the_top_node_and_unloads():
     F = {}
     for nose in (None, 5.0):
         config = RollerBending(spec, radius=10.0, nose_radius=nose)
-        path = LoadPath(stack, settings, configuration=config)
+
+        def no_crawl(step):  # the cycle takes 23 steps; a nose that starts out of contact crawls
+            assert step.index < 60, f"crawling at w = {step.w:.6g} mm"
+
+        path = LoadPath(stack, settings, configuration=config, progress=no_crawl)
         path.pressurise()
         for w in (0.5, 1.0):
             path.advance(w, "load")
@@ -224,6 +228,13 @@ def test_a_loading_nose_loads_the_beam_as_the_top_node_and_unloads():
         touching = P.nose.fields(path.u, P.nose_descent)
         loaded = touching["pressure"] > 0
         assert loaded.any() and touching["x"][loaded].max() < 0.1
+        # the nose's springs count with the interfaces' (about 1e-7 of the work here, below
+        # what the energy balance below can see)
+        springs = P.nose.stored_energy(path.u, P.nose_descent)
+        assert springs > 0
+        assert path._stored_energy(path.u, path.state) == pytest.approx(
+            P.law.stored_energy(path.u, path.state) + springs, rel=1e-12
+        )
         path.unload_to_zero_force()
         r = path.result()
         assert abs(r.F[-1]) <= 1e-3 * F[nose, 1.0]
