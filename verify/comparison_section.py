@@ -10,13 +10,13 @@ damaged is named with the reason, never shown as if run.
 
 from __future__ import annotations
 
-import base64
 import html
 import math
 from collections.abc import Sequence
 from typing import Any
 
 from .comparisons import ComparisonRecord
+from .tables import html_table, inline_png, markdown_table
 
 ANCHOR = "measured-curves"
 TITLE = "Measured curves"
@@ -164,11 +164,6 @@ def _describe(data: dict[str, Any]) -> str:
     return text
 
 
-def _md_table(header: Sequence[str], rows: list[list[str]]) -> list[str]:
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return out + ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in rows]
-
-
 def markdown_comparisons(records: Sequence[ComparisonRecord]) -> list[str]:
     """The section as Markdown lines ([] without comparisons)."""
     if not records:
@@ -181,21 +176,14 @@ def markdown_comparisons(records: Sequence[ComparisonRecord]) -> list[str]:
             continue
         data = rec.data
         out += [f"Claim: {data['claim']}", "", _describe(data), ""]
-        out += [CAPTIONS[0], ""] + _md_table(METRIC_HEADER, metric_rows(data)) + [""]
+        out += [CAPTIONS[0], ""] + markdown_table(METRIC_HEADER, metric_rows(data)) + [""]
         if data["fit"]:
-            out += [CAPTIONS[1], ""] + _md_table(FIT_HEADER, fit_rows(data)) + [""]
+            out += [CAPTIONS[1], ""] + markdown_table(FIT_HEADER, fit_rows(data)) + [""]
         if data["bands"]:
-            out += [CAPTIONS[2], ""] + _md_table(BAND_HEADER, band_rows(data)) + [""]
+            out += [CAPTIONS[2], ""] + markdown_table(BAND_HEADER, band_rows(data)) + [""]
         if data["figure"] and (rec.folder / data["figure"]).is_file():
             out += [f"![{rec.name}](measured/{rec.name}/{data['figure']})", ""]
     return out
-
-
-def _html_table(header: Sequence[str], rows: list[list[str]]) -> str:
-    e = html.escape
-    head = "<tr>" + "".join(f"<th>{e(h)}</th>" for h in header) + "</tr>"
-    body = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in rows)
-    return f"<table>{head}{body}</table>"
 
 
 def html_comparisons(records: Sequence[ComparisonRecord]) -> list[str]:
@@ -214,13 +202,11 @@ def html_comparisons(records: Sequence[ComparisonRecord]) -> list[str]:
             f"<p><b>Claim</b> {e(data['claim'])}</p>",
             f"<p class='stamp'>{e(_describe(data))}</p>",
         ]
-        parts += [f"<p>{e(CAPTIONS[0])}</p>", _html_table(METRIC_HEADER, metric_rows(data))]
+        parts += [f"<p>{e(CAPTIONS[0])}</p>", *html_table(METRIC_HEADER, metric_rows(data))]
         if data["fit"]:
-            parts += [f"<p>{e(CAPTIONS[1])}</p>", _html_table(FIT_HEADER, fit_rows(data))]
+            parts += [f"<p>{e(CAPTIONS[1])}</p>", *html_table(FIT_HEADER, fit_rows(data))]
         if data["bands"]:
-            parts += [f"<p>{e(CAPTIONS[2])}</p>", _html_table(BAND_HEADER, band_rows(data))]
-        png = rec.folder / data["figure"] if data["figure"] else None
-        if png is not None and png.is_file():
-            encoded = base64.b64encode(png.read_bytes()).decode()
-            parts.append(f'<img alt="{e(rec.name)}" src="data:image/png;base64,{encoded}">')
+            parts += [f"<p>{e(CAPTIONS[2])}</p>", *html_table(BAND_HEADER, band_rows(data))]
+        if data["figure"]:
+            parts.append(inline_png(rec.folder / data["figure"], rec.name))
     return parts

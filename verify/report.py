@@ -7,7 +7,6 @@ beforehand by ``verify.studies``, which reads the FE curves too) come in as ``St
 
 from __future__ import annotations
 
-import base64
 import datetime
 import html
 import json
@@ -26,6 +25,7 @@ from .overview import html_overview, markdown_overview
 from .records import CaseRecord, CheckRecord
 from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
 from .studies import AXIS, Study
+from .tables import inline_png
 from .vacuum_models import ANCHOR as VACUUM_ANCHOR
 from .vacuum_models import FIGURE as VACUUM_FIGURE
 from .vacuum_models import FOLDER as VACUUM_FOLDER
@@ -393,13 +393,6 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     return "\n".join(out) + "\n"
 
 
-def _img(path: Path) -> str:
-    if not path.is_file():
-        return ""
-    data = base64.b64encode(path.read_bytes()).decode()
-    return f'<img alt="{html.escape(path.name)}" src="data:image/png;base64,{data}">'
-
-
 def html_studies(studies: Sequence[Study]) -> list[str]:
     if not studies:
         return []
@@ -415,7 +408,7 @@ def html_studies(studies: Sequence[Study]) -> list[str]:
         parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in header) + "</tr>")
         parts += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in rows]
         parts.append("</table>")
-        parts += [_img(png) for png in study.images]
+        parts += [inline_png(png) for png in study.images]
     return parts
 
 
@@ -500,8 +493,8 @@ def html_page(content: ReportContent, out: Path) -> str:
         parts += html_overview(overview, link=anchor)
     if studies:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
-    parts += html_strategies(strategies) + html_vacuum(vacuum, _img(out / VACUUM_FIGURE))
-    parts += roller_section.html_rollers(rollers, _img(out / roller_section.FIGURE))
+    parts += html_strategies(strategies) + html_vacuum(vacuum, inline_png(out / VACUUM_FIGURE))
+    parts += roller_section.html_rollers(rollers, inline_png(out / roller_section.FIGURE))
     parts += comparison_section.html_comparisons(content.comparisons)
     parts.append("<h2 id='cases'>Cases</h2>")
     parts.append(
@@ -543,7 +536,7 @@ def html_page(content: ReportContent, out: Path) -> str:
             parts.append("</table>")
         folder = out / "cases" / r.name
         for png in sorted(folder.glob("*.png")):
-            parts.append(_img(png))
+            parts.append(inline_png(png))
         parts.append("<p><a href='#legend'>legend</a> · <a href='#cases'>cases</a></p>")
     parts.append("</body></html>")
     return "\n".join(parts)

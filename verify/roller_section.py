@@ -41,6 +41,7 @@ from .roller_report import (
     Run,
     Study,
 )
+from .tables import html_table, markdown_table
 
 ANCHOR = "roller-supports"
 TITLE = "Roller supports"
@@ -306,18 +307,12 @@ def markdown_rollers(found: Found, figure: str | None = None) -> list[str]:
     if isinstance(found, Damaged):
         return out + [_damaged(found), ""]
     rows = comparisons(found)
-    out += [intro(), "", *_md_table(HEADER, [_cells(r) for r in rows]), "", summary(rows), ""]
+    out += [intro(), "", *markdown_table(HEADER, [_cells(r) for r in rows]), "", summary(rows), ""]
     prof = profiles(found)
     if prof:
         out += [_profile_intro(), ""]
-        out += _md_table(PROFILE_HEADER, [_profile_cells(p) for p in prof]) + [""]
+        out += markdown_table(PROFILE_HEADER, [_profile_cells(p) for p in prof]) + [""]
     return out + ([f"![roller supports]({figure})", ""] if figure else [])
-
-
-def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
-    out = ["| " + " | ".join(h.replace("|", "\\|") for h in header) + " |"]
-    out += ["|" + "---|" * len(header)]
-    return out + ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in rows]
 
 
 def html_rollers(found: Found, figure: str = "") -> list[str]:
@@ -329,20 +324,13 @@ def html_rollers(found: Found, figure: str = "") -> list[str]:
     if isinstance(found, Damaged):
         return parts + [f"<p class='FAIL'>{e(_damaged(found))}</p>"]
     rows = comparisons(found)
-    parts += [f"<p>{e(intro())}</p>", *_html_table(HEADER, [_cells(r) for r in rows])]
+    parts += [f"<p>{e(intro())}</p>", *html_table(HEADER, [_cells(r) for r in rows])]
     parts.append(f"<p>{e(summary(rows))}</p>")
     prof = profiles(found)
     if prof:
         parts += [f"<p>{e(_profile_intro())}</p>"]
-        parts += _html_table(PROFILE_HEADER, [_profile_cells(p) for p in prof])
+        parts += html_table(PROFILE_HEADER, [_profile_cells(p) for p in prof])
     return parts + [figure]
-
-
-def _html_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
-    e = html.escape
-    out = ["<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in header) + "</tr>"]
-    out += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in rows]
-    return out + ["</table>"]
 
 
 def _damaged(d: Damaged) -> str:
