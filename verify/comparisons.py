@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .compare_cmd import RECORD, compare_measured
 from .comparison_file import Comparison
 from .io import write_json
 from .stored import DamagedFile, why
@@ -39,8 +40,6 @@ def run_comparisons(
     comparisons: Sequence[Comparison], out: Path, say: Callable[[str], None] = print
 ) -> list[str]:
     """Run each comparison into ``out/measured/<name>/``; the names of those that failed."""
-    from .compare_cmd import RECORD, compare_measured
-
     failed = []
     for c in comparisons:
         folder = out / FOLDER / c.name
@@ -72,8 +71,6 @@ def run_comparisons(
 
 def read_comparisons(out: Path, names: Sequence[str]) -> list[ComparisonRecord]:
     """The records of ``names`` under ``out/measured/``: each complete, or with its error."""
-    from .compare_cmd import RECORD
-
     found = []
     for name in names:
         folder = out / FOLDER / name
