@@ -181,6 +181,8 @@ def comparison_from_args(args: argparse.Namespace) -> Comparison:
         return load_comparison(args.case, args.reference_dir)
     if args.measured is None:
         raise ValueError("--measured: a measured curve is needed (or --case FILE)")
+    if args.fe_element_length is not None and not args.refine_fe:
+        raise ValueError("--fe-element-length: only with --refine-fe (it would be unused)")
     default = lambda value, fallback: fallback if value is None else value  # noqa: E731
     hypothesis = default(args.hypothesis, "both")
     comparison = Comparison(

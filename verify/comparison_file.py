@@ -262,6 +262,10 @@ def _fit_table(data: dict[str, Any], where: str) -> dict[str, Any]:
     refine_fe = fit_table.get("refine_fe", False)
     if not isinstance(refine_fe, bool):
         raise CaseError(f"{where}: [fit] refine_fe: must be true or false, got {refine_fe!r}")
+    if "fe_element_length" in fit_table and not refine_fe:
+        raise CaseError(
+            f"{where}: [fit] fe_element_length: only with refine_fe = true (it would be unused)"
+        )
     fe_element_length = fit_table.get("fe_element_length", DEFAULT_ELEMENT_LENGTH)
     if not _is_number(fe_element_length):
         raise CaseError(

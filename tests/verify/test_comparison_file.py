@@ -96,6 +96,7 @@ def test_the_shipped_comparison_file_is_read():
         ("bootstrap = 20", "bootstrap = 2.5", r"\[fit\] bootstrap: must be an integer"),
         ("bootstrap = 20", 'refine_fe = "yes"', r"\[fit\] refine_fe: must be true or false"),
         ("bootstrap = 20", "refine_fe = true\nfe_element_length = -1", r"\[fit\] fe_element_le"),
+        ("bootstrap = 20", "fe_element_length = 2.0", r"\[fit\] fe_element_length: only with"),
         ('parameters = ["mu"]', 'parameters = ["E"]\nrefine_fe = true', r"\[fit\] refine_fe: ref"),
         ("[fit]", "[fit]\nw_max = 0.0", r"\[fit\] w_max must be a finite"),
         ('mu = "normal:0.05"', 'mu = "gauss:0.05"', r"\[scatter\] mu: .*normal:WIDTH"),

@@ -81,6 +81,7 @@ def test_compare_refine_fe_writes_the_fe_row(tmp_path, capsys):
         (["--refine-fe"], "--refine-fe: refines mu alone"),
         (["--refine-fe", "--fit", "mu,E"], "--refine-fe: refines mu alone"),
         (["--fit", "mu", "--refine-fe", "--fe-element-length", "0"], "--fe-element-length"),
+        (["--fit", "mu", "--fe-element-length", "2"], "--fe-element-length: only with"),
         # a mesh the FE runs refuse (too many cells) is refused before the analytic fit
         (["--fit", "mu", "--refine-fe", "--fe-element-length", "1e-4"], "--fe-element-length:"),
     ],
