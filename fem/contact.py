@@ -51,14 +51,15 @@ class ContactLaw(Protocol):
         """The history before any load (vacuum included)."""
         ...
 
-    def evaluate(
-        self, u: np.ndarray, state: Any, tangent: bool = True, limit_sticks: bool = False
-    ) -> InterfaceResponse:
-        """Gaps, tractions, status and local residual (and tangent) at ``u``.
+    def evaluate(self, u: np.ndarray, state: Any, tangent: bool = True) -> InterfaceResponse:
+        """Gaps, tractions, status and local residual (and tangent) at ``u``."""
+        ...
 
-        ``limit_sticks``: pairs exactly at the Coulomb limit take the stick branch (the
-        predictor when the loading reverses).
-        """
+    def predictor(self, state: Any, before: Any | None, ratio: float, stiffness: float) -> Any:
+        """The state of a step's elastic predictor from the converged ``state``: every pair
+        in contact sticks, a pair that slipped in the last step (from ``before``) held by a
+        spring of ``stiffness`` x its stick stiffness to ``ratio`` x that slip ahead (None:
+        no slip goes on, as when the loading reverses)."""
         ...
 
     def start_iterate(self, u: np.ndarray, state: Any) -> Any:

@@ -59,9 +59,16 @@ class FixtureLaw:
         return FixtureState(self.inner.initial_state(), self.contact.initial_history())
 
     def evaluate(
-        self, u: np.ndarray, state: FixtureState, tangent: bool = True, limit_sticks: bool = False
+        self, u: np.ndarray, state: FixtureState, tangent: bool = True
     ) -> InterfaceResponse:
-        return self.inner.evaluate(u, state.inner, tangent=tangent, limit_sticks=limit_sticks)
+        return self.inner.evaluate(u, state.inner, tangent=tangent)
+
+    def predictor(
+        self, state: FixtureState, before: FixtureState | None, ratio: float, stiffness: float
+    ) -> FixtureState:
+        inner_before = None if before is None else before.inner
+        inner = self.inner.predictor(state.inner, inner_before, ratio, stiffness)
+        return FixtureState(inner, state.fixture)
 
     def start_iterate(self, u: np.ndarray, state: FixtureState) -> FixtureState:
         return self._with(state, self.inner.start_iterate(u, state.inner))

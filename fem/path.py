@@ -88,6 +88,10 @@ class LoadPath:
         self._trial_state = self.state
         self._loaded: tuple[Any, ...] = ()  # the last unloading state with F > 0
         self._du_dw: np.ndarray | None = None  # the last step's du/dw, with a loading nose
+        # the last accepted step: its increment [mm] and the law's state before it (None: the
+        # vacuum step), from which the slip-rate predictor takes each pair's slip rate
+        self._last_dw = 0.0
+        self._before: Any = None
 
     # --- the path ------------------------------------------------------------------------
     def pressurise(self) -> None:
@@ -176,18 +180,24 @@ class LoadPath:
     def _close_zero_load(self, tol: float) -> None:
         """Find |F| <= ``tol`` between the last unloading step with F > 0 and the overshooting
         one after it (``ZeroBracket``), each iterate solved from the bracket's loaded end: one
-        short step instead of the whole way from before the overshoot."""
+        short step instead of the whole way from before the overshoot. An iterate reached in
+        several steps moves the loaded end to the last of them with F > 0."""
         saved = self._loaded
         _, R_saved, _, w_saved, *_ = saved
         F_saved = self._load(saved[0], R_saved, w_saved)
         bracket = ZeroBracket(lo=self.w, F_lo=self.F, hi=w_saved, F_hi=F_saved)
         for _ in range(30):
             self._restore(saved)
+            self._loaded = saved
             w_star = bracket.next_w()
             self.increment = abs(self.w - w_star)
             self.advance(w_star, "unload")
             if abs(self.F) <= tol or abs(bracket.hi - bracket.lo) < self.settings.min_increment:
                 return
+            if self.F < 0 and self._loaded is not saved:  # a step on the way ended loaded
+                saved = self._loaded
+                w_on, F_on = saved[3], self._load(saved[0], saved[1], saved[3])
+                bracket = ZeroBracket(bracket.lo, bracket.F_lo, w_on, F_on)
             bracket = bracket.with_point(self.w, self.F)
             if self.F > 0:
                 saved = self._snapshot()
@@ -241,9 +251,28 @@ class LoadPath:
         B = self.boundary
         self.problem.nose_descent = self.u_load0 + w_try  # a nose (if any) to w_try
         rep, self._trial_state = self._solve(
-            self.state, B.all(), B.values(self.u_load0 - w_try), reversal, self._start(w_try)
+            self.state,
+            B.all(),
+            B.values(self.u_load0 - w_try),
+            self._predictor(w_try, reversal),
+            self._start(w_try),
         )
         return rep
+
+    def _predictor(self, w_try: float, reversal: bool) -> Any | None:
+        """The law's state for the step's predictor (``PathSettings.predictor``): elastic at a
+        reversal; with "slip_rate", each pair's slip going on at its rate of the last step, in
+        proportion to the increment (at most ``grow_factor`` x the last one); with "tangent",
+        or for the first step after the vacuum, None (the tangent of the accepted step)."""
+        law, s = self.problem.law, self.settings
+        if reversal:
+            return law.predictor(self.state, None, 0.0, 1.0)
+        if s.predictor == "tangent" or self._before is None:
+            return None
+        ratio = min((w_try - self.w) / self._last_dw, s.grow_factor)
+        if ratio <= 0.0:  # back from the last step (a zero-load search from the reversal)
+            return law.predictor(self.state, None, 0.0, 1.0)
+        return law.predictor(self.state, self._before, ratio, s.slip_rate_stiffness)
 
     def _start(self, w_try: float) -> np.ndarray | None:
         """Newton's start with a loading nose: the last step's du/dw extrapolated to
@@ -258,7 +287,7 @@ class LoadPath:
         state: Any,
         dofs: np.ndarray,
         values: np.ndarray,
-        reversal: bool = False,
+        predictor: Any | None = None,
         start: np.ndarray | None = None,
     ) -> tuple[NewtonReport, Any]:
         """Newton from the accepted step (or ``start``), then, for a law with multipliers,
@@ -266,7 +295,7 @@ class LoadPath:
         counts every iteration. Not converged if a re-solve fails or ``max_augmentations`` do
         not suffice."""
         law = self.problem.law
-        rep = self.solver.solve(self.u if start is None else start, state, dofs, values, reversal)
+        rep = self.solver.solve(self.u if start is None else start, state, dofs, values, predictor)
         reports = [rep]
         while rep.converged and (updated := law.augment(rep.u, state)) is not None:
             if len(reports) > law.max_augmentations:
@@ -299,8 +328,10 @@ class LoadPath:
         e["pressure_work"] -= 0.5 * float(np.dot(self._fp + fp, du))
         new_state, diss = P.law.update(rep.u, self._trial_state)
         e["dissipation"] += diss
+        self._last_dw = w - self.w
         self.u, self.R, self._fp, self.w = rep.u, rep.R, fp, w
         old_state, self.state = self.state, new_state
+        self._before = old_state
         self._record(phase, rep, cuts, old_state)
         self._keep()
         if phase == "unload" and self.F > 0:
@@ -313,10 +344,20 @@ class LoadPath:
 
     def _snapshot(self) -> tuple[Any, ...]:
         """What ``_restore`` needs to return to the current accepted step."""
-        return (self.u, self.R, self.state, self.w, dict(self._energy), self._fp, len(self.records))
+        return (
+            self.u,
+            self.R,
+            self.state,
+            self.w,
+            dict(self._energy),
+            self._fp,
+            len(self.records),
+            self._before,
+            self._last_dw,
+        )
 
     def _restore(self, saved: tuple[Any, ...]) -> None:
-        self.u, self.R, self.state, self.w, energy, self._fp, n = saved
+        self.u, self.R, self.state, self.w, energy, self._fp, n, self._before, self._last_dw = saved
         self._energy = dict(energy)
         del self.records[n:]
         for d in (self.fields, self.displacements):

@@ -88,7 +88,8 @@ class SlipState:
 
     Within a Newton solve with a complementarity constant ``c`` other than the penalty, the
     state also carries Newton's traction iterates z = (p_N, t_T) [MPa] that choose the branch
-    (``PenaltyCoulomb.evaluate``); a converged state has none. The augmented-Lagrangian form
+    (``PenaltyCoulomb.evaluate``); a converged state has none. The predictor's state carries
+    the slip expected in the step (``ahead``). The augmented-Lagrangian form
     carries its multipliers lambda = (lambda_N, lambda_T) [MPa] as history (None: zero).
     """
 
@@ -97,6 +98,11 @@ class SlipState:
     traction: np.ndarray | None = None
     multiplier_n: np.ndarray | None = None
     multiplier_t: np.ndarray | None = None
+    # the elastic predictor (``PenaltyCoulomb.predictor``): every pair in contact sticks, the
+    # ones with a slip ``ahead`` [mm] expected in the step held to it by a spring of
+    # ``ahead_stiffness`` x k_T; None: the law itself
+    ahead: np.ndarray | None = None
+    ahead_stiffness: float = 1.0
 
     @property
     def has_iterate(self) -> bool:
@@ -167,7 +173,6 @@ class PenaltyCoulomb:
         u: np.ndarray,
         state: SlipState,
         tangent: bool = True,
-        limit_sticks: bool = False,
     ) -> InterfaceResponse:
         """Gaps, tractions and the local residual (and tangent) at displacement ``u``.
 
@@ -181,13 +186,21 @@ class PenaltyCoulomb:
         or with c = k, this is the return mapping's trial test (a_N = -k_N g_N,
         tau = k_T (g_T - s)). The tractions are those of the penalty law on that branch, so a
         solution (z equal to them) is the penalty law's for any c > 0. A pair exactly at the
-        Coulomb limit is put on the slip branch (its slip goes on), or with ``limit_sticks`` on
-        the stick branch.
+        Coulomb limit is put on the slip branch (its slip goes on). A predictor's state
+        (``predictor``) puts every pair in contact on the stick branch; a pair with a slip
+        ``a`` expected ahead is held to it by a spring c k_T (c = ``ahead_stiffness``): an
+        eigen-slip whose load -w c k_T a grad g_T enters the residual, with the tangent
+        c k_T grad g_T (x) grad g_T about the law's tractions (the eigen-slip's force is no
+        traction of the pair, and a traction c k_T a in the frame-rotation terms would be a
+        spurious prestress).
         """
-        b = self._branch(u, state, limit_sticks)
+        b = self._branch(u, state)
         w = self.pairs.weight
         pX = b.pN - self.background_pressure  # the normal traction the pair transmits
-        residual = self._local_residual(b, pX, b.tT)
+        tT = b.tT
+        if state.ahead is not None:  # the eigen-slip's load
+            tT = tT - state.ahead_stiffness * self.k_tangent * state.ahead
+        residual = self._local_residual(b, pX, tT)
         if not tangent:
             return InterfaceResponse(
                 b.gN, b.gT, b.pN, b.tT, b.contact, b.stick, residual, np.zeros((0, 12, 12))
@@ -217,7 +230,7 @@ class PenaltyCoulomb:
         K *= w[:, None, None]
         return InterfaceResponse(gN, gT, b.pN, b.tT, b.contact, b.stick, residual, K)
 
-    def _branch(self, u: np.ndarray, state: SlipState, limit_sticks: bool) -> _Branch:
+    def _branch(self, u: np.ndarray, state: SlipState) -> _Branch:
         """Frame, gaps, branch, tractions and their derivatives at ``u``."""
         pairs = self.pairs
         q = u[pairs.local_dofs()]
@@ -245,8 +258,8 @@ class PenaltyCoulomb:
             a_N, tau = pN_trial, t_trial
         contact = a_N >= 0.0  # the `<=` contact test: a closed zero gap is in contact
         bound = mu * np.where(contact, a_N, 0.0)
-        if limit_sticks:
-            stick = contact & (np.abs(tau) <= bound * (1.0 + 1e-12)) & (bound > 0.0)
+        if state.ahead is not None:  # the elastic predictor: every pair in contact sticks
+            stick = contact.copy()
         else:  # strictly inside the cone: a pair that slipped in the last step slips on
             stick = contact & (np.abs(tau) < bound * (1.0 - 1e-12))
         sgn = np.sign(tau)
@@ -258,6 +271,8 @@ class PenaltyCoulomb:
         gradT = t @ _B_G + (gN / ld)[:, None] * (n @ _B_D)
         dpN = np.where(contact, -kN, 0.0)[:, None] * gradN
         dtT = np.where(stick[:, None], kT * gradT, (mu * sgn)[:, None] * dpN)
+        if state.ahead is not None:  # the pairs that slip on are held by a softer spring
+            dtT = np.where((state.ahead != 0)[:, None], state.ahead_stiffness * kT * gradT, dtT)
         return _Branch(
             n,
             t,
@@ -283,7 +298,7 @@ class PenaltyCoulomb:
         """The state a Newton solve from ``u`` starts with: iterates = the tractions at ``u``."""
         if not self.carries_iterate:
             return state
-        b = self._branch(u, self.converged(state), limit_sticks=False)
+        b = self._branch(u, self.converged(state))
         return replace(state, pressure=b.pN, traction=b.tT)
 
     def iterate_correction(
@@ -293,7 +308,7 @@ class PenaltyCoulomb:
         tractions at ``u``, linearised to ``u + du``, minus the iterates (z~ + dz~/du du - z)."""
         if not (self.carries_iterate and state.has_iterate):
             return None
-        b = self._branch(u, state, limit_sticks=False)
+        b = self._branch(u, state)
         dq = du[self.pairs.local_dofs()]
         p_new = b.pN + np.einsum("ij,ij->i", b.dpN, dq)
         t_new = b.tT + np.einsum("ij,ij->i", b.dtT, dq)
@@ -316,7 +331,7 @@ class PenaltyCoulomb:
         gap error by c, where the law's residual weighs it by k.
         """
         assert state.pressure is not None and state.traction is not None
-        b = self._branch(u, state, limit_sticks=False)
+        b = self._branch(u, state)
         rho, mu = self.complementarity_ratio, self.friction
         p, t = state.pressure, state.traction
         C_N = np.where(b.contact, rho * (p - b.pN_trial), p)
@@ -344,6 +359,17 @@ class PenaltyCoulomb:
     def converged(self, state: SlipState) -> SlipState:
         """The history alone (the iterates dropped): the penalty law's state."""
         return replace(state, pressure=None, traction=None) if state.has_iterate else state
+
+    def predictor(
+        self, state: SlipState, before: SlipState | None, ratio: float, stiffness: float = 1.0
+    ) -> SlipState:
+        """The elastic predictor's state for a step from the converged ``state``: every pair in
+        contact sticks; a pair that slipped in the step from ``before`` to ``state`` is held
+        by a spring of ``stiffness`` x k_T to ``ratio`` x that slip ahead (its slip going on at
+        its last rate). None for ``before``: every pair sticks, as at a reversal."""
+        slip = state.slip
+        ahead = np.zeros_like(slip) if before is None else ratio * (slip - before.slip)
+        return replace(self.converged(state), ahead=ahead, ahead_stiffness=stiffness)
 
     # --- the augmented-Lagrangian form ---------------------------------------------------
     def augment(self, u: np.ndarray, state: SlipState) -> SlipState | None:

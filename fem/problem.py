@@ -303,14 +303,14 @@ class StackProblem:
             assemble_residual(self.pairs, local, self.n_dofs),
         )
 
-    def jacobian(self, u: np.ndarray, state: Any, limit_sticks: bool = False) -> PETSc.Mat:
+    def jacobian(self, u: np.ndarray, state: Any) -> PETSc.Mat:
         """dR/du, no boundary conditions (the solver imposes them)."""
         self.set_displacement(u)
         A = self._A
         self._A0.copy(A, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
         fem_petsc.assemble_matrix(A, self._J)
         A.assemble(PETSc.Mat.AssemblyType.FLUSH)
-        response = self.law.evaluate(u, state, limit_sticks=limit_sticks)
+        response = self.law.evaluate(u, state)
         self.last_status = slip_status(response)
         pattern = self._tangent_pattern
         if pattern.indices.size:

@@ -28,6 +28,8 @@ class SettingsError(ValueError):
 
 # the contact laws ``fem.laws.CONTACT_LAWS`` registers, checked here before any work is done
 CONTACT_LAW_NAMES = ("penalty", "augmented_lagrange")
+# how each step's first Newton iteration predicts the prescribed increment (``PathSettings``)
+PREDICTORS = ("slip_rate", "tangent")
 
 
 @dataclass(frozen=True)
@@ -86,6 +88,15 @@ class NewtonSettings:
 class PathSettings:
     """Adaptive increments of the prescribed deflection [mm]."""
 
+    # the first iteration of a step: "slip_rate", the elastic predictor with each pair that
+    # slipped in the last step held to its slip going on at that rate (the tangent of a slipped
+    # stack leaves its rotation about the support free, and predicted the overhang's slip
+    # reversed); "tangent", the tangent of the last step, pairs at the Coulomb limit slipping
+    # on. At a reversal both are the elastic predictor.
+    predictor: str = "slip_rate"
+    # the slip-rate predictor's spring on a slipping pair, as a share of k_T: holds the soft
+    # rotation, and lets the structure correct a rate that changes (1: p24 crawled)
+    slip_rate_stiffness: float = 0.01
     initial_increment: float = 0.05  # first deflection increment [mm], well before slip
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
     max_increment: float = 0.5  # [mm]: longer steps mostly fail in the slip regime
@@ -104,8 +115,16 @@ class PathSettings:
     curve_tolerance: float = 1.0e-3
 
     def __post_init__(self) -> None:
+        if self.predictor not in PREDICTORS:
+            raise SettingsError(
+                f"unknown predictor {self.predictor!r}; known: {sorted(PREDICTORS)}"
+            )
         _positive(self, "initial_increment", "min_increment", "max_increment", "max_cuts")
         _non_negative(self, "onset_resolution", "curve_tolerance")
+        if not 0.0 < self.slip_rate_stiffness <= 1.0:
+            raise SettingsError(
+                f"slip_rate_stiffness must be in (0, 1], got {self.slip_rate_stiffness!r}"
+            )
         if not self.grow_factor >= 1.0:
             raise SettingsError(f"grow_factor must be >= 1, got {self.grow_factor!r}")
         if not 0.0 < self.onset_fraction <= 1.0:

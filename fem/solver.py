@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from petsc4py import PETSc
 
+from fem.contact import slip_status
 from fem.problem import Residuals, StackProblem
 from fem.settings import NewtonSettings
 
@@ -49,6 +50,7 @@ class NewtonReport:
     residuals: tuple[float, ...]
     rule: str  # what accepted the solution: "rtol", "stalled" (see ``solve``); "" if none
     # per Jacobian after the first: pairs whose stick/slip/open status changed since the last
+    # (after a predictor, whose branches are not the law's: since the start)
     status_changes: tuple[int, ...]
     u: np.ndarray = field(repr=False)
     R: np.ndarray = field(repr=False)  # residual at u (reactions at the prescribed dofs)
@@ -84,7 +86,7 @@ class NewtonSolver:
         state: Any,
         bc_dofs: np.ndarray,
         bc_values: np.ndarray,
-        reversal: bool = False,
+        predictor: Any | None = None,
     ) -> NewtonReport:
         """Solve R(u) = 0 with u[bc_dofs] = bc_values, starting from u0 (not modified).
 
@@ -92,8 +94,9 @@ class NewtonSolver:
         (rule "rtol") or, at the round-off floor of the stiff penalties, |R_free| <= 100 rtol x
         scale with a correction below ``utol`` (rule "stalled").
 
-        ``reversal``: the loading direction has just changed; the first tangent then lets the
-        pairs at the Coulomb limit stick (elastic predictor) instead of slip on.
+        ``predictor``: the law's state for the first iteration, which imposes the prescribed
+        increment (``ContactLaw.predictor``: the elastic predictor); None: the tangent and
+        residual of ``state`` at ``u0``.
         """
         s = self.settings
         law = self.problem.law
@@ -124,12 +127,17 @@ class NewtonSolver:
                 break
             if _diverging(history, s.divergence_ratio):
                 break  # the residual runs away: let the path cut the increment now
-            dx = self._direction(u, state, R, bc_dofs, remaining, reversal and it == 0)
+            if predictor is not None and np.any(remaining):
+                R_pred = self._residuals(u, predictor).newton
+                dx = self._direction(u, predictor, R_pred, bc_dofs, remaining)
+                status = slip_status(law.evaluate(u, state, tangent=False))  # the start's
+            else:
+                dx = self._direction(u, state, R, bc_dofs, remaining)
+                new_status = self.problem.last_status
+                if status is not None:
+                    changes.append(int(np.count_nonzero(new_status != status)))
+                status = new_status
             change = law.iterate_correction(u, dx, state)
-            new_status = self.problem.last_status
-            if status is not None:
-                changes.append(int(np.count_nonzero(new_status != status)))
-            status = new_status
             u_old = u
             if np.any(remaining):  # the predictor: imposes the rest of the prescribed increment
                 u = u + dx
@@ -153,10 +161,9 @@ class NewtonSolver:
         R: np.ndarray,
         bc_dofs: np.ndarray,
         remaining: np.ndarray,
-        limit_sticks: bool = False,
     ) -> np.ndarray:
         t = time.perf_counter()
-        A = self.problem.jacobian(u, state, limit_sticks)
+        A = self.problem.jacobian(u, state)
         self.timings.jacobian += time.perf_counter() - t
         t = time.perf_counter()
         self._rhs.array[:] = -R

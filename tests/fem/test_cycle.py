@@ -153,9 +153,14 @@ def test_an_elastic_stack_unloads_to_zero_load():
 def test_the_branch_tests_constant_changes_the_iterates_not_the_solution(stack4):
     """rho = 1 (the return mapping's trial test) and rho = 0.01 (Newton's traction iterates
     choose the branch) take the same fixed increments past full slip between the supports and
-    reach the same states: F within 1e-6 of F_max at every step, same dissipation."""
+    reach the same states: F within 1e-6 of F_max at every step, same dissipation. (With the
+    tangent predictor: from the slip-rate one, rho = 1 cuts one of these increments.)"""
     fixed = dict(
-        initial_increment=0.02, max_increment=0.02, onset_resolution=0.0, curve_tolerance=0.0
+        initial_increment=0.02,
+        max_increment=0.02,
+        onset_resolution=0.0,
+        curve_tolerance=0.0,
+        predictor="tangent",
     )
     runs = {
         rho: solve_cycle(

@@ -39,8 +39,11 @@ class _Inner:
     def stored_energy(self, u, state):
         return 1.5
 
-    def evaluate(self, u, state, tangent=True, limit_sticks=False):
-        return ("evaluated", state, tangent, limit_sticks)
+    def evaluate(self, u, state, tangent=True):
+        return ("evaluated", state, tangent)
+
+    def predictor(self, state, before, ratio, stiffness):
+        return ("predictor", state, before, ratio, stiffness)
 
     def iterate_residuals(self, u, state):
         return ("residuals", state)
@@ -67,12 +70,11 @@ def test_every_method_gets_the_inner_part_and_the_history_travels():
     assert law.iterate_correction(None, None, it) == ("change", it.inner)
     moved = law.advance_iterate(it, "c", 0.5)
     assert moved.inner == (it.inner, "c", 0.5) and moved.fixture is state.fixture
-    assert law.evaluate(None, state, tangent=False, limit_sticks=True) == (
-        "evaluated",
-        state.inner,
-        False,
-        True,
-    )
+    assert law.evaluate(None, state, tangent=False) == ("evaluated", state.inner, False)
+    ahead = law.predictor(state, moved, 0.5, 0.1)
+    assert ahead.inner == ("predictor", state.inner, moved.inner, 0.5, 0.1)
+    assert ahead.fixture is state.fixture
+    assert law.predictor(state, None, 0.0, 1.0).inner == ("predictor", state.inner, None, 0.0, 1.0)
     assert law.iterate_residuals(None, state) == ("residuals", state.inner)
     assert law.augment(None, state) is None
     assert (law.pairs, law.friction, law.max_augmentations) == ("pairs", 0.4, 0)

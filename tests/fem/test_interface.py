@@ -153,6 +153,59 @@ def test_return_mapping_and_dissipation():
     np.testing.assert_allclose(r3.traction_t, 0.5 - 1e-3, rtol=1e-9)
 
 
+def test_predictor_sticks_every_pair_to_anchors_moved_by_the_last_slip_rate():
+    """The elastic predictor's state: pairs at the limit (and past it by round-off) stick, with
+    ratio x the last step's slip as an eigen-slip; its tangent is the stick tangent."""
+    law, state, u, n_dofs = _random_case(3, "stick")
+    zero = law.initial_state()
+    uu = np.zeros(n_dofs).reshape(-1, 2)
+    uu[law.pairs.upper, 1] = -1e-6  # p_N = 1 MPa
+    uu[law.pairs.upper, 0] = 1e-4  # past the limit: slips
+    new, _ = law.update(uu.ravel(), zero)
+    slip = new.slip - zero.slip  # 0.5e-4 per pair
+    # 1e-10 of a traction past the limit (round-off in k_T (g_T - s) at a large slip): slips
+    past = dataclasses.replace(new, slip=new.slip - 0.5e-10 / 1e4)
+    assert not law.evaluate(uu.ravel(), past, tangent=False).stick.any()
+    for ratio in (0.0, 0.5, 2.0):
+        pred = law.predictor(past, zero, ratio)
+        np.testing.assert_allclose(pred.ahead, ratio * (past.slip - zero.slip))
+        r = law.evaluate(uu.ravel(), pred)
+        assert r.stick.all()
+        np.testing.assert_allclose(r.traction_t, 0.5, rtol=1e-6)  # the law's tractions
+        # the residual: that of anchors moved by the eigen-slip (t_T = k_T (g_T - s - a))
+        moved = law.predictor(dataclasses.replace(past, slip=past.slip + pred.ahead), None, 0.0)
+        shifted = law.evaluate(uu.ravel(), moved, tangent=False)
+        np.testing.assert_allclose(
+            shifted.traction_t, 0.5 - 1e4 * ratio * slip, rtol=1e-6, atol=1e-9
+        )
+        np.testing.assert_allclose(r.residual, shifted.residual, rtol=1e-9, atol=1e-12)
+        # the tangent: the stick tangent about the law's tractions, whatever the eigen-slip
+        fd = finite_difference_tangent(
+            law, law.predictor(past, None, 0.0), uu.ravel(), n_dofs, 1e-9
+        )
+        _, K = assemble(law.pairs, r, n_dofs)
+        np.testing.assert_allclose(K.toarray(), fd, rtol=1e-5, atol=1e-5 * np.abs(fd).max())
+    # a softer hold: the eigen-slip's load and the slipping pairs' tangent scale with it
+    soft = law.predictor(past, zero, 1.0, 0.01)
+    r1, r01 = (
+        law.evaluate(uu.ravel(), law.predictor(past, zero, 1.0)),
+        law.evaluate(uu.ravel(), soft),
+    )
+    at_anchor = law.evaluate(uu.ravel(), law.predictor(past, None, 0.0))
+    np.testing.assert_allclose(
+        r01.residual - at_anchor.residual, 0.01 * (r1.residual - at_anchor.residual), rtol=1e-9
+    )
+    g = law._branch(uu.ravel(), soft).gradT
+    spring = (law.pairs.weight * 1e4)[:, None, None] * g[:, :, None] * g[:, None, :]
+    np.testing.assert_allclose(r1.tangent - r01.tangent, 0.99 * spring, rtol=1e-9, atol=1e-9)
+    assert law.predictor(new, None, 3.0).ahead.tolist() == [0.0] * law.pairs.size
+    # from a state with Newton's iterates: they are dropped (the predictor is the law's own)
+    iterate = dataclasses.replace(
+        new, pressure=np.ones(law.pairs.size), traction=np.zeros(law.pairs.size)
+    )
+    assert not law.predictor(iterate, zero, 1.0).has_iterate
+
+
 @pytest.mark.parametrize("mu", [0.0, 0.5, 5.0])
 def test_tangent_with_large_gaps(mu):
     """Soft penalties and gaps ~1e-2 mm make the frame-rotation (geometric) terms dominant."""
@@ -265,7 +318,7 @@ def test_iterate_correction_predicts_the_tractions_after_a_small_step():
     change = law.iterate_correction(u, du, state)
     moved = law.advance_iterate(state, change, 1.0)
     # the branch's tractions at u + du, to first order
-    b = law._branch(u + du, state, limit_sticks=False)
+    b = law._branch(u + du, state)
     np.testing.assert_allclose(moved.traction, b.tT, rtol=0, atol=1e-6 * np.abs(b.tT).max())
     np.testing.assert_allclose(moved.pressure, b.pN, rtol=0, atol=1e-6 * np.abs(b.pN).max())
     half = law.advance_iterate(state, change, 0.5)
