@@ -140,6 +140,18 @@ def _between_bounds(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[fl
     return float(inside.mean()), 1.0
 
 
+def _upper_bound_excess(fe: FECurve, spec: Specimen, hyp: str, c: Check) -> tuple[float, float]:
+    """How far the FE exceeds a model meant as its upper bound: max(F_FE / F_model - 1, 0)
+    over the FE's loading points past the model's first slip (model value 0). At the FE's own
+    points, so it does not depend on an interpolation between them."""
+    wl, fl = fe.loading
+    past = wl > analytic.first_slip_deflection(spec)
+    if not past.any():
+        raise ValueError("no FE point after the first slip")
+    model = analytic.load_at(analytic.loading_curve(spec, hyp), wl[past])  # type: ignore[arg-type]
+    return max(float(np.max(fl[past] / model - 1.0)), 0.0), 0.0
+
+
 METRICS: dict[str, Metric] = {
     "pre_slip_stiffness": Metric(_pre_slip_stiffness, "N/mm", doc="slope up to w0/2 vs 48EI/L^3"),
     "first_slip_deflection": Metric(_first_slip_deflection, "mm", doc="vs w0, Eq. 12"),
@@ -149,6 +161,9 @@ METRICS: dict[str, Metric] = {
     "energy": Metric(_energy, "N mm", doc="hysteresis loop area vs the Masing model"),
     "slip_order": Metric(_slip_order, "-", doc="fraction of FE slips in the model's order"),
     "between_bounds": Metric(_between_bounds, "-", doc="share of w with F_ss <= F_FE <= F_cl"),
+    "upper_bound_excess": Metric(
+        _upper_bound_excess, "-", doc="max(F_FE / F_model - 1, 0) past the first slip"
+    ),
 }
 
 

@@ -17,6 +17,21 @@ def _fe(w: np.ndarray, factor) -> FECurve:
     return FECurve(w, F, np.zeros(w.size, dtype=bool), {}, {})
 
 
+def test_upper_bound_excess_is_the_largest_rise_above_the_model_past_the_first_slip():
+    """FE 2% per mm above the clamped model from 6 mm: 4% at 8 mm; an FE below it: 0; a rise
+    before the first slip does not count."""
+    w = np.linspace(0.0, 8.0, 41)
+    check = Check("upper_bound_excess", atol=0.01)
+    metric = METRICS["upper_bound_excess"]
+    above = _fe(w, lambda x: 1.0 + 0.02 * np.maximum(x - 6.0, 0.0))
+    assert metric.compute(above, SPEC, "clamped", check) == (pytest.approx(0.04, rel=1e-9), 0.0)
+    below = _fe(w, lambda x: 0.97 + 0.0 * x)
+    assert metric.compute(below, SPEC, "clamped", check) == (0.0, 0.0)
+    w0 = analytic.first_slip_deflection(SPEC)
+    early = _fe(w, lambda x: np.where(x < w0, 1.5, 1.0))
+    assert metric.compute(early, SPEC, "clamped", check)[0] == pytest.approx(0.0, abs=1e-12)
+
+
 @pytest.mark.parametrize("steps", ["even", "clustered"])
 def test_between_bounds_is_the_share_of_the_deflection_range(steps):
     """FE rising above the clamped model from w = 6 mm (+1% at 6.5 mm, the check's slack):

@@ -47,11 +47,10 @@ KNOWN_DISAGREEMENTS = {
     # at 8 mm (w/L = 0.08); the paper calls the response "linear" up to 8 mm
     ("fig4b-n8", "load_at @ 8 mm vs clamped"): 0.0222,
     # Fig. 5a (n = 20, to 4 mm): with L_h >= 10 mm the FE exceeds the clamped "upper bound" by up
-    # to 1.5% near 4 mm (F(4 mm) = 7.918 N vs 7.803 N), so the bounds (with 1% slack) hold on
-    # 89.5% of the deflection range past the first slip, not the 90% the check asks
-    ("fig5a-Lh10", "between_bounds vs clamped"): 0.895,
-    ("fig5a-Lh20", "between_bounds vs clamped"): 0.895,
-    ("fig5a-Lh40", "between_bounds vs clamped"): 0.895,
+    # to 1.5% near 4 mm (F(4 mm) = 7.918 N vs 7.803 N), beyond the 1% slack
+    ("fig5a-Lh10", "upper_bound_excess vs clamped"): 0.0147,
+    ("fig5a-Lh20", "upper_bound_excess vs clamped"): 0.0147,
+    ("fig5a-Lh40", "upper_bound_excess vs clamped"): 0.0147,
 }
 
 
