@@ -180,6 +180,27 @@ def test_the_branch_tests_constant_changes_the_iterates_not_the_solution(stack4)
     assert not np.array_equal(a.iterations, b.iterations)  # the iterates did differ
 
 
+def test_the_slip_rate_predictor_changes_the_iterations_not_the_solution(stack4):
+    """Past full slip (to ~5 w0) in fixed increments, the slip-rate predictor and the tangent
+    one reach the same states (F within 1e-6 of F_max at every step), the slip-rate one in
+    fewer Newton iterations: it holds the slipped stack's slip at its rate, where the tangent
+    leaves its rotation about the support free (docs/solver.md)."""
+    fixed = dict(
+        initial_increment=0.025, max_increment=0.025, onset_resolution=0.0, curve_tolerance=0.0
+    )
+    runs = {
+        p: solve_cycle(stack4, SolverSettings.from_flat(predictor=p, **fixed), 1.5, unload=False)
+        for p in ("tangent", "slip_rate")
+    }
+    a, b = runs["tangent"], runs["slip_rate"]
+    assert a.cuts.sum() == b.cuts.sum() == 0
+    np.testing.assert_array_equal(a.w, b.w)
+    assert a.slip_fraction[-1].min() > 0.9  # every interface slipped: deep slip
+    np.testing.assert_allclose(b.F, a.F, rtol=0, atol=1e-6 * a.F.max())
+    np.testing.assert_allclose(b.dissipation, a.dissipation, rtol=0, atol=1e-6 * a.work.max())
+    assert b.iterations.sum() < 0.8 * a.iterations.sum()  # measured: 240 against 354
+
+
 def test_curve_resolution_increment_bounds_the_chords_miss():
     from fem.path import curve_resolution_increment
 
