@@ -17,7 +17,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 SYS_PY = "/usr/bin/python3"
-PROJECT = ["pyproject.toml", "README.md", "analytic", "meshes", "fem", "verify"]
+PROJECT = ["pyproject.toml", "README.md", "layerjam", "analytic", "meshes", "fem", "verify"]
 CHECK = (
     "import numpy, scipy, petsc4py, dolfinx, matplotlib, pandas; "
     "print(numpy.__version__, numpy.__file__, scipy.__version__, petsc4py.__version__)"
