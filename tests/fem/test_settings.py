@@ -51,6 +51,11 @@ def test_each_field_is_defined_once():
         ("law", "nitsche", "unknown contact law 'nitsche'"),
         ("augmentation_tolerance", 0.0, "augmentation_tolerance must be a finite number > 0"),
         ("max_augmentations", 0, "max_augmentations must be a finite number > 0"),
+        ("predictor", "secant", "unknown predictor 'secant'"),
+        ("predictor", 1, "predictor must be a str"),
+        ("slip_rate_stiffness", 0.0, r"slip_rate_stiffness must be in \(0, 1\]"),
+        ("slip_rate_stiffness", 2.0, r"slip_rate_stiffness must be in \(0, 1\]"),
+        ("slip_rate_stiffness", math.nan, r"slip_rate_stiffness must be in \(0, 1\]"),
     ],
 )
 def test_bad_values_name_the_setting(key, value, message):
