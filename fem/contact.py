@@ -55,11 +55,22 @@ class ContactLaw(Protocol):
         """Gaps, tractions, status and local residual (and tangent) at ``u``."""
         ...
 
-    def predictor(self, state: Any, before: Any | None, ratio: float, stiffness: float) -> Any:
+    def predictor(
+        self,
+        state: Any,
+        before: Any | None,
+        ratio: float,
+        stiffness: float,
+        earlier: Any | None = None,
+        last_ratio: float = 1.0,
+        tolerance: float = 0.0,
+    ) -> Any:
         """The state of a step's elastic predictor from the converged ``state``: every pair
         in contact sticks, a pair that slipped in the last step (from ``before``) held by a
         spring of ``stiffness`` x its stick stiffness to ``ratio`` x that slip ahead (None:
-        no slip goes on, as when the loading reverses)."""
+        no slip goes on, as when the loading reverses); held at the full stick stiffness if
+        its rate is steady (within ``tolerance`` of the step before, from ``earlier``, whose
+        increment was 1 / ``last_ratio`` of the last)."""
         ...
 
     def start_iterate(self, u: np.ndarray, state: Any) -> Any:

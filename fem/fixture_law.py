@@ -64,11 +64,22 @@ class FixtureLaw:
         return self.inner.evaluate(u, state.inner, tangent=tangent)
 
     def predictor(
-        self, state: FixtureState, before: FixtureState | None, ratio: float, stiffness: float
+        self,
+        state: FixtureState,
+        before: FixtureState | None,
+        ratio: float,
+        stiffness: float,
+        earlier: FixtureState | None = None,
+        last_ratio: float = 1.0,
+        tolerance: float = 0.0,
     ) -> FixtureState:
-        inner_before = None if before is None else before.inner
-        inner = self.inner.predictor(state.inner, inner_before, ratio, stiffness)
-        return FixtureState(inner, state.fixture)
+        def inner(s: FixtureState | None) -> Any:
+            return None if s is None else s.inner
+
+        ahead = self.inner.predictor(
+            state.inner, inner(before), ratio, stiffness, inner(earlier), last_ratio, tolerance
+        )
+        return FixtureState(ahead, state.fixture)
 
     def start_iterate(self, u: np.ndarray, state: FixtureState) -> FixtureState:
         return self._with(state, self.inner.start_iterate(u, state.inner))

@@ -88,10 +88,12 @@ class LoadPath:
         self._trial_state = self.state
         self._loaded: tuple[Any, ...] = ()  # the last unloading state with F > 0
         self._du_dw: np.ndarray | None = None  # the last step's du/dw, with a loading nose
-        # the last accepted step: its increment [mm] and the law's state before it (None: the
-        # vacuum step), from which the slip-rate predictor takes each pair's slip rate
+        # the last two accepted steps: their increments [mm] and the law's states before them
+        # (None: the vacuum step), from which the slip-rate predictor takes each pair's rate
         self._last_dw = 0.0
         self._before: Any = None
+        self._earlier_dw = 0.0
+        self._earlier: Any = None
 
     # --- the path ------------------------------------------------------------------------
     def pressurise(self) -> None:
@@ -262,8 +264,9 @@ class LoadPath:
     def _predictor(self, w_try: float, reversal: bool) -> Any | None:
         """The law's state for the step's predictor (``PathSettings.predictor``): elastic at a
         reversal; with "slip_rate", each pair's slip going on at its rate of the last step, in
-        proportion to the increment (at most ``grow_factor`` x the last one); with "tangent",
-        or for the first step after the vacuum, None (the tangent of the accepted step)."""
+        proportion to the increment (at most ``grow_factor`` x the last one), held stiffly
+        where the rate was steady over the last two steps; with "tangent", or for the first
+        step after the vacuum, None (the tangent of the accepted step)."""
         law, s = self.problem.law, self.settings
         if reversal:
             return law.predictor(self.state, None, 0.0, 1.0)
@@ -272,7 +275,16 @@ class LoadPath:
         ratio = min((w_try - self.w) / self._last_dw, s.grow_factor)
         if ratio <= 0.0:  # back from the last step (a zero-load search from the reversal)
             return law.predictor(self.state, None, 0.0, 1.0)
-        return law.predictor(self.state, self._before, ratio, s.slip_rate_stiffness)
+        same_way = self._earlier is not None and self._earlier_dw * self._last_dw > 0.0
+        return law.predictor(
+            self.state,
+            self._before,
+            ratio,
+            s.slip_rate_stiffness,
+            self._earlier if same_way else None,
+            self._last_dw / self._earlier_dw if same_way else 1.0,
+            s.steady_rate_tolerance,
+        )
 
     def _start(self, w_try: float) -> np.ndarray | None:
         """Newton's start with a loading nose: the last step's du/dw extrapolated to
@@ -328,6 +340,7 @@ class LoadPath:
         e["pressure_work"] -= 0.5 * float(np.dot(self._fp + fp, du))
         new_state, diss = P.law.update(rep.u, self._trial_state)
         e["dissipation"] += diss
+        self._earlier, self._earlier_dw = self._before, self._last_dw
         self._last_dw = w - self.w
         self.u, self.R, self._fp, self.w = rep.u, rep.R, fp, w
         old_state, self.state = self.state, new_state
@@ -352,12 +365,12 @@ class LoadPath:
             dict(self._energy),
             self._fp,
             len(self.records),
-            self._before,
-            self._last_dw,
+            (self._before, self._last_dw, self._earlier, self._earlier_dw),
         )
 
     def _restore(self, saved: tuple[Any, ...]) -> None:
-        self.u, self.R, self.state, self.w, energy, self._fp, n, self._before, self._last_dw = saved
+        self.u, self.R, self.state, self.w, energy, self._fp, n, steps = saved
+        self._before, self._last_dw, self._earlier, self._earlier_dw = steps
         self._energy = dict(energy)
         del self.records[n:]
         for d in (self.fields, self.displacements):

@@ -102,7 +102,7 @@ class SlipState:
     # ones with a slip ``ahead`` [mm] expected in the step held to it by a spring of
     # ``ahead_stiffness`` x k_T; None: the law itself
     ahead: np.ndarray | None = None
-    ahead_stiffness: float = 1.0
+    ahead_stiffness: float | np.ndarray = 1.0  # per pair, or one for all
 
     @property
     def has_iterate(self) -> bool:
@@ -272,7 +272,8 @@ class PenaltyCoulomb:
         dpN = np.where(contact, -kN, 0.0)[:, None] * gradN
         dtT = np.where(stick[:, None], kT * gradT, (mu * sgn)[:, None] * dpN)
         if state.ahead is not None:  # the pairs that slip on are held by a softer spring
-            dtT = np.where((state.ahead != 0)[:, None], state.ahead_stiffness * kT * gradT, dtT)
+            c = np.broadcast_to(state.ahead_stiffness, state.ahead.shape)
+            dtT = np.where((state.ahead != 0)[:, None], c[:, None] * kT * gradT, dtT)
         return _Branch(
             n,
             t,
@@ -361,15 +362,32 @@ class PenaltyCoulomb:
         return replace(state, pressure=None, traction=None) if state.has_iterate else state
 
     def predictor(
-        self, state: SlipState, before: SlipState | None, ratio: float, stiffness: float = 1.0
+        self,
+        state: SlipState,
+        before: SlipState | None,
+        ratio: float,
+        stiffness: float = 1.0,
+        earlier: SlipState | None = None,
+        last_ratio: float = 1.0,
+        tolerance: float = 0.0,
     ) -> SlipState:
         """The elastic predictor's state for a step from the converged ``state``: every pair in
         contact sticks; a pair that slipped in the step from ``before`` to ``state`` is held
         by a spring of ``stiffness`` x k_T to ``ratio`` x that slip ahead (its slip going on at
-        its last rate). None for ``before``: every pair sticks, as at a reversal."""
+        its last rate). None for ``before``: every pair sticks, as at a reversal.
+
+        With the state ``earlier`` a step before ``before`` (``last_ratio``: the last increment
+        over the one before it), a pair whose rate is steady, its last slip within
+        ``tolerance`` x itself of the slip before scaled by ``last_ratio``, is held at k_T."""
         slip = state.slip
-        ahead = np.zeros_like(slip) if before is None else ratio * (slip - before.slip)
-        return replace(self.converged(state), ahead=ahead, ahead_stiffness=stiffness)
+        if before is None:
+            return replace(self.converged(state), ahead=np.zeros_like(slip), ahead_stiffness=1.0)
+        last = slip - before.slip
+        c: float | np.ndarray = stiffness
+        if earlier is not None and tolerance > 0:
+            change = np.abs(last - last_ratio * (before.slip - earlier.slip))
+            c = np.where(change <= tolerance * np.abs(last), 1.0, stiffness)
+        return replace(self.converged(state), ahead=ratio * last, ahead_stiffness=c)
 
     # --- the augmented-Lagrangian form ---------------------------------------------------
     def augment(self, u: np.ndarray, state: SlipState) -> SlipState | None:

@@ -97,6 +97,9 @@ class PathSettings:
     # the slip-rate predictor's spring on a slipping pair, as a share of k_T: holds the soft
     # rotation, and lets the structure correct a rate that changes (1: p24 crawled)
     slip_rate_stiffness: float = 0.01
+    # a pair whose slip over the last step is within this share of the step before's (scaled
+    # to the increment) is held at k_T instead: its rate is steady (0: never)
+    steady_rate_tolerance: float = 0.1
     initial_increment: float = 0.05  # first deflection increment [mm], well before slip
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
     max_increment: float = 0.5  # [mm]: longer steps mostly fail in the slip regime
@@ -120,7 +123,7 @@ class PathSettings:
                 f"unknown predictor {self.predictor!r}; known: {sorted(PREDICTORS)}"
             )
         _positive(self, "initial_increment", "min_increment", "max_increment", "max_cuts")
-        _non_negative(self, "onset_resolution", "curve_tolerance")
+        _non_negative(self, "onset_resolution", "curve_tolerance", "steady_rate_tolerance")
         if not 0.0 < self.slip_rate_stiffness <= 1.0:
             raise SettingsError(
                 f"slip_rate_stiffness must be in (0, 1], got {self.slip_rate_stiffness!r}"

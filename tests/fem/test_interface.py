@@ -206,6 +206,33 @@ def test_predictor_sticks_every_pair_to_anchors_moved_by_the_last_slip_rate():
     assert not law.predictor(iterate, zero, 1.0).has_iterate
 
 
+def test_predictor_holds_a_pair_with_a_steady_rate_at_the_full_stiffness():
+    """Slip 1e-5 in the step before, then over a twice longer step 2e-5 (steady) or 3e-5 (its
+    rate up 50%): with a 10% tolerance the steady pairs are held at k_T, the others at the
+    softer share; without ``earlier`` (or tolerance 0) every slipping pair at the share."""
+    law, _, _, n_dofs = _random_case(3, "stick")
+    m = law.pairs.size
+    steady = np.arange(m) % 2 == 0
+    earlier = SlipState(np.zeros(m))
+    before = SlipState(np.full(m, 1e-5))
+    state = SlipState(before.slip + np.where(steady, 2e-5, 3e-5))
+    pred = law.predictor(state, before, 0.5, 0.01, earlier, 2.0, 0.1)
+    np.testing.assert_array_equal(pred.ahead_stiffness, np.where(steady, 1.0, 0.01))
+    np.testing.assert_allclose(pred.ahead, 0.5 * (state.slip - before.slip))
+    assert law.predictor(state, before, 0.5, 0.01, earlier, 2.0, 0.0).ahead_stiffness == 0.01
+    assert law.predictor(state, before, 0.5, 0.01).ahead_stiffness == 0.01
+    # the tangent: the steady pairs' is that of a hold at k_T, the others' that at 0.01 k_T
+    uu = np.zeros(n_dofs).reshape(-1, 2)
+    uu[law.pairs.upper, 1] = -1e-6  # in contact
+    u = uu.ravel()
+    K = law.evaluate(u, pred).tangent
+    K_stiff = law.evaluate(u, law.predictor(state, before, 0.5, 1.0)).tangent
+    K_soft = law.evaluate(u, law.predictor(state, before, 0.5, 0.01)).tangent
+    np.testing.assert_allclose(K[steady], K_stiff[steady], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(K[~steady], K_soft[~steady], rtol=1e-12, atol=1e-9)
+    assert not np.allclose(K_stiff[steady], K_soft[steady])
+
+
 @pytest.mark.parametrize("mu", [0.0, 0.5, 5.0])
 def test_tangent_with_large_gaps(mu):
     """Soft penalties and gaps ~1e-2 mm make the frame-rotation (geometric) terms dominant."""
