@@ -64,13 +64,16 @@ class ContactLaw(Protocol):
         earlier: Any | None = None,
         last_ratio: float = 1.0,
         tolerance: float = 0.0,
+        front: float = 0.0,
     ) -> Any:
         """The state of a step's elastic predictor from the converged ``state``: every pair
         in contact sticks, a pair that slipped in the last step (from ``before``) held by a
         spring of ``stiffness`` x its stick stiffness to ``ratio`` x that slip ahead (None:
         no slip goes on, as when the loading reverses); held at the full stick stiffness if
         its rate is steady (within ``tolerance`` of the step before, from ``earlier``, whose
-        increment was 1 / ``last_ratio`` of the last)."""
+        increment was 1 / ``last_ratio`` of the last). A pair that stuck but whose traction,
+        extrapolated, reaches the Coulomb limit in the step is held by ``front`` x its stick
+        stiffness to no slip (0: it sticks)."""
         ...
 
     def start_iterate(self, u: np.ndarray, state: Any) -> Any:

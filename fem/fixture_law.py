@@ -72,12 +72,20 @@ class FixtureLaw:
         earlier: FixtureState | None = None,
         last_ratio: float = 1.0,
         tolerance: float = 0.0,
+        front: float = 0.0,
     ) -> FixtureState:
         def inner(s: FixtureState | None) -> Any:
             return None if s is None else s.inner
 
         ahead = self.inner.predictor(
-            state.inner, inner(before), ratio, stiffness, inner(earlier), last_ratio, tolerance
+            state.inner,
+            inner(before),
+            ratio,
+            stiffness,
+            inner(earlier),
+            last_ratio,
+            tolerance,
+            front,
         )
         return FixtureState(ahead, state.fixture)
 

@@ -265,7 +265,8 @@ class LoadPath:
         """The law's state for the step's predictor (``PathSettings.predictor``): elastic at a
         reversal; with "slip_rate", each pair's slip going on at its rate of the last step, in
         proportion to the increment (at most ``grow_factor`` x the last one), held stiffly
-        where the rate was steady over the last two steps; with "tangent", or for the first
+        where the rate was steady over the last two steps, and the pairs the stick/slip front
+        is expected to reach held softly; with "tangent", or for the first
         step after the vacuum, None (the tangent of the accepted step)."""
         law, s = self.problem.law, self.settings
         if reversal:
@@ -284,6 +285,7 @@ class LoadPath:
             self._earlier if same_way else None,
             self._last_dw / self._earlier_dw if same_way else 1.0,
             s.steady_rate_tolerance,
+            s.front_stiffness,
         )
 
     def _start(self, w_try: float) -> np.ndarray | None:

@@ -103,6 +103,12 @@ class SlipState:
     # ``ahead_stiffness`` x k_T; None: the law itself
     ahead: np.ndarray | None = None
     ahead_stiffness: float | np.ndarray = 1.0  # per pair, or one for all
+    # its pairs that stick but that the front is expected to reach in the step, held by a
+    # spring of ``front_stiffness`` x k_T to no slip ahead (None: none)
+    front: np.ndarray | None = None
+    front_stiffness: float = 1.0
+    # t_T / (mu p_N) of each pair at the converged step (0 out of contact; None before any)
+    traction_ratio: np.ndarray | None = None
 
     @property
     def has_iterate(self) -> bool:
@@ -274,6 +280,8 @@ class PenaltyCoulomb:
         if state.ahead is not None:  # the pairs that slip on are held by a softer spring
             c = np.broadcast_to(state.ahead_stiffness, state.ahead.shape)
             dtT = np.where((state.ahead != 0)[:, None], c[:, None] * kT * gradT, dtT)
+            if state.front is not None:  # and the pairs the front will reach, more softly
+                dtT = np.where(state.front[:, None], state.front_stiffness * kT * gradT, dtT)
         return _Branch(
             n,
             t,
@@ -370,11 +378,17 @@ class PenaltyCoulomb:
         earlier: SlipState | None = None,
         last_ratio: float = 1.0,
         tolerance: float = 0.0,
+        front: float = 0.0,
     ) -> SlipState:
         """The elastic predictor's state for a step from the converged ``state``: every pair in
         contact sticks; a pair that slipped in the step from ``before`` to ``state`` is held
         by a spring of ``stiffness`` x k_T to ``ratio`` x that slip ahead (its slip going on at
         its last rate). None for ``before``: every pair sticks, as at a reversal.
+
+        With ``front`` > 0, a pair that stuck in that step but whose traction ratio
+        t_T / (mu p_N), extrapolated at its rate of that step to ``ratio``, reaches the limit
+        is held by a spring of ``front`` x k_T to no slip: the stick/slip front expected to
+        run over it in the step.
 
         With the state ``earlier`` a step before ``before`` (``last_ratio``: the last increment
         over the one before it), a pair whose rate is steady, its last slip within
@@ -387,7 +401,13 @@ class PenaltyCoulomb:
         if earlier is not None and tolerance > 0:
             change = np.abs(last - last_ratio * (before.slip - earlier.slip))
             c = np.where(change <= tolerance * np.abs(last), 1.0, stiffness)
-        return replace(self.converged(state), ahead=ratio * last, ahead_stiffness=c)
+        held = replace(self.converged(state), ahead=ratio * last, ahead_stiffness=c)
+        q, q_before = state.traction_ratio, before.traction_ratio
+        if front <= 0 or q is None or q_before is None:
+            return held
+        # the traction ratio of a pair that stuck, extrapolated at its last rate, reaches 1
+        reached = (last == 0) & (q != 0) & (np.abs(q + ratio * (q - q_before)) >= 1.0)
+        return replace(held, front=reached, front_stiffness=front)
 
     # --- the augmented-Lagrangian form ---------------------------------------------------
     def augment(self, u: np.ndarray, state: SlipState) -> SlipState | None:
@@ -420,7 +440,9 @@ class PenaltyCoulomb:
         spring_t = self._spring_tractions(r, state)[1]
         slip = np.where(r.stick, state.slip, r.gap_t - spring_t / self.k_tangent)
         dissipation = float(np.sum(self.pairs.weight * r.traction_t * (slip - state.slip)))
-        return replace(self.converged(state), slip=slip), dissipation
+        limit = self.friction * r.pressure
+        q = np.divide(r.traction_t, limit, out=np.zeros_like(limit), where=limit > 0)
+        return replace(self.converged(state), slip=slip, traction_ratio=q), dissipation
 
     def stored_energy(self, u: np.ndarray, state: SlipState) -> float:
         """Elastic energy held by the penalty springs [N mm/mm] (their share beyond the

@@ -100,6 +100,10 @@ class PathSettings:
     # a pair whose slip over the last step is within this share of the step before's (scaled
     # to the increment) is held at k_T instead: its rate is steady (0: never)
     steady_rate_tolerance: float = 0.1
+    # and a pair that stuck but whose traction ratio, extrapolated at its last rate, reaches the
+    # Coulomb limit in the step is held by this share of k_T to no slip: the stick/slip front
+    # expected to run over it, which Newton otherwise advances a node per iteration (0: off)
+    front_stiffness: float = 0.01
     initial_increment: float = 0.05  # first deflection increment [mm], well before slip
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
     max_increment: float = 0.5  # [mm]: longer steps mostly fail in the slip regime
@@ -128,6 +132,8 @@ class PathSettings:
             raise SettingsError(
                 f"slip_rate_stiffness must be in (0, 1], got {self.slip_rate_stiffness!r}"
             )
+        if not 0.0 <= self.front_stiffness <= 1.0:
+            raise SettingsError(f"front_stiffness must be in [0, 1], got {self.front_stiffness!r}")
         if not self.grow_factor >= 1.0:
             raise SettingsError(f"grow_factor must be >= 1, got {self.grow_factor!r}")
         if not 0.0 < self.onset_fraction <= 1.0:

@@ -42,8 +42,10 @@ class _Inner:
     def evaluate(self, u, state, tangent=True):
         return ("evaluated", state, tangent)
 
-    def predictor(self, state, before, ratio, stiffness, earlier=None, last_ratio=1.0, tol=0.0):
-        return ("predictor", state, before, ratio, stiffness, earlier, last_ratio, tol)
+    def predictor(
+        self, state, before, ratio, stiffness, earlier=None, last_ratio=1.0, tol=0.0, front=0.0
+    ):
+        return ("predictor", state, before, ratio, stiffness, earlier, last_ratio, tol, front)
 
     def iterate_residuals(self, u, state):
         return ("residuals", state)
@@ -71,11 +73,12 @@ def test_every_method_gets_the_inner_part_and_the_history_travels():
     moved = law.advance_iterate(it, "c", 0.5)
     assert moved.inner == (it.inner, "c", 0.5) and moved.fixture is state.fixture
     assert law.evaluate(None, state, tangent=False) == ("evaluated", state.inner, False)
-    ahead = law.predictor(state, moved, 0.5, 0.1, it, 2.0, 0.1)
-    assert ahead.inner == ("predictor", state.inner, moved.inner, 0.5, 0.1, it.inner, 2.0, 0.1)
+    ahead = law.predictor(state, moved, 0.5, 0.1, it, 2.0, 0.1, 0.01)
+    inner = ("predictor", state.inner, moved.inner, 0.5, 0.1, it.inner, 2.0, 0.1, 0.01)
+    assert ahead.inner == inner
     assert ahead.fixture is state.fixture
     elastic = law.predictor(state, None, 0.0, 1.0).inner
-    assert elastic == ("predictor", state.inner, None, 0.0, 1.0, None, 1.0, 0.0)
+    assert elastic == ("predictor", state.inner, None, 0.0, 1.0, None, 1.0, 0.0, 0.0)
     assert law.iterate_residuals(None, state) == ("residuals", state.inner)
     assert law.augment(None, state) is None
     assert (law.pairs, law.friction, law.max_augmentations) == ("pairs", 0.4, 0)

@@ -233,6 +233,50 @@ def test_predictor_holds_a_pair_with_a_steady_rate_at_the_full_stiffness():
     assert not np.allclose(K_stiff[steady], K_soft[steady])
 
 
+def test_predictor_holds_softly_the_pairs_the_front_will_reach():
+    """A pair that stuck in the last step with its traction ratio 0.6 -> 0.8 reaches the limit
+    at ratio 1 (held by the front spring, no eigen-slip) but not at ratio 0.5; a pair that
+    slipped is held to its slip as before; front 0 holds no pair."""
+    law, _, _, n_dofs = _random_case(3, "stick")
+    m = law.pairs.size
+    slipped = np.arange(m) % 3 == 0
+    rising = np.arange(m) % 3 == 1  # the third: stuck, its ratio steady at 0.5
+    before = SlipState(np.zeros(m), traction_ratio=np.where(rising, -0.6, 0.5))
+    state = SlipState(np.where(slipped, 1e-5, 0.0), traction_ratio=np.where(rising, -0.8, 0.5))
+    pred = law.predictor(state, before, 1.0, 0.01, front=0.001)
+    np.testing.assert_array_equal(pred.front, rising)
+    np.testing.assert_allclose(pred.ahead, np.where(slipped, 1e-5, 0.0))
+    assert not law.predictor(state, before, 0.5, 0.01, front=0.001).front.any()
+    assert law.predictor(state, before, 1.0, 0.01).front is None
+    assert law.predictor(state, SlipState(np.zeros(m)), 1.0, 0.01, front=0.001).front is None
+    # the tangent: the front pairs' that of a hold at 0.001 k_T, the others' unchanged
+    uu = np.zeros(n_dofs).reshape(-1, 2)
+    uu[law.pairs.upper, 1] = -1e-6  # in contact
+    u = uu.ravel()
+    K = law.evaluate(u, pred).tangent
+    K_none = law.evaluate(u, law.predictor(state, before, 1.0, 0.01)).tangent
+    np.testing.assert_allclose(K[~rising], K_none[~rising], rtol=1e-12, atol=1e-9)
+    g = law._branch(u, pred).gradT
+    spring = (law.pairs.weight * 1e4)[:, None, None] * g[:, :, None] * g[:, None, :]
+    np.testing.assert_allclose((K_none - K)[rising], 0.999 * spring[rising], rtol=1e-9, atol=1e-9)
+    # the residual: no eigen-slip load on them (that of the stick predictor)
+    none = law.predictor(state, before, 1.0, 0.01)
+    r, r_none = law.evaluate(u, pred, tangent=False), law.evaluate(u, none, tangent=False)
+    np.testing.assert_allclose(r.residual, r_none.residual, rtol=1e-12, atol=1e-15)
+
+
+def test_update_records_the_traction_ratio():
+    """t_T / (mu p_N) of each pair after a step: 1 at the limit, 0 out of contact."""
+    law, state, u, _ = _random_case(3, "open")
+    new, _ = law.update(u, state)
+    r = law.evaluate(u, new, tangent=False)
+    expected = np.where(r.contact, r.traction_t / (0.5 * np.maximum(r.pressure, 1e-300)), 0.0)
+    np.testing.assert_allclose(new.traction_ratio, expected, rtol=1e-9, atol=1e-12)
+    assert np.all(np.abs(new.traction_ratio) <= 1.0 + 1e-9)
+    frictionless, state0, u0, _ = _random_case(3, "frictionless")
+    assert not frictionless.update(u0, state0)[0].traction_ratio.any()
+
+
 @pytest.mark.parametrize("mu", [0.0, 0.5, 5.0])
 def test_tangent_with_large_gaps(mu):
     """Soft penalties and gaps ~1e-2 mm make the frame-rotation (geometric) terms dominant."""

@@ -56,6 +56,8 @@ def test_each_field_is_defined_once():
         ("slip_rate_stiffness", 0.0, r"slip_rate_stiffness must be in \(0, 1\]"),
         ("slip_rate_stiffness", 2.0, r"slip_rate_stiffness must be in \(0, 1\]"),
         ("slip_rate_stiffness", math.nan, r"slip_rate_stiffness must be in \(0, 1\]"),
+        ("front_stiffness", -0.1, r"front_stiffness must be in \[0, 1\]"),
+        ("front_stiffness", math.nan, r"front_stiffness must be in \[0, 1\]"),
     ],
 )
 def test_bad_values_name_the_setting(key, value, message):
