@@ -89,5 +89,10 @@ def provenance(case: Case) -> dict[str, Any]:
         **case.inputs(),
         "software": software_versions(),
         "revision": code_revision(),
-        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "created": provenance_time(),
     }
+
+
+def provenance_time() -> str:
+    """Now, UTC, to the second (a record's "created")."""
+    return datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")

@@ -24,7 +24,7 @@ from .fe_store import CURVE, DamagedResult, has_fe, load_fe, save_fe
 from .fe_store import RECORD as FE_RECORD
 from .io import write_json
 from .plots import Series, plot_curves
-from .provenance import fe_code_fingerprint, provenance
+from .provenance import fe_code_fingerprint, provenance, provenance_time
 from .records import CaseInputs, CaseRecord, CheckRecord
 
 Solve = Callable[[Case, Path, Callable[[str], None]], FECurve]
@@ -88,8 +88,10 @@ def run_case(
                 fe_or_none = _cached(case, work, progress)
                 if fe_or_none is None:
                     cached, source = False, "solved"
+                    prov = provenance(case)  # the revision that solves, read before it does
                     fe = solve(case, work, steps or (lambda msg: None))
-                    save_fe(fe, work, provenance=provenance(case), w_max=case.w_max)
+                    prov["created"] = provenance_time()
+                    save_fe(fe, work, provenance=prov, w_max=case.w_max)
                 else:
                     fe = fe_or_none
     except Exception as err:  # a failed case is reported; the others go on

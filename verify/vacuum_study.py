@@ -135,6 +135,7 @@ def run(out: Path, series: Sequence[Series], limit: float, echo: Any = print) ->
 
     from .provenance import code_revision
 
+    revision = code_revision()  # the code that solves, read before it does
     rows: list[dict[str, Any]] = []
     runs = []
     for s in series:
@@ -156,7 +157,7 @@ def run(out: Path, series: Sequence[Series], limit: float, echo: Any = print) ->
             for s in series
         ],
         "software": software_versions(),
-        "revision": code_revision(),
+        "revision": revision,
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
     write_study(out, rows, runs, provenance)

@@ -7,6 +7,7 @@ cycle, optionally perturbed), so each metric's verdict is known in advance.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -354,3 +355,24 @@ def test_a_failing_case_prints_the_check_with_value_reference_and_tolerance(tmp_
     assert "rtol error 0.1, tolerance 0.01" in lines[0]
     run_case(load_case(p), tmp_path / "o", tmp_path / "c2", solve, lines.append, None, steps.append)
     assert steps == ["a step line"]  # with --verbose
+
+
+def test_the_record_names_the_revision_that_solved_not_the_one_at_store_time(tmp_path, monkeypatch):
+    """A checkout changed during a long solve: the stored revision is the one read before."""
+    import verify.provenance
+    from verify.suite import run_case
+
+    revisions = iter(["aaaa", "bbbb-dirty"])
+    monkeypatch.setattr(verify.provenance, "code_revision", lambda: next(revisions))
+    p = tmp_path / "x.toml"
+    p.write_text(CASE.format(name="x", n=20))
+
+    def solve(case, work, steps):
+        verify.provenance.code_revision()  # the checkout moves on while the case solves
+        return model_fe(case)
+
+    outcome = run_case(load_case(p), tmp_path / "out", tmp_path / "c", solve, lambda m: None)
+    assert outcome.source == "solved"
+    record = json.loads((Path(outcome.fe_output) / "fe_record.json").read_text())
+    assert record["provenance"]["revision"] == "aaaa"
+    assert record["provenance"]["created"].endswith("+00:00")
