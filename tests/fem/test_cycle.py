@@ -201,6 +201,27 @@ def test_the_slip_rate_predictor_changes_the_iterations_not_the_solution(stack4)
     assert b.iterations.sum() < 0.8 * a.iterations.sum()  # measured: 240 against 354
 
 
+def test_the_front_hold_changes_the_iterations_not_the_solution(stack4):
+    """The path hands ``front_stiffness`` to the predictor: with the front hold (default) and
+    without it (0) the same fixed increments reach the same states in other iteration counts."""
+    fixed = dict(
+        initial_increment=0.025, max_increment=0.025, onset_resolution=0.0, curve_tolerance=0.0
+    )
+    runs = {
+        c: solve_cycle(
+            stack4, SolverSettings.from_flat(front_stiffness=c, **fixed), 1.5, unload=False
+        )
+        for c in (0.0, 0.01)
+    }
+    a, b = runs[0.0], runs[0.01]
+    assert a.cuts.sum() == b.cuts.sum() == 0
+    np.testing.assert_array_equal(a.w, b.w)
+    np.testing.assert_allclose(b.F, a.F, rtol=0, atol=1e-6 * a.F.max())
+    np.testing.assert_allclose(b.dissipation, a.dissipation, rtol=0, atol=1e-6 * a.work.max())
+    print("iterations without / with the front hold:", a.iterations.sum(), b.iterations.sum())
+    assert not np.array_equal(a.iterations, b.iterations)
+
+
 def test_curve_resolution_increment_bounds_the_chords_miss():
     from fem.path import curve_resolution_increment
 
