@@ -440,9 +440,13 @@ class PenaltyCoulomb:
         spring_t = self._spring_tractions(r, state)[1]
         slip = np.where(r.stick, state.slip, r.gap_t - spring_t / self.k_tangent)
         dissipation = float(np.sum(self.pairs.weight * r.traction_t * (slip - state.slip)))
+        ratio = self._traction_ratio(r)
+        return replace(self.converged(state), slip=slip, traction_ratio=ratio), dissipation
+
+    def _traction_ratio(self, r: InterfaceResponse) -> np.ndarray:
+        """t_T / (mu p_N) per pair, 0 where the limit is 0 (open, or frictionless)."""
         limit = self.friction * r.pressure
-        q = np.divide(r.traction_t, limit, out=np.zeros_like(limit), where=limit > 0)
-        return replace(self.converged(state), slip=slip, traction_ratio=q), dissipation
+        return np.divide(r.traction_t, limit, out=np.zeros_like(limit), where=limit > 0)
 
     def stored_energy(self, u: np.ndarray, state: SlipState) -> float:
         """Elastic energy held by the penalty springs [N mm/mm] (their share beyond the
@@ -455,9 +459,7 @@ class PenaltyCoulomb:
     def fields(self, u: np.ndarray, state: SlipState) -> dict[str, np.ndarray]:
         """Per-pair output fields along x: slip, t_T/(mu p_N), p_N, stick/slip state."""
         r = self.evaluate(u, state, tangent=False)
-        limit = self.friction * r.pressure
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(limit > 0, r.traction_t / limit, 0.0)
+        ratio = self._traction_ratio(r)
         return {
             "interface": self.pairs.interface,
             "x": self.pairs.X[:, 0],

@@ -16,7 +16,6 @@ reads the files: ``verify.roller_report``.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import sys
 import time
@@ -159,7 +158,7 @@ def provenance(runs: Sequence[Run]) -> dict[str, Any]:
     from fem.settings import SolverSettings
     from fem.versions import software_versions
 
-    from .provenance import code_revision
+    from .provenance import code_revision, provenance_time
 
     return {
         "what": "the paper's stacks (paper-n12/16/20, 68 kPa) on point supports and on rigid "
@@ -173,7 +172,7 @@ def provenance(runs: Sequence[Run]) -> dict[str, Any]:
         "planned": [r.labels() for r in runs],
         "software": software_versions(),
         "revision": code_revision(),
-        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "created": provenance_time(),
     }
 
 

@@ -13,7 +13,6 @@ up to where it got, with the reason. The report reads the files: ``verify.vacuum
 from __future__ import annotations
 
 import argparse
-import datetime
 import sys
 import time
 from collections.abc import Sequence
@@ -133,7 +132,7 @@ def run(out: Path, series: Sequence[Series], limit: float, echo: Any = print) ->
     from fem.settings import SolverSettings
     from fem.versions import software_versions
 
-    from .provenance import code_revision
+    from .provenance import code_revision, provenance_time
 
     revision = code_revision()  # the code that solves, read before it does
     rows: list[dict[str, Any]] = []
@@ -158,7 +157,7 @@ def run(out: Path, series: Sequence[Series], limit: float, echo: Any = print) ->
         ],
         "software": software_versions(),
         "revision": revision,
-        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "created": provenance_time(),
     }
     write_study(out, rows, runs, provenance)
 
