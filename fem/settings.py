@@ -30,6 +30,8 @@ class SettingsError(ValueError):
 CONTACT_LAW_NAMES = ("penalty", "augmented_lagrange")
 # how each step's first Newton iteration predicts the prescribed increment (``PathSettings``)
 PREDICTORS = ("slip_rate", "tangent")
+# MUMPS' scalings (ICNTL(8)): automatic, none, diagonal, column, row and column (3 variants)
+LU_SCALINGS = (-2, -1, 0, 1, 3, 4, 7, 8, 77)
 
 
 @dataclass(frozen=True)
@@ -78,10 +80,18 @@ class NewtonSettings:
     divergence_ratio: float = 1.0e3
     line_search: bool = True  # backtracking on |R|: the stick/slip switches need damping
     line_search_max_halvings: int = 8
+    # MUMPS' scaling of each LU (its ICNTL(8)): 0 none, 77 MUMPS' automatic choice. None
+    # takes 18% off an iteration of the 20-layer cycle and moves no curve (docs/solver.md)
+    lu_scaling: int = 0
 
     def __post_init__(self) -> None:
         _positive(self, "rtol", "utol", "max_iterations")
         _non_negative(self, "divergence_ratio", "line_search_max_halvings")
+        if self.lu_scaling not in LU_SCALINGS:
+            raise SettingsError(
+                f"lu_scaling must be one of MUMPS' ICNTL(8) values {LU_SCALINGS}, "
+                f"got {self.lu_scaling!r}"
+            )
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,9 @@ the correction that brings them the rest of the way to their targets, so the fir
 a step is the linear predictor of the prescribed increment (the loaded node moves together with
 its neighbourhood instead of alone through a thin layer). Convergence: the residual on the free
 dofs below ``rtol`` times the force scale of the problem (vacuum forces and reactions), with all
-prescribed values reached. Each linear system is factorised by MUMPS (LU, default options; the
-symbolic analysis runs once, the pattern being fixed). Measured alternatives: docs/solver.md.
+prescribed values reached. Each linear system is factorised by MUMPS (LU; the symbolic analysis
+runs once, the pattern being fixed; the scaling is ``NewtonSettings.lu_scaling``, MUMPS'
+defaults otherwise). Measured alternatives: docs/solver.md.
 """
 
 from __future__ import annotations
@@ -171,6 +172,10 @@ class NewtonSolver:
         self._xbc.array[bc_dofs] = remaining
         A.zeroRowsColumns(bc_dofs, 1.0, self._xbc, self._rhs)
         self.ksp.setOperators(A)
+        if self.timings.iterations == 0:  # the factor exists once the operator is set
+            pc = self.ksp.getPC()
+            pc.setFactorSetUpSolverType()
+            pc.getFactorMatrix().setMumpsIcntl(8, self.settings.lu_scaling)
         self.ksp.solve(self._rhs, self._dx)
         self.timings.linear_solve += time.perf_counter() - t
         self.timings.iterations += 1

@@ -58,6 +58,8 @@ def test_each_field_is_defined_once():
         ("slip_rate_stiffness", math.nan, r"slip_rate_stiffness must be in \(0, 1\]"),
         ("front_stiffness", -0.1, r"front_stiffness must be in \[0, 1\]"),
         ("front_stiffness", math.nan, r"front_stiffness must be in \[0, 1\]"),
+        ("lu_scaling", 5, r"lu_scaling must be one of MUMPS' ICNTL\(8\) values"),
+        ("lu_scaling", 0.0, "lu_scaling must be a int"),
     ],
 )
 def test_bad_values_name_the_setting(key, value, message):

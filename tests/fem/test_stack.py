@@ -91,6 +91,20 @@ def test_knee_at_twice_F0_central_interface_first():
     assert tangent.min() >= _k_free(s)
 
 
+def test_lu_scaling_is_the_setting_and_moves_no_force():
+    """MUMPS factorises with the ICNTL(8) of the settings; with or without scaling, the same F."""
+    stack = build_stack(_spec(2, pressure=0.068), Resolution(element_length=2.0))
+    forces = {}
+    for scaling in (0, 77):
+        path = LoadPath(stack, SolverSettings.from_flat(lu_scaling=scaling))
+        path.pressurise()
+        path.advance(0.05, "load")
+        factor = path.solver.ksp.getPC().getFactorMatrix()
+        assert factor.getMumpsIcntl(8) == scaling
+        forces[scaling] = path.F
+    assert forces[0] == pytest.approx(forces[77], rel=1e-9)
+
+
 def test_vacuum_alone_is_hydrostatic():
     """After the vacuum step every pair carries exactly p and the load point carries nothing."""
     s = _spec(4, pressure=0.068)
