@@ -15,7 +15,7 @@ A new formulation is one module with a class that satisfies ``ContactLaw`` and a
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -38,6 +38,28 @@ class InterfaceResponse:
     tangent: np.ndarray = field(repr=False)  # (m, 12, 12) d residual / d local dofs; (0, 12, 12)
 
 
+@dataclass(frozen=True)
+class SlipTrend:
+    """What the load path knows of the last steps, for a step's slip-rate predictor.
+
+    The holds are springs given as shares of the law's stick stiffness (``PathSettings``).
+    """
+
+    before: Any  # the converged history a step back
+    ratio: float  # this step's increment over the last one
+    stiffness: float = 1.0  # hold of a pair that slipped in the last step
+    # the history two steps back, when both increments went the same way (None: unknown)
+    earlier: Any | None = None
+    last_ratio: float = 1.0  # the last increment over the one before it
+    tolerance: float = 0.0  # a slip within this share of the step before's is a steady rate
+    front: float = 0.0  # hold of a pair the stick/slip front is expected to reach (0: none)
+
+    def histories(self, inner: Callable[[Any], Any]) -> SlipTrend:
+        """The same trend with each history mapped by ``inner`` (for a law that wraps one)."""
+        earlier = None if self.earlier is None else inner(self.earlier)
+        return replace(self, before=inner(self.before), earlier=earlier)
+
+
 class ContactLaw(Protocol):
     """An interface formulation: the methods ``StackProblem`` and ``LoadPath`` call."""
 
@@ -55,25 +77,15 @@ class ContactLaw(Protocol):
         """Gaps, tractions, status and local residual (and tangent) at ``u``."""
         ...
 
-    def predictor(
-        self,
-        state: Any,
-        before: Any | None,
-        ratio: float,
-        stiffness: float,
-        earlier: Any | None = None,
-        last_ratio: float = 1.0,
-        tolerance: float = 0.0,
-        front: float = 0.0,
-    ) -> Any:
+    def predictor(self, state: Any, trend: SlipTrend | None) -> Any:
         """The state of a step's elastic predictor from the converged ``state``: every pair
-        in contact sticks, a pair that slipped in the last step (from ``before``) held by a
-        spring of ``stiffness`` x its stick stiffness to ``ratio`` x that slip ahead (None:
-        no slip goes on, as when the loading reverses); held at the full stick stiffness if
-        its rate is steady (within ``tolerance`` of the step before, from ``earlier``, whose
-        increment was 1 / ``last_ratio`` of the last). A pair that stuck but whose traction,
-        extrapolated, reaches the Coulomb limit in the step is held by ``front`` x its stick
-        stiffness to no slip (0: it sticks)."""
+        in contact sticks (``trend`` None: nothing more, as when the loading reverses). With
+        a ``trend``, a pair that slipped in the last step (from ``trend.before``) is held by
+        a spring of ``trend.stiffness`` x its stick stiffness to ``trend.ratio`` x that slip
+        ahead; at the full stick stiffness if its rate is steady (within ``tolerance`` of the
+        step before, from ``earlier``). A pair that stuck but whose traction, extrapolated,
+        reaches the Coulomb limit in the step is held by ``front`` x its stick stiffness to
+        no slip (0: it sticks)."""
         ...
 
     def start_iterate(self, u: np.ndarray, state: Any) -> Any:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from fem.contact import ContactLaw, InterfaceResponse
+from fem.contact import ContactLaw, InterfaceResponse, SlipTrend
 from fem.interface import NodePairs
 from fem.rollers import CircleContact
 
@@ -63,31 +63,9 @@ class FixtureLaw:
     ) -> InterfaceResponse:
         return self.inner.evaluate(u, state.inner, tangent=tangent)
 
-    def predictor(
-        self,
-        state: FixtureState,
-        before: FixtureState | None,
-        ratio: float,
-        stiffness: float,
-        earlier: FixtureState | None = None,
-        last_ratio: float = 1.0,
-        tolerance: float = 0.0,
-        front: float = 0.0,
-    ) -> FixtureState:
-        def inner(s: FixtureState | None) -> Any:
-            return None if s is None else s.inner
-
-        ahead = self.inner.predictor(
-            state.inner,
-            inner(before),
-            ratio,
-            stiffness,
-            inner(earlier),
-            last_ratio,
-            tolerance,
-            front,
-        )
-        return FixtureState(ahead, state.fixture)
+    def predictor(self, state: FixtureState, trend: SlipTrend | None) -> FixtureState:
+        inner = None if trend is None else trend.histories(lambda s: s.inner)
+        return FixtureState(self.inner.predictor(state.inner, inner), state.fixture)
 
     def start_iterate(self, u: np.ndarray, state: FixtureState) -> FixtureState:
         return self._with(state, self.inner.start_iterate(u, state.inner))

@@ -21,7 +21,7 @@ import numpy as np
 
 from analytic.specimen import DEFAULT_W_MAX
 from fem.configuration import Configuration
-from fem.contact import ContactLawFactory
+from fem.contact import ContactLawFactory, SlipTrend
 from fem.problem import DEFAULT_LOADING, Loading, StackProblem
 from fem.result import FEResult
 from fem.settings import DEFAULT_SETTINGS, ConvergenceError, PathSettings, SolverSettings
@@ -270,15 +270,14 @@ class LoadPath:
         step after the vacuum, None (the tangent of the accepted step)."""
         law, s = self.problem.law, self.settings
         if reversal:
-            return law.predictor(self.state, None, 0.0, 1.0)
+            return law.predictor(self.state, None)
         if s.predictor == "tangent" or self._before is None:
             return None
         ratio = min((w_try - self.w) / self._last_dw, s.grow_factor)
         if ratio <= 0.0:  # back from the last step (a zero-load search from the reversal)
-            return law.predictor(self.state, None, 0.0, 1.0)
+            return law.predictor(self.state, None)
         same_way = self._earlier is not None and self._earlier_dw * self._last_dw > 0.0
-        return law.predictor(
-            self.state,
+        trend = SlipTrend(
             self._before,
             ratio,
             s.slip_rate_stiffness,
@@ -287,6 +286,7 @@ class LoadPath:
             s.steady_rate_tolerance,
             s.front_stiffness,
         )
+        return law.predictor(self.state, trend)
 
     def _start(self, w_try: float) -> np.ndarray | None:
         """Newton's start with a loading nose: the last step's du/dw extrapolated to

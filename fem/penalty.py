@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from fem.contact import InterfaceResponse, slip_status
+from fem.contact import InterfaceResponse, SlipTrend, slip_status
 from fem.interface import NodePairs
 from fem.settings import ContactSettings
 
@@ -369,45 +369,36 @@ class PenaltyCoulomb:
         """The history alone (the iterates dropped): the penalty law's state."""
         return replace(state, pressure=None, traction=None) if state.has_iterate else state
 
-    def predictor(
-        self,
-        state: SlipState,
-        before: SlipState | None,
-        ratio: float,
-        stiffness: float = 1.0,
-        earlier: SlipState | None = None,
-        last_ratio: float = 1.0,
-        tolerance: float = 0.0,
-        front: float = 0.0,
-    ) -> SlipState:
+    def predictor(self, state: SlipState, trend: SlipTrend | None) -> SlipState:
         """The elastic predictor's state for a step from the converged ``state``: every pair in
-        contact sticks; a pair that slipped in the step from ``before`` to ``state`` is held
-        by a spring of ``stiffness`` x k_T to ``ratio`` x that slip ahead (its slip going on at
-        its last rate). None for ``before``: every pair sticks, as at a reversal.
+        contact sticks. With a ``trend`` (None: nothing more, as at a reversal), a pair that
+        slipped in the step from ``trend.before`` to ``state`` is held by a spring of
+        ``trend.stiffness`` x k_T to ``trend.ratio`` x that slip ahead (its slip going on at
+        its last rate).
 
-        With ``front`` > 0, a pair that stuck in that step but whose traction ratio
+        A pair whose rate is steady, its last slip within ``tolerance`` x itself of the slip
+        of the step before (from ``earlier``, scaled by ``last_ratio``), is held at k_T.
+
+        With ``front`` > 0, a pair that stuck in the last step but whose traction ratio
         t_T / (mu p_N), extrapolated at its rate of that step to ``ratio``, reaches the limit
         is held by a spring of ``front`` x k_T to no slip: the stick/slip front expected to
-        run over it in the step.
-
-        With the state ``earlier`` a step before ``before`` (``last_ratio``: the last increment
-        over the one before it), a pair whose rate is steady, its last slip within
-        ``tolerance`` x itself of the slip before scaled by ``last_ratio``, is held at k_T."""
+        run over it in the step."""
         slip = state.slip
-        if before is None:
+        if trend is None:
             return replace(self.converged(state), ahead=np.zeros_like(slip), ahead_stiffness=1.0)
+        before, ratio = trend.before, trend.ratio
         last = slip - before.slip
-        c: float | np.ndarray = stiffness
-        if earlier is not None and tolerance > 0:
-            change = np.abs(last - last_ratio * (before.slip - earlier.slip))
-            c = np.where(change <= tolerance * np.abs(last), 1.0, stiffness)
+        c: float | np.ndarray = trend.stiffness
+        if trend.earlier is not None and trend.tolerance > 0:
+            change = np.abs(last - trend.last_ratio * (before.slip - trend.earlier.slip))
+            c = np.where(change <= trend.tolerance * np.abs(last), 1.0, trend.stiffness)
         held = replace(self.converged(state), ahead=ratio * last, ahead_stiffness=c)
         q, q_before = state.traction_ratio, before.traction_ratio
-        if front <= 0 or q is None or q_before is None:
+        if trend.front <= 0 or q is None or q_before is None:
             return held
         # the traction ratio of a pair that stuck, extrapolated at its last rate, reaches 1
         reached = (last == 0) & (q != 0) & (np.abs(q + ratio * (q - q_before)) >= 1.0)
-        return replace(held, front=reached, front_stiffness=front)
+        return replace(held, front=reached, front_stiffness=trend.front)
 
     # --- the augmented-Lagrangian form ---------------------------------------------------
     def augment(self, u: np.ndarray, state: SlipState) -> SlipState | None:

@@ -4,6 +4,7 @@ fixture's history advances with it, and a state without new iterates stays the s
 
 import numpy as np
 
+from fem.contact import SlipTrend
 from fem.fixture_law import FixtureLaw, FixtureState, fixture_history
 from fem.rollers import CircleContact, RigidCircle
 
@@ -42,10 +43,8 @@ class _Inner:
     def evaluate(self, u, state, tangent=True):
         return ("evaluated", state, tangent)
 
-    def predictor(
-        self, state, before, ratio, stiffness, earlier=None, last_ratio=1.0, tol=0.0, front=0.0
-    ):
-        return ("predictor", state, before, ratio, stiffness, earlier, last_ratio, tol, front)
+    def predictor(self, state, trend):
+        return ("predictor", state, trend)
 
     def iterate_residuals(self, u, state):
         return ("residuals", state)
@@ -73,12 +72,13 @@ def test_every_method_gets_the_inner_part_and_the_history_travels():
     moved = law.advance_iterate(it, "c", 0.5)
     assert moved.inner == (it.inner, "c", 0.5) and moved.fixture is state.fixture
     assert law.evaluate(None, state, tangent=False) == ("evaluated", state.inner, False)
-    ahead = law.predictor(state, moved, 0.5, 0.1, it, 2.0, 0.1, 0.01)
-    inner = ("predictor", state.inner, moved.inner, 0.5, 0.1, it.inner, 2.0, 0.1, 0.01)
+    ahead = law.predictor(state, SlipTrend(moved, 0.5, 0.1, it, 2.0, 0.1, 0.01))
+    inner = ("predictor", state.inner, SlipTrend(moved.inner, 0.5, 0.1, it.inner, 2.0, 0.1, 0.01))
     assert ahead.inner == inner
     assert ahead.fixture is state.fixture
-    elastic = law.predictor(state, None, 0.0, 1.0).inner
-    assert elastic == ("predictor", state.inner, None, 0.0, 1.0, None, 1.0, 0.0, 0.0)
+    no_earlier = law.predictor(state, SlipTrend(moved, 0.5)).inner
+    assert no_earlier == ("predictor", state.inner, SlipTrend(moved.inner, 0.5))
+    assert law.predictor(state, None).inner == ("predictor", state.inner, None)
     assert law.iterate_residuals(None, state) == ("residuals", state.inner)
     assert law.augment(None, state) is None
     assert (law.pairs, law.friction, law.max_augmentations) == ("pairs", 0.4, 0)

@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fem.contact import ContactLaw, InterfaceResponse
+from fem.contact import ContactLaw, InterfaceResponse, SlipTrend
 from fem.interface import (
     NodePairs,
     TangentPattern,
@@ -167,43 +167,41 @@ def test_predictor_sticks_every_pair_to_anchors_moved_by_the_last_slip_rate():
     past = dataclasses.replace(new, slip=new.slip - 0.5e-10 / 1e4)
     assert not law.evaluate(uu.ravel(), past, tangent=False).stick.any()
     for ratio in (0.0, 0.5, 2.0):
-        pred = law.predictor(past, zero, ratio)
+        pred = law.predictor(past, SlipTrend(zero, ratio))
         np.testing.assert_allclose(pred.ahead, ratio * (past.slip - zero.slip))
         r = law.evaluate(uu.ravel(), pred)
         assert r.stick.all()
         np.testing.assert_allclose(r.traction_t, 0.5, rtol=1e-6)  # the law's tractions
         # the residual: that of anchors moved by the eigen-slip (t_T = k_T (g_T - s - a))
-        moved = law.predictor(dataclasses.replace(past, slip=past.slip + pred.ahead), None, 0.0)
+        moved = law.predictor(dataclasses.replace(past, slip=past.slip + pred.ahead), None)
         shifted = law.evaluate(uu.ravel(), moved, tangent=False)
         np.testing.assert_allclose(
             shifted.traction_t, 0.5 - 1e4 * ratio * slip, rtol=1e-6, atol=1e-9
         )
         np.testing.assert_allclose(r.residual, shifted.residual, rtol=1e-9, atol=1e-12)
         # the tangent: the stick tangent about the law's tractions, whatever the eigen-slip
-        fd = finite_difference_tangent(
-            law, law.predictor(past, None, 0.0), uu.ravel(), n_dofs, 1e-9
-        )
+        fd = finite_difference_tangent(law, law.predictor(past, None), uu.ravel(), n_dofs, 1e-9)
         _, K = assemble(law.pairs, r, n_dofs)
         np.testing.assert_allclose(K.toarray(), fd, rtol=1e-5, atol=1e-5 * np.abs(fd).max())
     # a softer hold: the eigen-slip's load and the slipping pairs' tangent scale with it
-    soft = law.predictor(past, zero, 1.0, 0.01)
+    soft = law.predictor(past, SlipTrend(zero, 1.0, 0.01))
     r1, r01 = (
-        law.evaluate(uu.ravel(), law.predictor(past, zero, 1.0)),
+        law.evaluate(uu.ravel(), law.predictor(past, SlipTrend(zero, 1.0))),
         law.evaluate(uu.ravel(), soft),
     )
-    at_anchor = law.evaluate(uu.ravel(), law.predictor(past, None, 0.0))
+    at_anchor = law.evaluate(uu.ravel(), law.predictor(past, None))
     np.testing.assert_allclose(
         r01.residual - at_anchor.residual, 0.01 * (r1.residual - at_anchor.residual), rtol=1e-9
     )
     g = law._branch(uu.ravel(), soft).gradT
     spring = (law.pairs.weight * 1e4)[:, None, None] * g[:, :, None] * g[:, None, :]
     np.testing.assert_allclose(r1.tangent - r01.tangent, 0.99 * spring, rtol=1e-9, atol=1e-9)
-    assert law.predictor(new, None, 3.0).ahead.tolist() == [0.0] * law.pairs.size
+    assert law.predictor(new, None).ahead.tolist() == [0.0] * law.pairs.size
     # from a state with Newton's iterates: they are dropped (the predictor is the law's own)
     iterate = dataclasses.replace(
         new, pressure=np.ones(law.pairs.size), traction=np.zeros(law.pairs.size)
     )
-    assert not law.predictor(iterate, zero, 1.0).has_iterate
+    assert not law.predictor(iterate, SlipTrend(zero, 1.0)).has_iterate
 
 
 def test_predictor_holds_a_pair_with_a_steady_rate_at_the_full_stiffness():
@@ -216,18 +214,21 @@ def test_predictor_holds_a_pair_with_a_steady_rate_at_the_full_stiffness():
     earlier = SlipState(np.zeros(m))
     before = SlipState(np.full(m, 1e-5))
     state = SlipState(before.slip + np.where(steady, 2e-5, 3e-5))
-    pred = law.predictor(state, before, 0.5, 0.01, earlier, 2.0, 0.1)
+    pred = law.predictor(state, SlipTrend(before, 0.5, 0.01, earlier, 2.0, 0.1))
     np.testing.assert_array_equal(pred.ahead_stiffness, np.where(steady, 1.0, 0.01))
     np.testing.assert_allclose(pred.ahead, 0.5 * (state.slip - before.slip))
-    assert law.predictor(state, before, 0.5, 0.01, earlier, 2.0, 0.0).ahead_stiffness == 0.01
-    assert law.predictor(state, before, 0.5, 0.01).ahead_stiffness == 0.01
+    assert (
+        law.predictor(state, SlipTrend(before, 0.5, 0.01, earlier, 2.0, 0.0)).ahead_stiffness
+        == 0.01
+    )
+    assert law.predictor(state, SlipTrend(before, 0.5, 0.01)).ahead_stiffness == 0.01
     # the tangent: the steady pairs' is that of a hold at k_T, the others' that at 0.01 k_T
     uu = np.zeros(n_dofs).reshape(-1, 2)
     uu[law.pairs.upper, 1] = -1e-6  # in contact
     u = uu.ravel()
     K = law.evaluate(u, pred).tangent
-    K_stiff = law.evaluate(u, law.predictor(state, before, 0.5, 1.0)).tangent
-    K_soft = law.evaluate(u, law.predictor(state, before, 0.5, 0.01)).tangent
+    K_stiff = law.evaluate(u, law.predictor(state, SlipTrend(before, 0.5, 1.0))).tangent
+    K_soft = law.evaluate(u, law.predictor(state, SlipTrend(before, 0.5, 0.01))).tangent
     np.testing.assert_allclose(K[steady], K_stiff[steady], rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(K[~steady], K_soft[~steady], rtol=1e-12, atol=1e-9)
     assert not np.allclose(K_stiff[steady], K_soft[steady])
@@ -243,24 +244,27 @@ def test_predictor_holds_softly_the_pairs_the_front_will_reach():
     rising = np.arange(m) % 3 == 1  # the third: stuck, its ratio steady at 0.5
     before = SlipState(np.zeros(m), traction_ratio=np.where(rising, -0.6, 0.5))
     state = SlipState(np.where(slipped, 1e-5, 0.0), traction_ratio=np.where(rising, -0.8, 0.5))
-    pred = law.predictor(state, before, 1.0, 0.01, front=0.001)
+    pred = law.predictor(state, SlipTrend(before, 1.0, 0.01, front=0.001))
     np.testing.assert_array_equal(pred.front, rising)
     np.testing.assert_allclose(pred.ahead, np.where(slipped, 1e-5, 0.0))
-    assert not law.predictor(state, before, 0.5, 0.01, front=0.001).front.any()
-    assert law.predictor(state, before, 1.0, 0.01).front is None
-    assert law.predictor(state, SlipState(np.zeros(m)), 1.0, 0.01, front=0.001).front is None
+    assert not law.predictor(state, SlipTrend(before, 0.5, 0.01, front=0.001)).front.any()
+    assert law.predictor(state, SlipTrend(before, 1.0, 0.01)).front is None
+    assert (
+        law.predictor(state, SlipTrend(SlipState(np.zeros(m)), 1.0, 0.01, front=0.001)).front
+        is None
+    )
     # the tangent: the front pairs' that of a hold at 0.001 k_T, the others' unchanged
     uu = np.zeros(n_dofs).reshape(-1, 2)
     uu[law.pairs.upper, 1] = -1e-6  # in contact
     u = uu.ravel()
     K = law.evaluate(u, pred).tangent
-    K_none = law.evaluate(u, law.predictor(state, before, 1.0, 0.01)).tangent
+    K_none = law.evaluate(u, law.predictor(state, SlipTrend(before, 1.0, 0.01))).tangent
     np.testing.assert_allclose(K[~rising], K_none[~rising], rtol=1e-12, atol=1e-9)
     g = law._branch(u, pred).gradT
     spring = (law.pairs.weight * 1e4)[:, None, None] * g[:, :, None] * g[:, None, :]
     np.testing.assert_allclose((K_none - K)[rising], 0.999 * spring[rising], rtol=1e-9, atol=1e-9)
     # the residual: no eigen-slip load on them (that of the stick predictor)
-    none = law.predictor(state, before, 1.0, 0.01)
+    none = law.predictor(state, SlipTrend(before, 1.0, 0.01))
     r, r_none = law.evaluate(u, pred, tangent=False), law.evaluate(u, none, tangent=False)
     np.testing.assert_allclose(r.residual, r_none.residual, rtol=1e-12, atol=1e-15)
 
