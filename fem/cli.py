@@ -205,11 +205,20 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Solve one case; 0 on success, 2 on bad parameters, 3 if the solver did not converge."""
+    """Solve one case; 0 on success, 2 on bad parameters, 3 if the solver did not converge.
+
+    Under ``mpirun -n N`` the N ranks solve the case together: each builds the same serial
+    problem and they share every LU (``fem.linear``); rank 0 prints and writes the results.
+    """
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    lead = comm.rank == 0
     try:
         inputs = solve_inputs(args)
     except ValueError as err:  # OptionError, SettingsError, SpecimenError, SupportError, ...
-        print(f"layerjam solve: error: {err}", file=sys.stderr)
+        if lead:
+            print(f"layerjam solve: error: {err}", file=sys.stderr)
         return 2
 
     from fem.output import write_result
@@ -218,8 +227,9 @@ def run(args: argparse.Namespace) -> int:
     from meshes import build_stack
 
     t0 = time.perf_counter()
-    stack = build_stack(inputs.specimen, inputs.resolution)
-    progress = None if args.quiet else _ProgressBar(inputs.w_max, t0, unload=inputs.unload)
+    stack = build_stack(inputs.specimen, inputs.resolution, comm=MPI.COMM_SELF)
+    quiet = args.quiet or not lead
+    progress = None if quiet else _ProgressBar(inputs.w_max, t0, unload=inputs.unload)
     try:
         result = solve_cycle(
             stack,
@@ -231,10 +241,14 @@ def run(args: argparse.Namespace) -> int:
             keep_every=inputs.keep_every,
             loading=Loading.of(inputs.vacuum),
             configuration=inputs.support.configuration(inputs.specimen),
+            lu_comm=comm,
         )
-    except ConvergenceError as err:
-        print(f"\nlayerjam solve: {err}", file=sys.stderr)
+    except ConvergenceError as err:  # on every rank alike: they take one path
+        if lead:
+            print(f"\nlayerjam solve: {err}", file=sys.stderr)
         return 3
+    if not lead:
+        return 0
     result.metadata["vacuum"] = inputs.vacuum.value  # in the run's record
     if inputs.support.is_roller:  # point-support records stay as they were
         result.metadata["support"] = inputs.support.as_dict()

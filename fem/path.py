@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
+from mpi4py import MPI
 
 from analytic.specimen import DEFAULT_W_MAX
 from fem.configuration import Configuration
@@ -55,7 +56,10 @@ class LoadPath:
         law: ContactLawFactory | None = None,
         configuration: Configuration | None = None,
         keep_every: int = 0,
+        lu_comm: MPI.Comm = MPI.COMM_SELF,
     ) -> None:
+        """``lu_comm``: the ranks that share each LU, every one running this same path (one
+        process by default)."""
         self.t0 = time.perf_counter()
         self.keep_every = keep_every  # also keep fields and displacement every k-th step (0: no)
         self.settings: PathSettings = settings.path
@@ -63,7 +67,7 @@ class LoadPath:
         self.problem = StackProblem(
             stack, settings, loading, friction, pressure, law=law, configuration=configuration
         )
-        self.solver = NewtonSolver(self.problem, settings.newton)
+        self.solver = NewtonSolver(self.problem, settings.newton, lu_comm)
         self.progress = progress
         P = self.problem
         self.boundary = P.boundary
@@ -465,6 +469,7 @@ class LoadPath:
         meta.setdefault("dofs", self.problem.n_dofs)
         meta.setdefault("pairs", self.problem.pairs.size)
         meta.setdefault("onset_refinements", self.onset_refinements)
+        meta.setdefault("lu_ranks", self.solver.linear.comm.size)
         return FEResult(
             w=col("w"),
             F=col("F"),
@@ -556,14 +561,17 @@ def solve_cycle(
     loading: Loading = DEFAULT_LOADING,
     keep_every: int = 0,
     configuration: Configuration | None = None,
+    lu_comm: MPI.Comm = MPI.COMM_SELF,
 ) -> FEResult:
     """Vacuum, load to ``w_max`` [mm], unload to zero load: the paper's test on one stack.
 
     Interface fields and displacements are kept at each of ``field_deflections`` (loading,
     each in (0, w_max)), at ``w_max``, at the end of unloading and, with ``keep_every`` = k > 0,
     at every k-th converged step. ``friction``/``pressure`` override the specimen's values;
-    ``configuration`` is the test fixture (default: the paper's three-point bending).
-    Raises ``ValueError`` on a bad path, ``ConvergenceError`` if a step cannot be converged.
+    ``configuration`` is the test fixture (default: the paper's three-point bending);
+    ``lu_comm``: the ranks that share each LU, every one of them calling this with the same
+    arguments. Raises ``ValueError`` on a bad path, ``ConvergenceError`` if a step cannot be
+    converged.
     """
     if not (math.isfinite(w_max) and w_max > 0):
         raise ValueError(f"w_max must be a finite deflection > 0 mm, got {w_max!r}")
@@ -581,6 +589,7 @@ def solve_cycle(
         progress=progress,
         keep_every=keep_every,
         configuration=configuration,
+        lu_comm=lu_comm,
     )
     path.pressurise()
     for w in sorted(float(x) for x in field_deflections):

@@ -5,9 +5,8 @@ the correction that brings them the rest of the way to their targets, so the fir
 a step is the linear predictor of the prescribed increment (the loaded node moves together with
 its neighbourhood instead of alone through a thin layer). Convergence: the residual on the free
 dofs below ``rtol`` times the force scale of the problem (vacuum forces and reactions), with all
-prescribed values reached. Each linear system is factorised by MUMPS (LU; the symbolic analysis
-runs once, the pattern being fixed; the scaling is ``NewtonSettings.lu_scaling``, MUMPS'
-defaults otherwise). Measured alternatives: docs/solver.md.
+prescribed values reached. Each linear system is factorised by MUMPS (``fem.linear``: on one
+process, or shared by the ranks of a communicator). Measured alternatives: docs/solver.md.
 """
 
 from __future__ import annotations
@@ -17,9 +16,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from mpi4py import MPI
 from petsc4py import PETSc
 
 from fem.contact import slip_status
+from fem.linear import LinearSolver
 from fem.problem import Residuals, StackProblem
 from fem.settings import NewtonSettings
 
@@ -60,17 +61,15 @@ class NewtonReport:
 class NewtonSolver:
     """Newton-Raphson with line search on R(u) = 0 for fixed interface history."""
 
-    def __init__(self, problem: StackProblem, settings: NewtonSettings) -> None:
+    def __init__(
+        self, problem: StackProblem, settings: NewtonSettings, lu_comm: MPI.Comm = MPI.COMM_SELF
+    ) -> None:
+        """``lu_comm``: the ranks that share each LU (``fem.linear``), each holding the same
+        ``problem``; one process by default."""
         self.problem = problem
         self.settings = settings
-        comm = problem.stack.mesh.comm
-        self.ksp = PETSc.KSP().create(comm)
-        self.ksp.setType("preonly")
-        pc = self.ksp.getPC()
-        pc.setType("lu")
-        pc.setFactorSolverType("mumps")
+        self.linear = LinearSolver(problem.n_dofs, settings.lu_scaling, lu_comm)
         self._rhs = PETSc.Vec().createSeq(problem.n_dofs)
-        self._dx = PETSc.Vec().createSeq(problem.n_dofs)
         self._xbc = PETSc.Vec().createSeq(problem.n_dofs)
         self.timings = Timings()
         self.scale = problem.residual_scale()
@@ -171,15 +170,10 @@ class NewtonSolver:
         self._xbc.set(0.0)
         self._xbc.array[bc_dofs] = remaining
         A.zeroRowsColumns(bc_dofs, 1.0, self._xbc, self._rhs)
-        self.ksp.setOperators(A)
-        if self.timings.iterations == 0:  # the factor exists once the operator is set
-            pc = self.ksp.getPC()
-            pc.setFactorSetUpSolverType()
-            pc.getFactorMatrix().setMumpsIcntl(8, self.settings.lu_scaling)
-        self.ksp.solve(self._rhs, self._dx)
+        dx = self.linear.solve(A, self._rhs)
         self.timings.linear_solve += time.perf_counter() - t
         self.timings.iterations += 1
-        return self._dx.array.copy()
+        return dx
 
     def _line_search(
         self,

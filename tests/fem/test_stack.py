@@ -99,7 +99,7 @@ def test_lu_scaling_is_the_setting_and_moves_no_force():
         path = LoadPath(stack, SolverSettings.from_flat(lu_scaling=scaling))
         path.pressurise()
         path.advance(0.05, "load")
-        factor = path.solver.ksp.getPC().getFactorMatrix()
+        factor = path.solver.linear.factor()
         assert factor.getMumpsIcntl(8) == scaling
         forces[scaling] = path.F
     assert forces[0] == pytest.approx(forces[77], rel=1e-9)
