@@ -9,6 +9,10 @@ budget. ``--csv`` writes the rows (pandas-readable) as each case finishes.
 
     .venv/bin/python benchmarks/deep_slip.py                      # the whole set, penalty law
     .venv/bin/python benchmarks/deep_slip.py --cases n4-L20 --set k_tangent=3000
+    mpirun -n 2 .venv/bin/python benchmarks/deep_slip.py          # each case on both ranks
+
+Under ``mpirun`` every case runs on all ranks, which share its LUs (``fem.linear``); rank 0
+prints and writes, and decides when a case's time budget is spent.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from mpi4py import MPI
 
 from analytic import first_slip_deflection
 from analytic.specimen import Specimen, preset
@@ -55,18 +60,25 @@ class Budget(Exception):
     """The case ran out of its time budget."""
 
 
-def run(case: DeepSlipCase, settings: SolverSettings, max_seconds: float) -> dict[str, Any]:
-    """One load-unload cycle; stops (and says where) when ``max_seconds`` are spent."""
-    stack = build_stack(case.specimen, Resolution(element_length=case.element_length))
+def run(
+    case: DeepSlipCase,
+    settings: SolverSettings,
+    max_seconds: float,
+    comm: MPI.Comm = MPI.COMM_SELF,
+) -> dict[str, Any]:
+    """One load-unload cycle; stops (and says where) when ``max_seconds`` are spent. ``comm``:
+    the ranks that run it together (rank 0's clock decides for all)."""
+    resolution = Resolution(element_length=case.element_length)
+    stack = build_stack(case.specimen, resolution, comm=MPI.COMM_SELF)
     t0 = time.perf_counter()
     reached = {"w": 0.0}
 
     def watch(step: Step) -> None:
         reached["w"] = max(reached["w"], step.w)
-        if time.perf_counter() - t0 > max_seconds:
+        if comm.bcast(time.perf_counter() - t0 > max_seconds, root=0):
             raise Budget
 
-    path = LoadPath(stack, settings, progress=watch)
+    path = LoadPath(stack, settings, progress=watch, lu_comm=comm)
     outcome = "done"
     try:
         path.pressurise()
@@ -97,6 +109,7 @@ def run(case: DeepSlipCase, settings: SolverSettings, max_seconds: float) -> dic
         "status_changes": int(changes),
         "seconds": seconds,
         "linear_share": timings.linear_solve / max(seconds, 1e-12),
+        "ranks": comm.size,
         "F_max_N": float(max((r["F"] for r in recs), default=0.0)),
         "outcome": outcome,
     }
@@ -114,12 +127,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     args = parser.parse_args(argv)
     settings = SolverSettings.from_flat(**dict(_setting(s) for s in args.set))
-    print(f"settings: {settings.flat()}", flush=True)
+    comm = MPI.COMM_WORLD
+    lead = comm.rank == 0
+    say = print if lead else _silent
+    say(f"settings: {settings.flat()}; ranks per case: {comm.size}", flush=True)
     head = (
         f"{'case':>12} {'p kPa':>6} {'dofs':>6} {'steps':>5} {'its':>5} {'all':>5} {'med':>4} "
         f"{'max':>4} {'cuts':>4} {'flips':>6} {'s':>7} {'LU %':>5} {'F_max N':>8}  outcome"
     )
-    print(head, flush=True)
+    say(head, flush=True)
     rows = []
     for case in (c for c in deep_slip_cases() if c.name in args.cases):
         runs = [case]
@@ -127,11 +143,11 @@ def main(argv: list[str] | None = None) -> None:
             yard = case.specimen.with_(pressure=PAPER_PRESSURE)
             runs.append(dataclasses.replace(case, specimen=yard))
         for c in runs:
-            row = run(c, settings, args.max_seconds)
+            row = run(c, settings, args.max_seconds, comm)
             rows.append(row)
-            if args.csv is not None:
+            if args.csv is not None and lead:
                 write_csv(args.csv, rows=rows)
-            print(
+            say(
                 f"{row['case']:>12} {1e3 * row['p_MPa']:6.1f} {row['dofs']:6d} {row['steps']:5d} "
                 f"{row['iterations_accepted']:5d} {row['iterations_all']:5d} {row['median']:4.1f} "
                 f"{row['max']:4d} {row['cuts']:4d} {row['status_changes']:6d} "
@@ -139,6 +155,10 @@ def main(argv: list[str] | None = None) -> None:
                 f"{row['outcome']}",
                 flush=True,
             )
+
+
+def _silent(*args: Any, **kwargs: Any) -> None:
+    """``print`` on the ranks other than 0."""
 
 
 def _setting(text: str) -> tuple[str, Any]:

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 
@@ -116,3 +117,20 @@ def test_consistent_formulation_compares_runs_at_the_same_checkpoints():
     assert ref["loading_dev"] == ref["unloading_dev"] == 0.0
     assert 0.0 < soft["loading_dev"] < 1e-2 and 0.0 < soft["unloading_dev"] < 1e-2
     assert soft["iterations_accepted"] <= soft["iterations_all"]
+
+
+@pytest.mark.mpi
+def test_deep_slip_on_two_ranks_stops_both_at_rank_0s_budget(tmp_path, mpi_env):
+    """``mpirun -n 2 benchmarks/deep_slip.py``: each case on both ranks, one report line per
+    case, one CSV; a spent budget ends the case on both ranks (no deadlock)."""
+    out = tmp_path / "rows.csv"
+    cmd = ["mpirun", "-n", "2", sys.executable, str(BENCHMARKS / "deep_slip.py")]
+    cmd += ["--cases", "n4-L20", "--no-yardstick", "--max-seconds", "0.5", "--csv", str(out)]
+    run = subprocess.run(
+        cmd, env=mpi_env, capture_output=True, text=True, timeout=300, cwd=BENCHMARKS.parent
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "ranks per case: 2" in run.stdout
+    assert run.stdout.count("budget at w = ") == 1
+    rows = list(csv.DictReader(open(out)))
+    assert [(r["case"], r["ranks"]) for r in rows] == [("n4-L20", "2")]
