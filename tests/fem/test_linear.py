@@ -70,19 +70,18 @@ SHARED = textwrap.dedent(
 )
 
 
+def _run(command: list[str], env: dict[str, str]) -> subprocess.CompletedProcess[str]:
+    """``command`` from the project's root; it must succeed."""
+    run = subprocess.run(command, env=env, capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert run.returncode == 0, run.stdout + run.stderr
+    return run
+
+
 @pytest.mark.mpi
 def test_two_ranks_share_the_lu_and_refuse_different_systems(tmp_path, mpi_env):
     script = tmp_path / "shared.py"
     script.write_text(SHARED.format(tests=str(Path(__file__).parent), out=str(tmp_path)))
-    run = subprocess.run(
-        ["mpirun", "-n", "2", sys.executable, str(script)],
-        env=mpi_env,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        cwd=ROOT,
-    )
-    assert run.returncode == 0, run.stdout + run.stderr
+    _run(["mpirun", "-n", "2", sys.executable, str(script)], mpi_env)
     assert (tmp_path / "diverged-0").exists() and (tmp_path / "diverged-1").exists()
 
 
@@ -101,24 +100,8 @@ def test_layerjam_solve_on_two_ranks_gives_the_one_process_curve(tmp_path, mpi_e
     case = ["--n-layers", "2", "--span", "20", "--overhang", "2", "--pressure", "0.0068"]
     case += ["--element-length", "2", "--w-max", "0.6"]
     solve = [sys.executable, "-m", "fem.cli", *case]
-    one = subprocess.run(
-        [*solve, "--out", str(tmp_path / "one")],
-        env=mpi_env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=ROOT,
-    )
-    assert one.returncode == 0, one.stdout + one.stderr
-    two = subprocess.run(
-        ["mpirun", "-n", "2", *solve, "--out", str(tmp_path / "two")],
-        env=mpi_env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        cwd=ROOT,
-    )
-    assert two.returncode == 0, two.stdout + two.stderr
+    _run([*solve, "--out", str(tmp_path / "one")], mpi_env)
+    two = _run(["mpirun", "-n", "2", *solve, "--out", str(tmp_path / "two")], mpi_env)
     assert two.stdout.count("Newton iterations") == 1  # rank 0 alone reports
     a, b = _curve(tmp_path / "one"), _curve(tmp_path / "two")
     assert a.shape == b.shape and a.shape[0] > 5
