@@ -182,7 +182,7 @@ def test_the_mpirun_line_on_stored_curves(tmp_path, mpi_env):
     """The README's `mpirun -n 2 ... verify --suite paper`, on the stored FE curves (no rank
     solves, so none starts PETSc through DOLFINx: rank 0's report used to hang in PETSc's
     collective initialisation)."""
-    (line,) = [c for c in INLINE if c.startswith("mpirun ")]
+    (line,) = [c for c in INLINE if c.startswith("mpirun ") and " verify " in c]
     (tmp_path / ".venv").symlink_to(Path(sys.executable).parents[1])
     argv = [*shlex.split(line), "--use-reference", "--out", "report"]
     env = {**mpi_env, "OPENBLAS_NUM_THREADS": "1"}
