@@ -34,6 +34,7 @@ class LinearSolver:
         # rows [lo, hi) of the system are this rank's share
         self.lo, self.hi = n * comm.rank // comm.size, n * (comm.rank + 1) // comm.size
         self._A: PETSc.Mat | None = None  # the shared matrix (several ranks)
+        self._rows = self._cols = np.empty(0, dtype=PETSc.IntType)  # its CSR pattern
         if comm.size == 1:
             self._x = PETSc.Vec().createSeq(n)
         else:
@@ -50,14 +51,17 @@ class LinearSolver:
         self._check_same(b.array)
         indptr, indices, values = A.getValuesCSR()
         lo, hi = self.lo, self.hi
-        rows = indptr[lo : hi + 1] - indptr[lo]
-        cols, vals = indices[indptr[lo] : indptr[hi]], values[indptr[lo] : indptr[hi]]
-        if self._A is None:
+        vals = values[indptr[lo] : indptr[hi]]
+        if self._A is None:  # this rank's rows, in the serial pattern (fixed from now on)
+            self._rows = indptr[lo : hi + 1] - indptr[lo]
+            self._cols = indices[indptr[lo] : indptr[hi]]
             self._A = PETSc.Mat().createAIJ(
-                ((hi - lo, self.n), (hi - lo, self.n)), csr=(rows, cols, vals), comm=self.comm
+                ((hi - lo, self.n), (hi - lo, self.n)),
+                csr=(self._rows, self._cols, vals),
+                comm=self.comm,
             )
         else:
-            self._A.setValuesCSR(rows, cols, vals)
+            self._A.setValuesCSR(self._rows, self._cols, vals)
         self._A.assemble()
         self._set_operator(self._A)
         self._b.array[:] = b.array[lo:hi]

@@ -81,7 +81,7 @@ class NewtonSettings:
     line_search: bool = True  # backtracking on |R|: the stick/slip switches need damping
     line_search_max_halvings: int = 8
     # MUMPS' scaling of each LU (its ICNTL(8)): 0 none, 77 MUMPS' automatic choice. None
-    # takes 18% off an iteration of the 20-layer cycle and moves no curve (docs/solver.md)
+    # takes 3-7% off an iteration of the 20-layer cycle and moves no curve (docs/solver.md)
     lu_scaling: int = 0
 
     def __post_init__(self) -> None:
