@@ -60,6 +60,12 @@ class Budget(Exception):
     """The case ran out of its time budget."""
 
 
+def budget_spent(comm: MPI.Comm, elapsed: float, max_seconds: float) -> bool:
+    """Rank 0's clock decides for every rank: theirs differ, and a case must stop on all of
+    them at the same step (a rank left alone would wait for the next shared LU forever)."""
+    return bool(comm.bcast(elapsed > max_seconds, root=0))
+
+
 def run(
     case: DeepSlipCase,
     settings: SolverSettings,
@@ -75,7 +81,7 @@ def run(
 
     def watch(step: Step) -> None:
         reached["w"] = max(reached["w"], step.w)
-        if comm.bcast(time.perf_counter() - t0 > max_seconds, root=0):
+        if budget_spent(comm, time.perf_counter() - t0, max_seconds):
             raise Budget
 
     path = LoadPath(stack, settings, progress=watch, lu_comm=comm)

@@ -134,3 +134,26 @@ def test_deep_slip_on_two_ranks_stops_both_at_rank_0s_budget(tmp_path, mpi_env):
     assert run.stdout.count("budget at w = ") == 1
     rows = list(csv.DictReader(open(out)))
     assert [(r["case"], r["ranks"]) for r in rows] == [("n4-L20", "2")]
+
+
+BUDGET = """
+import sys
+from mpi4py import MPI
+sys.path.insert(0, {benchmarks!r})
+from deep_slip import budget_spent
+
+comm = MPI.COMM_WORLD
+elapsed = 10.0 * comm.rank  # rank 1's clock is far ahead of rank 0's
+if budget_spent(comm, elapsed, 1.0):
+    open({out!r} + f"/spent-{{comm.rank}}", "w").close()
+"""
+
+
+@pytest.mark.mpi
+def test_the_budget_is_rank_0s_on_every_rank(tmp_path, mpi_env):
+    script = tmp_path / "budget.py"
+    script.write_text(BUDGET.format(benchmarks=str(BENCHMARKS), out=str(tmp_path)))
+    cmd = ["mpirun", "-n", "2", sys.executable, str(script)]
+    run = subprocess.run(cmd, env=mpi_env, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert not list(tmp_path.glob("spent-*"))  # rank 0's clock: not spent, on both ranks
