@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -29,7 +30,7 @@ from mpi4py import MPI
 from analytic import first_slip_deflection
 from analytic.specimen import Specimen, preset
 from fem.path import LoadPath, Step
-from fem.settings import ConvergenceError, SolverSettings
+from fem.settings import ConvergenceError, SettingsError, SolverSettings
 from meshes import Resolution, build_stack
 from verify.io import write_csv
 
@@ -132,7 +133,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-yardstick", action="store_true", help="skip the 68 kPa runs")
     parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     args = parser.parse_args(argv)
-    settings = SolverSettings.from_flat(**dict(_setting(s) for s in args.set))
+    try:
+        settings = SolverSettings.from_flat(**dict(_setting(s) for s in args.set))
+    except SettingsError as err:  # before any work: one line naming the setting
+        print(f"deep_slip.py: error: --set: {err}", file=sys.stderr)
+        raise SystemExit(2) from None
     comm = MPI.COMM_WORLD
     lead = comm.rank == 0
     say = print if lead else _silent

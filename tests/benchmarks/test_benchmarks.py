@@ -157,3 +157,15 @@ def test_the_budget_is_rank_0s_on_every_rank(tmp_path, mpi_env):
     run = subprocess.run(cmd, env=mpi_env, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stdout + run.stderr
     assert not list(tmp_path.glob("spent-*"))  # rank 0's clock: not spent, on both ranks
+
+
+def test_deep_slip_refuses_a_bad_setting_before_any_work(capsys):
+    bench = _load("deep_slip")
+    try:
+        bench.main(["--set", "lu_scaling=5"])
+    except SystemExit as stop:
+        assert stop.code == 2
+    else:
+        raise AssertionError("a bad --set must stop the benchmark")
+    out = capsys.readouterr()
+    assert out.out == "" and out.err.count("\n") == 1 and "lu_scaling" in out.err
