@@ -112,6 +112,7 @@ def run_record(result: FEResult) -> dict[str, Any]:
         "cuts": result.cuts.tolist(),
         "residual": result.residual.tolist(),
         "rule": list(map(str, result.rule)),
+        "load_change": [None if not np.isfinite(x) else float(x) for x in result.load_change],
         "residual_history": [list(h) for h in result.residual_history],
         "status_changes": [list(c) for c in result.status_changes],
     }

@@ -313,14 +313,21 @@ class LoadPath:
         counts every iteration. Not converged if a re-solve fails or ``max_augmentations`` do
         not suffice."""
         law = self.problem.law
-        rep = self.solver.solve(self.u if start is None else start, state, dofs, values, predictor)
+        rep = self.solver.solve(
+            self.u if start is None else start,
+            state,
+            dofs,
+            values,
+            predictor,
+            load_dof=self.boundary.driven,
+        )
         reports = [rep]
         while rep.converged and (updated := law.augment(rep.u, state)) is not None:
             if len(reports) > law.max_augmentations:
                 rep = replace(rep, converged=False)
                 break
             state = updated
-            rep = self.solver.solve(rep.u, state, dofs, values)
+            rep = self.solver.solve(rep.u, state, dofs, values, load_dof=self.boundary.driven)
             reports.append(rep)
         if len(reports) == 1:
             return rep, state
@@ -426,6 +433,7 @@ class LoadPath:
                 cuts=cuts,
                 residual=rep.residuals[-1],
                 rule=rep.rule,
+                load_change=rep.load_change,
                 residual_history=rep.residuals,
                 status_changes=rep.status_changes,
                 strain_energy=U_bulk,
@@ -478,6 +486,7 @@ class LoadPath:
             cuts=col("cuts", int),
             residual=col("residual"),
             rule=col("rule", object).astype(str),
+            load_change=col("load_change"),
             residual_history=tuple(r["residual_history"] for r in recs),
             status_changes=tuple(r["status_changes"] for r in recs),
             work=c * col("work"),

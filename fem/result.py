@@ -27,7 +27,9 @@ class FEResult:
     iterations: np.ndarray  # Newton iterations of the accepted attempt
     cuts: np.ndarray  # increment bisections before the step was accepted
     residual: np.ndarray  # |R_free| / force scale the step was accepted at
-    rule: np.ndarray  # what accepted it: "rtol" or "stalled" (``fem.solver.NewtonSolver.solve``)
+    rule: np.ndarray  # what accepted it: "rtol", "stalled" or "load" (``fem.solver``)
+    # |dF| / |F| over the accepted attempt's last iteration (nan: not evaluated)
+    load_change: np.ndarray
     # per step, the accepted attempt's relative residual after each iteration (the first
     # before any correction) and the pairs that changed stick/slip/open status per iteration;
     # with a law with multipliers, the step's solves one after the other (one per update)

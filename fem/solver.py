@@ -4,13 +4,15 @@ Prescribed dofs (Dirichlet conditions) are imposed in the linear systems: each i
 the correction that brings them the rest of the way to their targets, so the first iteration of
 a step is the linear predictor of the prescribed increment (the loaded node moves together with
 its neighbourhood instead of alone through a thin layer). Convergence: the residual on the free
-dofs below ``rtol`` times the force scale of the problem (vacuum forces and reactions), with all
-prescribed values reached. Each linear system is factorised by MUMPS (``fem.linear``: on one
-process, or shared by the ranks of a communicator). Measured alternatives: docs/solver.md.
+dofs below ``rtol`` times the force scale of the problem (vacuum forces and reactions), or the
+measured load settled under a full correction, with all prescribed values reached. Each linear
+system is factorised by MUMPS (``fem.linear``: on one process, or shared by the ranks of a
+communicator). Measured alternatives: docs/solver.md.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -56,6 +58,10 @@ class NewtonReport:
     status_changes: tuple[int, ...]
     u: np.ndarray = field(repr=False)
     R: np.ndarray = field(repr=False)  # residual at u (reactions at the prescribed dofs)
+    # |F_k - F_k-1| / |F_k| of the last iteration, F the driven dof's reaction (nan: not
+    # evaluated, i.e. no driven dof among the prescribed ones, a law with multipliers, or
+    # fewer than two corrections)
+    load_change: float = math.nan
 
 
 class NewtonSolver:
@@ -87,12 +93,16 @@ class NewtonSolver:
         bc_dofs: np.ndarray,
         bc_values: np.ndarray,
         predictor: Any | None = None,
+        load_dof: int | None = None,
     ) -> NewtonReport:
         """Solve R(u) = 0 with u[bc_dofs] = bc_values, starting from u0 (not modified).
 
         Accepted when the prescribed values are reached and either |R_free| <= rtol x scale
-        (rule "rtol") or, at the round-off floor of the stiff penalties, |R_free| <= 100 rtol x
-        scale with a correction below ``utol`` (rule "stalled").
+        (rule "rtol"), or, at the round-off floor of the stiff penalties, |R_free| <= 100 rtol x
+        scale with a correction below ``utol`` (rule "stalled"), or, with ``load_dof`` (the
+        driven dof, whose reaction is the measured load F) among the prescribed dofs, once a
+        full correction changed F by at most ``load_change`` x |F| with |R_free| <=
+        ``load_residual`` x |F| (rule "load"; not for a law with multipliers).
 
         ``predictor``: the law's state for the first iteration, which imposes the prescribed
         increment (``ContactLaw.predictor``: the elastic predictor); None: the tangent and
@@ -110,6 +120,16 @@ class NewtonSolver:
         changes: list[int] = []
         status: np.ndarray | None = None
         step_norm = np.inf
+        full_step = False  # the last correction was taken whole (no line-search cut)
+        # the load test needs the driven dof prescribed, and a law without multipliers
+        by_load = (
+            s.load_change > 0
+            and load_dof is not None
+            and law.max_augmentations == 0
+            and bool(np.any(bc_dofs == load_dof))
+        )
+        loads: list[float] = []
+        change_F = math.nan
         for it in range(s.max_iterations + 1):
             R, R_law = res_all.newton, res_all.law
             remaining = bc_values - u[bc_dofs]
@@ -117,12 +137,23 @@ class NewtonSolver:
             res = max(float(np.linalg.norm(R[free])), float(np.linalg.norm(R_law[free])))
             scale = max(self.scale, float(np.linalg.norm(R_law[bc_dofs])))
             history.append(res / scale)
-            done = res <= s.rtol * scale
-            # round-off floor of stiff penalties: a vanishing correction is convergence too
-            stalled = res <= 100 * s.rtol * scale and step_norm <= s.utol
-            if (done or stalled) and not np.any(remaining):
-                rule = "rtol" if done else "stalled"
-                return NewtonReport(True, it, tuple(history), rule, tuple(changes), u, R_law)
+            if by_load:
+                loads.append(float(R_law[load_dof]))
+                change_F = load_change(loads) if it >= 2 else math.nan
+            if not np.any(remaining):
+                done = res <= s.rtol * scale
+                # round-off floor of stiff penalties: a vanishing correction is convergence too
+                stalled = res <= 100 * s.rtol * scale and step_norm <= s.utol
+                settled = (
+                    full_step
+                    and change_F <= s.load_change
+                    and res <= s.load_residual * abs(loads[-1])
+                )
+                if done or stalled or settled:
+                    rule = "rtol" if done else ("stalled" if stalled else "load")
+                    return NewtonReport(
+                        True, it, tuple(history), rule, tuple(changes), u, R_law, change_F
+                    )
             if it == s.max_iterations or not np.isfinite(res):
                 break
             if _diverging(history, s.divergence_ratio):
@@ -144,7 +175,8 @@ class NewtonSolver:
                 state = law.advance_iterate(state, change, 1.0)
                 res_all = self._residuals(u, state)
             else:
-                u, state, res_all = self._line_search(u, state, change, res_all, dx, free)
+                u, state, res_all, alpha = self._line_search(u, state, change, res_all, dx, free)
+                full_step = alpha == 1.0
             step_norm = float(np.max(np.abs(u - u_old), initial=0.0))
             u[bc_dofs] = np.where(
                 np.abs(bc_values - u[bc_dofs]) <= 1e-14 * (1 + np.abs(bc_values)),
@@ -152,7 +184,9 @@ class NewtonSolver:
                 u[bc_dofs],
             )
         R_law = res_all.law
-        return NewtonReport(False, len(history) - 1, tuple(history), "", tuple(changes), u, R_law)
+        return NewtonReport(
+            False, len(history) - 1, tuple(history), "", tuple(changes), u, R_law, change_F
+        )
 
     def _direction(
         self,
@@ -183,7 +217,7 @@ class NewtonSolver:
         res: Residuals,
         dx: np.ndarray,
         free: np.ndarray,
-    ) -> tuple[np.ndarray, Any, Residuals]:
+    ) -> tuple[np.ndarray, Any, Residuals, float]:
         """Backtracking on the residual's merit: the first step length giving a sufficient
         decrease (``Residuals.merit``: |R_free|, or with local iterates the norm of their
         equilibrium and local equations).
@@ -203,15 +237,21 @@ class NewtonSolver:
             trial = self._residuals(ut, st)
             rt = trial.merit(free)
             if not s.line_search or rt <= (1.0 - 1e-4 * alpha) * r0:
-                return ut, st, trial
+                return ut, st, trial, alpha
             if best is None or rt < best[0]:
-                best = (rt, ut, st, trial)
+                best = (rt, ut, st, trial, alpha)
             alpha *= 0.5
         if best is not None and best[0] < r0:
-            return best[1], best[2], best[3]
+            return best[1], best[2], best[3], best[4]
         ut = u + dx  # no decrease along dx: take the full step rather than stall
         st = law.advance_iterate(state, change, 1.0)
-        return ut, st, self._residuals(ut, st)
+        return ut, st, self._residuals(ut, st), 1.0
+
+
+def load_change(loads: list[float]) -> float:
+    """|F_k - F_k-1| / |F_k| of the last two loads (inf at F_k = 0)."""
+    F, before = loads[-1], loads[-2]
+    return abs(F - before) / abs(F) if F != 0.0 else math.inf
 
 
 def _diverging(history: list[float], ratio: float) -> bool:

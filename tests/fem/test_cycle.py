@@ -7,7 +7,7 @@ import pytest
 
 from analytic.specimen import Specimen
 from fem.path import solve_cycle
-from fem.settings import ConvergenceError, SolverSettings
+from fem.settings import ConvergenceError, NewtonSettings, SolverSettings
 from meshes import Resolution, build_stack
 
 
@@ -161,6 +161,7 @@ def test_the_branch_tests_constant_changes_the_iterates_not_the_solution(stack4)
         onset_resolution=0.0,
         curve_tolerance=0.0,
         predictor="tangent",
+        load_change=0.0,  # Newton to rtol: the claim is about the solution
     )
     runs = {
         rho: solve_cycle(
@@ -186,7 +187,11 @@ def test_the_slip_rate_predictor_changes_the_iterations_not_the_solution(stack4)
     fewer Newton iterations: it holds the slipped stack's slip at its rate, where the tangent
     leaves its rotation about the support free (docs/solver.md)."""
     fixed = dict(
-        initial_increment=0.025, max_increment=0.025, onset_resolution=0.0, curve_tolerance=0.0
+        initial_increment=0.025,
+        max_increment=0.025,
+        onset_resolution=0.0,
+        curve_tolerance=0.0,
+        load_change=0.0,  # Newton to rtol: the claim is about the solution
     )
     runs = {
         p: solve_cycle(stack4, SolverSettings.from_flat(predictor=p, **fixed), 1.5, unload=False)
@@ -205,7 +210,11 @@ def test_the_front_hold_changes_the_iterations_not_the_solution(stack4):
     """The path hands ``front_stiffness`` to the predictor: with the front hold (default) and
     without it (0) the same fixed increments reach the same states in other iteration counts."""
     fixed = dict(
-        initial_increment=0.025, max_increment=0.025, onset_resolution=0.0, curve_tolerance=0.0
+        initial_increment=0.025,
+        max_increment=0.025,
+        onset_resolution=0.0,
+        curve_tolerance=0.0,
+        load_change=0.0,  # Newton to rtol: the claim is about the solution
     )
     runs = {
         c: solve_cycle(
@@ -220,6 +229,36 @@ def test_the_front_hold_changes_the_iterations_not_the_solution(stack4):
     np.testing.assert_allclose(b.dissipation, a.dissipation, rtol=0, atol=1e-6 * a.work.max())
     print("iterations without / with the front hold:", a.iterations.sum(), b.iterations.sum())
     assert not np.array_equal(a.iterations, b.iterations)
+
+
+def test_the_load_test_stops_newton_once_the_load_has_settled(stack4):
+    """Past full slip in fixed increments, accepting once a full correction moves F by <= 1e-3
+    of F (the default ``load_change``) gives the states Newton reaches at rtol within a share
+    of F_max of that order, in fewer iterations; each such step records its last change."""
+    fixed = dict(
+        initial_increment=0.025, max_increment=0.025, onset_resolution=0.0, curve_tolerance=0.0
+    )
+    runs = {
+        c: solve_cycle(stack4, SolverSettings.from_flat(load_change=c, **fixed), 1.5)
+        for c in (0.0, NewtonSettings().load_change)
+    }
+    tight, settled = runs[0.0], runs[NewtonSettings().load_change]
+    assert set(tight.rule) <= {"rtol", "stalled"}
+    by_load = settled.rule == "load"
+    assert by_load.sum() > settled.n_steps // 2
+    assert np.all(settled.load_change[by_load] <= NewtonSettings().load_change)
+    loading = tight.phase == "load"
+    assert settled.cuts.sum() == tight.cuts.sum() == 0
+    np.testing.assert_array_equal(settled.w[loading], tight.w[loading])
+    dF = np.abs(settled.F[loading] - tight.F[loading]).max() / tight.F.max()
+    d_diss = abs(settled.dissipation[-1] / tight.dissipation[-1] - 1)
+    print(
+        f"load test: F within {dF:.2e} of F_max, dissipation {d_diss:.2e}, iterations "
+        f"{settled.iterations.sum()} against {tight.iterations.sum()}"
+    )
+    assert dF <= 1e-3
+    assert d_diss <= 1e-3
+    assert settled.iterations.sum() < 0.9 * tight.iterations.sum()
 
 
 def test_curve_resolution_increment_bounds_the_chords_miss():

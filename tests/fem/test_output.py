@@ -4,6 +4,7 @@ import argparse
 import csv
 import gzip
 import json
+import math
 import os
 from pathlib import Path
 
@@ -65,17 +66,23 @@ def test_curve_csv(run_dir):
 
 
 def test_every_step_records_the_residual_and_the_rule_that_accepted_it(run_dir):
-    """Accepted at |R| <= rtol ("rtol") or, with a vanishing correction, 100 rtol ("stalled")."""
+    """Accepted at |R| <= rtol ("rtol"), with a vanishing correction at 100 rtol ("stalled"),
+    or once a full correction changed the load by <= ``load_change`` of it ("load")."""
     from fem.settings import NewtonSettings
 
-    rtol = NewtonSettings().rtol
+    s = NewtonSettings()
     rows = list(csv.DictReader(open(run_dir / "curve.csv")))
-    limit = {"rtol": rtol, "stalled": 100 * rtol}
+    limit = {"rtol": s.rtol, "stalled": 100 * s.rtol, "load": math.inf}
     for r in rows:
         assert r["rule"] in limit, r
         assert 0.0 <= float(r["residual"]) <= limit[r["rule"]], r
     steps = json.load(open(run_dir / "run.json"))["steps"]
     assert steps["rule"] == [r["rule"] for r in rows]
+    assert "load" in steps["rule"]
+    for rule, change in zip(steps["rule"], steps["load_change"], strict=True):
+        if rule == "load":
+            assert 0.0 <= change <= s.load_change
+    assert steps["load_change"][0] is None  # the vacuum step: the load point is free
     assert steps["residual"] == [float(r["residual"]) for r in rows]
     # the history of the accepted attempt: one residual per iteration and the one before
     # them, ending at the accepted one; one status count per Jacobian after the first

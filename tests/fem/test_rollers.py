@@ -121,7 +121,9 @@ def test_single_layer_on_rollers_is_the_beam_with_the_support_at_the_contact_poi
     spec = Specimen(n_layers=1, thickness=H, span=L, overhang=10.0, pressure=0.0068)
     stack = build_stack(spec, Resolution(element_length=1.0, refined_length=0.05))
     config = RollerBending(spec, radius=R)
-    path = LoadPath(stack, SolverSettings.from_flat(onset_resolution=0.0), configuration=config)
+    # Newton to rtol (load_change 0): the reaction balance below holds to its residual
+    settings = SolverSettings.from_flat(onset_resolution=0.0, load_change=0.0)
+    path = LoadPath(stack, settings, configuration=config)
     path.pressurise()
     EI = spec.plane_strain_modulus * spec.width * H**3 / 12
     for w in (0.5, 1.0):

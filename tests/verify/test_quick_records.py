@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -21,13 +22,18 @@ def quick_run(request, tmp_path_factory):
 
 
 def test_every_step_was_accepted_within_the_documented_tolerance(quick_run):
-    """``rtol``: |R_free| <= rtol x scale; ``stalled``: <= 100 rtol with a vanishing correction
+    """``rtol``: |R_free| <= rtol x scale; ``stalled``: <= 100 rtol with a vanishing correction;
+    ``load``: the last full correction changed F by <= ``load_change`` x |F|
     (``fem.solver.NewtonSolver.solve``, README "What is checked")."""
     case, run = quick_run
-    rtol = case.settings.newton.rtol
-    limit = {"rtol": rtol, "stalled": 100 * rtol}
+    newton = case.settings.newton
+    limit = {"rtol": newton.rtol, "stalled": 100 * newton.rtol, "load": math.inf}
     steps = run["steps"]
     assert len(steps["rule"]) == len(steps["residual"]) == steps["n"] > 3
-    for i, (rule, residual) in enumerate(zip(steps["rule"], steps["residual"], strict=True)):
+    assert len(steps["load_change"]) == steps["n"]
+    rows = zip(steps["rule"], steps["residual"], steps["load_change"], strict=True)
+    for i, (rule, residual, change) in enumerate(rows):
         assert rule in limit, (case.name, i, rule)
         assert 0.0 <= residual <= limit[rule], (case.name, i, rule, residual)
+        if rule == "load":
+            assert 0.0 <= change <= newton.load_change, (case.name, i, change)
