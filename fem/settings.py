@@ -83,10 +83,11 @@ class NewtonSettings:
     # MUMPS' scaling of each LU (its ICNTL(8)): 0 none, 77 MUMPS' automatic choice. None
     # takes 3-7% off an iteration of the 20-layer cycle and moves no curve (docs/solver.md)
     lu_scaling: int = 0
-    # also accepted once a full Newton step changes the load F by at most ``load_change`` x |F|
-    # with |R_free| <= ``load_residual`` x |F| (0: off): the last iterations of a hard step
-    # advance a stick/slip front that no longer moves F (20-layer cycle 540 -> 361 iterations,
-    # F_max within 1.2e-6); not for laws with multipliers, whose Uzawa loop needs Newton tight
+    # also accepted once a Newton correction (scaled to the share the line search took) changes
+    # the load F by at most ``load_change`` x |F| with |R_free| <= ``load_residual`` x |F|
+    # (0: off): the last iterations of a hard step advance a stick/slip front that no longer
+    # moves F (20-layer cycle 540 -> 361 iterations, F_max within 1.2e-6); not for laws with
+    # multipliers, whose Uzawa loop needs Newton tight
     load_change: float = 1.0e-3
     load_residual: float = 0.1
 

@@ -5,7 +5,7 @@ the correction that brings them the rest of the way to their targets, so the fir
 a step is the linear predictor of the prescribed increment (the loaded node moves together with
 its neighbourhood instead of alone through a thin layer). Convergence: the residual on the free
 dofs below ``rtol`` times the force scale of the problem (vacuum forces and reactions), or the
-measured load settled under a full correction, with all prescribed values reached. Each linear
+measured load settled under a Newton correction, with all prescribed values reached. Each linear
 system is factorised by MUMPS (``fem.linear``: on one process, or shared by the ranks of a
 communicator). Measured alternatives: docs/solver.md.
 """
@@ -101,8 +101,10 @@ class NewtonSolver:
         (rule "rtol"), or, at the round-off floor of the stiff penalties, |R_free| <= 100 rtol x
         scale with a correction below ``utol`` (rule "stalled"), or, with ``load_dof`` (the
         driven dof, whose reaction is the measured load F) among the prescribed dofs, once a
-        full correction changed F by at most ``load_change`` x |F| with |R_free| <=
-        ``load_residual`` x |F| (rule "load"; not for a law with multipliers).
+        correction of which the line search took the share a changed F by at most a x
+        ``load_change`` x |F| (the whole correction's change, linearised, by at most
+        ``load_change`` x |F|) with |R_free| <= ``load_residual`` x |F| (rule "load"; not for
+        a law with multipliers).
 
         ``predictor``: the law's state for the first iteration, which imposes the prescribed
         increment (``ContactLaw.predictor``: the elastic predictor); None: the tangent and
@@ -120,7 +122,7 @@ class NewtonSolver:
         changes: list[int] = []
         status: np.ndarray | None = None
         step_norm = np.inf
-        full_step = False  # the last correction was taken whole (no line-search cut)
+        alpha = 0.0  # the share of the last correction taken (line search)
         # the load test needs the driven dof prescribed, and a law without multipliers
         by_load = (
             s.load_change > 0
@@ -145,8 +147,8 @@ class NewtonSolver:
                 # round-off floor of stiff penalties: a vanishing correction is convergence too
                 stalled = res <= 100 * s.rtol * scale and step_norm <= s.utol
                 settled = (
-                    full_step
-                    and change_F <= s.load_change
+                    alpha > 0.0
+                    and change_F <= s.load_change * alpha
                     and res <= s.load_residual * abs(loads[-1])
                 )
                 if done or stalled or settled:
@@ -176,7 +178,6 @@ class NewtonSolver:
                 res_all = self._residuals(u, state)
             else:
                 u, state, res_all, alpha = self._line_search(u, state, change, res_all, dx, free)
-                full_step = alpha == 1.0
             step_norm = float(np.max(np.abs(u - u_old), initial=0.0))
             u[bc_dofs] = np.where(
                 np.abs(bc_values - u[bc_dofs]) <= 1e-14 * (1 + np.abs(bc_values)),
