@@ -232,7 +232,7 @@ def test_the_front_hold_changes_the_iterations_not_the_solution(stack4):
 
 
 def test_the_load_test_stops_newton_once_the_load_has_settled(stack4):
-    """Past full slip in fixed increments, accepting once a full correction moves F by <= 1e-3
+    """Past full slip in fixed increments, accepting once a correction moves F by <= 1e-3
     of F (the default ``load_change``) gives the states Newton reaches at rtol within a share
     of F_max of that order, in fewer iterations; each such step records its last change."""
     fixed = dict(

@@ -67,7 +67,7 @@ def test_curve_csv(run_dir):
 
 def test_every_step_records_the_residual_and_the_rule_that_accepted_it(run_dir):
     """Accepted at |R| <= rtol ("rtol"), with a vanishing correction at 100 rtol ("stalled"),
-    or once a full correction changed the load by <= ``load_change`` of it ("load")."""
+    or once a correction changed the load by <= ``load_change`` of it ("load")."""
     from fem.settings import NewtonSettings
 
     s = NewtonSettings()

@@ -23,7 +23,7 @@ def quick_run(request, tmp_path_factory):
 
 def test_every_step_was_accepted_within_the_documented_tolerance(quick_run):
     """``rtol``: |R_free| <= rtol x scale; ``stalled``: <= 100 rtol with a vanishing correction;
-    ``load``: the last full correction changed F by <= ``load_change`` x |F|
+    ``load``: the last correction changed F by <= ``load_change`` x |F|
     (``fem.solver.NewtonSolver.solve``, README "What is checked")."""
     case, run = quick_run
     newton = case.settings.newton
