@@ -24,6 +24,7 @@ import numpy as np
 from verify.compare import FECurve
 from verify.fe_store import RECORD, load_fe
 from verify.io import write_csv
+from verify.strategies import Tolerance
 
 
 def fe_results(folder: Path) -> dict[str, Path]:
@@ -66,8 +67,10 @@ def agreement(name: str, ref: FECurve, cand: FECurve) -> dict[str, Any]:
         / f_max,
         "unloading_dev": branch_deviation(ref, cand, True),
         "F_wmax_rel": (cand.load_at(w_max) - ref.load_at(w_max)) / f_max,
+        # a loop within what two curves agreeing to the force tolerance can differ by is no
+        # loop to compare (the lossless 8-layer stack: 8e-4 N mm, 6e-5 of F_max w_max)
         "loop_energy_rel": cand.loop_area() / ref.loop_area() - 1.0
-        if ref.loop_area() > 1e-6 * f_max * w_max
+        if ref.loop_area() > Tolerance().force * f_max * w_max
         else float("nan"),
         "ref_steps": meta(ref, "steps"),
         "cand_steps": meta(cand, "steps"),

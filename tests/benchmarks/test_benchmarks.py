@@ -169,3 +169,22 @@ def test_deep_slip_refuses_a_bad_setting_before_any_work(capsys):
         raise AssertionError("a bad --set must stop the benchmark")
     out = capsys.readouterr()
     assert out.out == "" and out.err.count("\n") == 1 and "lu_scaling" in out.err
+
+
+def test_strategy_agreement_compares_loop_energies_only_of_real_loops():
+    """A loop within what two curves agreeing to the force tolerance can differ by (a
+    lossless stack's round-off loop) gives no relative loop energy; a real loop does."""
+    bench = _load("strategy_agreement")
+    from verify.compare import FECurve
+
+    w = np.array([0.0, 1.0, 2.0, 1.0, 0.0])
+    unloading = np.array([False, False, False, True, True])
+
+    def curve(back: float) -> FECurve:  # the unloading branch lowered by ``back`` N
+        force = np.array([0.0, 1.0, 2.0, 1.0 - back, 0.0])
+        return FECurve(w, force, unloading)
+
+    tiny = bench.agreement("lossless", curve(1e-4), curve(0.0))
+    assert np.isnan(tiny["loop_energy_rel"])
+    real = bench.agreement("slipping", curve(0.5), curve(0.25))
+    assert real["loop_energy_rel"] == pytest.approx(-0.5)
