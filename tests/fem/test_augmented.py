@@ -137,8 +137,16 @@ def test_the_augmented_curve_does_not_depend_on_the_penalties(stack3):
     soft = dict(k_normal=1e5, k_tangent=3e3)
     al, path = _loading(stack3, law="augmented_lagrange")
     al_soft, _ = _loading(stack3, law="augmented_lagrange", **soft)
-    pen, _ = _loading(stack3, law="penalty")
+    pen, pen_path = _loading(stack3, law="penalty")
     pen_soft, _ = _loading(stack3, law="penalty", **soft)
+    # the Uzawa loop's solves are converged to rtol; the load test is the penalty law's only
+    assert {r["rule"] for r in path.records} <= {"rtol", "stalled"}
+    assert "load" in {r["rule"] for r in pen_path.records}
+    for p, tested in ((path, False), (pen_path, True)):  # one solve past the last step
+        B = p.boundary
+        rep = p.solver.solve(p.u, p.state, B.all(), B.values(p.u_load0 - 0.85), load_dof=B.driven)
+        assert rep.converged and rep.iterations >= 2
+        assert np.isfinite(rep.load_change) == tested  # the load test not even evaluated
     F_max = np.abs(al).max()
     d_al = np.abs(al - al_soft).max() / F_max
     d_pen = np.abs(pen - pen_soft).max() / F_max
