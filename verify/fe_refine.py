@@ -6,8 +6,9 @@ statistical interval covers. ``refine_friction`` removes it: a Gauss-Newton iter
 whose residual is the FE curve (``fem.path.solve_cycle`` with the specimen's friction
 overridden, one mesh for all solves) minus the measured one at the measured points, with the
 Jacobian from the secant of the last two solves; it starts at the analytic estimate and at
-``rel_step`` above it and stops when the step is below ``tolerance`` x mu. The interval is the
-Jacobian-based one of ``analytic.identify`` on the last Jacobian. Units: mm, N, MPa.
+``rel_step`` above it and stops when the step is below ``tolerance`` x mu, the estimate being
+the last solve's mu plus that step. The interval is the Jacobian-based one of
+``analytic.identify`` on the last Jacobian. Units: mm, N, MPa.
 """
 
 from __future__ import annotations
@@ -31,8 +32,9 @@ class RefinementError(ValueError):
 
 @dataclass(frozen=True)
 class FERefinement:
-    """mu from the FE model: estimate, standard error, interval at ``level``, the residual's
-    RMS [N] at the estimate, the points fitted, and (mu, RMS) of every FE solve."""
+    """mu from the FE model: estimate (the last Gauss-Newton step applied), standard error,
+    interval at ``level``, the residual's RMS [N] at the last FE solve, the points fitted, and
+    (mu, RMS) of every FE solve."""
 
     estimate: float
     std_error: float
@@ -135,10 +137,11 @@ def refine_friction(
     s2 = float(r_b @ r_b) / dof
     se = math.sqrt(s2 / float(jac @ jac))
     t = float(stats.t.ppf(0.5 + 0.5 * level, dof))
+    mu_hat = mu_b + step  # the last linearisation's minimiser (the step is below tolerance)
     return FERefinement(
-        estimate=mu_b,
+        estimate=mu_hat,
         std_error=se,
-        interval=(mu_b - t * se, mu_b + t * se),
+        interval=(mu_hat - t * se, mu_hat + t * se),
         level=level,
         rms_residual=math.sqrt(float(r_b @ r_b) / w.size),
         n_points=int(w.size),
