@@ -56,6 +56,10 @@ def test_fe_refinement_recovers_the_friction_the_analytic_fit_misses():
     assert refined.rms_residual == pytest.approx(0.001, rel=0.3)  # the noise is what is left
     assert 3 <= len(refined.history) <= 5 and len(lines) == len(refined.history)
     assert refined.history[-1][1] < refined.history[0][1] / 4
+    # the estimate is the last solve's mu plus the final Gauss-Newton step (below 1e-3 mu)
+    last_mu = refined.history[-1][0]
+    assert refined.estimate != last_mu
+    assert abs(refined.estimate - last_mu) <= 1e-3 * last_mu
 
 
 def test_compare_refine_fe_writes_the_fe_row(tmp_path, capsys):
