@@ -130,7 +130,7 @@ class NewtonSolver:
             and law.max_augmentations == 0
             and bool(np.any(bc_dofs == load_dof))
         )
-        loads: list[float] = []
+        F_last = math.nan  # the driven dof's reaction at the last iterate
         change_F = math.nan
         for it in range(s.max_iterations + 1):
             R, R_law = res_all.newton, res_all.law
@@ -140,16 +140,18 @@ class NewtonSolver:
             scale = max(self.scale, float(np.linalg.norm(R_law[bc_dofs])))
             history.append(res / scale)
             if by_load:
-                loads.append(float(R_law[load_dof]))
-                change_F = load_change(loads) if it >= 2 else math.nan
+                F = float(R_law[load_dof])
+                change_F = _relative_change(F, F_last) if it >= 2 else math.nan
+                F_last = F
             if not np.any(remaining):
                 done = res <= s.rtol * scale
                 # round-off floor of stiff penalties: a vanishing correction is convergence too
                 stalled = res <= 100 * s.rtol * scale and step_norm <= s.utol
                 settled = (
-                    alpha > 0.0
+                    by_load
+                    and alpha > 0.0
                     and change_F <= s.load_change * alpha
-                    and res <= s.load_residual * abs(loads[-1])
+                    and res <= s.load_residual * abs(F_last)
                 )
                 if done or stalled or settled:
                     rule = "rtol" if done else ("stalled" if stalled else "load")
@@ -249,9 +251,8 @@ class NewtonSolver:
         return ut, st, self._residuals(ut, st), 1.0
 
 
-def load_change(loads: list[float]) -> float:
-    """|F_k - F_k-1| / |F_k| of the last two loads (inf at F_k = 0)."""
-    F, before = loads[-1], loads[-2]
+def _relative_change(F: float, before: float) -> float:
+    """|F - before| / |F| (inf at F = 0)."""
     return abs(F - before) / abs(F) if F != 0.0 else math.inf
 
 
