@@ -139,7 +139,9 @@ class LoadPath:
                     self.onset_refinements += 1
                     continue
                 if rep.converged:
-                    needed = self._missing_chord(rep, w_try, dw)
+                    needed = self._missing_chord(
+                        rep, w_try, dw, reversal=direction != self._direction
+                    )
                     if needed is None:
                         break
                     self.increment = retake_increment(dw, needed, s)  # re-take shorter
@@ -213,37 +215,54 @@ class LoadPath:
         )
 
     # --- internals -----------------------------------------------------------------------
-    def _missing_chord(self, rep: NewtonReport, w: float, dw: float) -> float | None:
-        """The increment the curve asks for (``curve_resolution_increment`` through the two
-        last points and this converged attempt) if the attempt is longer than it and than
-        ``onset_resolution``: then it is re-taken; None if its chord resolves the curve."""
+    def _missing_chord(
+        self, rep: NewtonReport, w: float, dw: float, reversal: bool = False
+    ) -> float | None:
+        """The increment the curve asks for if the attempt is longer than it and than
+        ``onset_resolution`` (then it is re-taken); None if its chord resolves the curve.
+
+        Through the two last points of the attempt's branch and the attempt
+        (``curve_resolution_increment``); a reversal's point begins the new branch. The first
+        step after a reversal has no second point: its chord misses the curve by at most its
+        load's departure from the elastic predictor's (``elastic_departure_increment``)."""
         s = self.settings
         recs = self.records
         if s.curve_tolerance <= 0 or dw <= s.onset_resolution or self._resume is not None:
             return None
-        if len(recs) < 3 or recs[-2]["phase"] != recs[-1]["phase"]:
+        F = self._load(rep.u, rep.R, w)
+        if reversal:
+            if math.isnan(rep.predicted_load) or self.problem.nose is not None:
+                return None
+            F_elastic = -self.scale * rep.predicted_load
+            needed = elastic_departure_increment(dw, F, F_elastic, self._curve_error(F))
+        elif len(recs) < 3:  # (the vacuum's point is no point of the loading branch)
             return None
-        needed = self._curve_increment(recs[-2:], (w, self._load(rep.u, rep.R, w)))
+        else:
+            needed = self._curve_increment(recs[-2:], (w, F))
         return needed if dw > needed else None
 
     def _resolved_increment(self) -> float:
         """The longest next increment that keeps the curve resolved (``curve_tolerance``)."""
         s = self.settings
         recs = self.records
-        if s.curve_tolerance <= 0 or len(recs) < 4 or recs[-3]["phase"] != recs[-1]["phase"]:
-            return math.inf
+        if s.curve_tolerance <= 0 or len(recs) < 4 or recs[-2]["phase"] != recs[-1]["phase"]:
+            return math.inf  # (recs[-3] may be the reversal the branch starts from)
         last = (recs[-1]["w"], recs[-1]["F"])
         return max(self._curve_increment(recs[-3:-1], last), s.min_increment)
 
     def _curve_increment(self, before: list[dict[str, Any]], last: tuple[float, float]) -> float:
         """``curve_resolution_increment`` through two recorded points and ``last`` (w, F), for
         an error of ``curve_tolerance`` x the largest |F| so far."""
-        F_scale = max(max(abs(r["F"]) for r in self.records), abs(last[1]))
         return curve_resolution_increment(
             [before[0]["w"], before[1]["w"], last[0]],
             [before[0]["F"], before[1]["F"], last[1]],
-            self.settings.curve_tolerance * F_scale,
+            self._curve_error(last[1]),
         )
+
+    def _curve_error(self, F: float) -> float:
+        """The error a chord may have: ``curve_tolerance`` x the largest |F| so far (and F)."""
+        F_scale = max(max(abs(r["F"]) for r in self.records), abs(F))
+        return self.settings.curve_tolerance * F_scale
 
     def _passes_onset(self, rep: NewtonReport, dw: float) -> bool:
         """This attempt is longer than ``onset_resolution`` and contains the first slip."""
@@ -543,6 +562,15 @@ def curve_resolution_increment(w: Sequence[float], F: Sequence[float], error: fl
     if curvature == 0.0:
         return math.inf
     return math.sqrt(8.0 * error / curvature)
+
+
+def elastic_departure_increment(dw: float, F: float, F_elastic: float, error: float) -> float:
+    """The increment at which the first step after a reversal departs from its elastic
+    predictor's load ``F_elastic`` by ``error``, the departure growing linearly in the step
+    (past the knee of the new branch; a chord from the reversal misses a bilinear curve by at
+    most the departure at the chord's end). Infinite when it departs by no more."""
+    departure = abs(F - F_elastic)
+    return math.inf if departure <= error else dw * error / departure
 
 
 def retake_increment(dw: float, needed: float, settings: PathSettings) -> float:

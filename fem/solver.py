@@ -62,6 +62,9 @@ class NewtonReport:
     # evaluated, i.e. no driven dof among the prescribed ones, a law with multipliers, or
     # fewer than two corrections)
     load_change: float = math.nan
+    # the driven dof's reaction after the predictor iteration: the linear prediction of the
+    # prescribed increment (nan: no predictor, or no driven dof among the prescribed ones)
+    predicted_load: float = math.nan
 
 
 class NewtonSolver:
@@ -123,15 +126,12 @@ class NewtonSolver:
         status: np.ndarray | None = None
         step_norm = np.inf
         alpha = 0.0  # the share of the last correction taken (line search)
+        driven = load_dof is not None and bool(np.any(bc_dofs == load_dof))
         # the load test needs the driven dof prescribed, and a law without multipliers
-        by_load = (
-            s.load_change > 0
-            and load_dof is not None
-            and law.max_augmentations == 0
-            and bool(np.any(bc_dofs == load_dof))
-        )
+        by_load = s.load_change > 0 and law.max_augmentations == 0 and driven
         F_last = math.nan  # the driven dof's reaction at the last iterate
         change_F = math.nan
+        F_predicted = math.nan
         for it in range(s.max_iterations + 1):
             R, R_law = res_all.newton, res_all.law
             remaining = bc_values - u[bc_dofs]
@@ -139,6 +139,8 @@ class NewtonSolver:
             res = max(float(np.linalg.norm(R[free])), float(np.linalg.norm(R_law[free])))
             scale = max(self.scale, float(np.linalg.norm(R_law[bc_dofs])))
             history.append(res / scale)
+            if it == 1 and predictor is not None and driven:
+                F_predicted = float(R_law[load_dof])
             if by_load:
                 F = float(R_law[load_dof])
                 change_F = _relative_change(F, F_last) if it >= 2 else math.nan
@@ -156,7 +158,15 @@ class NewtonSolver:
                 if done or stalled or settled:
                     rule = "rtol" if done else ("stalled" if stalled else "load")
                     return NewtonReport(
-                        True, it, tuple(history), rule, tuple(changes), u, R_law, change_F
+                        True,
+                        it,
+                        tuple(history),
+                        rule,
+                        tuple(changes),
+                        u,
+                        R_law,
+                        change_F,
+                        F_predicted,
                     )
             if it == s.max_iterations or not np.isfinite(res):
                 break
@@ -188,7 +198,15 @@ class NewtonSolver:
             )
         R_law = res_all.law
         return NewtonReport(
-            False, len(history) - 1, tuple(history), "", tuple(changes), u, R_law, change_F
+            False,
+            len(history) - 1,
+            tuple(history),
+            "",
+            tuple(changes),
+            u,
+            R_law,
+            change_F,
+            F_predicted,
         )
 
     def _direction(

@@ -290,6 +290,50 @@ def test_the_curve_is_resolved_at_the_slip_knee(cycle4):
         assert curvature * (w[k + 1] - w[k]) ** 2 / 8 <= 4 * tol, (w[k], w[k + 1])
 
 
+def test_the_unloading_branch_is_resolved_from_the_reversal():
+    """The unloading branch begins at the reversal: no chord of it, the first two included,
+    misses the three-point parabola of its neighbours by more than curve_tolerance x F_max
+    (the deep-slip 4-layer case, whose first unloading step mirrored the last loading one and
+    went unchecked: 47x)."""
+    stack = build_stack(
+        Specimen(n_layers=4, span=20.0, overhang=4.0, pressure=0.0068),
+        Resolution(element_length=0.5),
+    )
+    r = solve_cycle(stack, SolverSettings(), 1.0)
+    first = int(np.flatnonzero(r.phase == "unload")[0])
+    w, F = r.w[first - 1 :], r.F[first - 1 :]  # from the reversal
+    tol = SolverSettings().path.curve_tolerance * np.abs(r.F).max()
+    for k in range(1, w.size - 1):
+        s1 = (F[k] - F[k - 1]) / (w[k] - w[k - 1])
+        s2 = (F[k + 1] - F[k]) / (w[k + 1] - w[k])
+        curvature = abs(2 * (s2 - s1) / (w[k + 1] - w[k - 1]))
+        for h in (w[k] - w[k - 1], w[k + 1] - w[k]):
+            assert curvature * h**2 / 8 <= 4 * tol, (w[k - 1], w[k], w[k + 1])
+
+
+def test_the_first_step_after_a_reversal_is_retaken_where_it_leaves_the_elastic_line():
+    """A chord from the reversal misses a bilinear branch by at most its end's departure from
+    the elastic line; the step is re-taken where that departure is the allowed error."""
+    from fem.path import elastic_departure_increment
+
+    def branch(dw: float) -> float:  # elastic slope 10 down to the knee at 0.02, then 2
+        return 1.0 - 10 * min(dw, 0.02) - 2 * max(dw - 0.02, 0.0)
+
+    error = 1e-3
+    assert elastic_departure_increment(0.01, branch(0.01), 1.0 - 10 * 0.01, error) == np.inf
+    dw = 0.1
+    departure = abs(branch(dw) - (1.0 - 10 * dw))
+    needed = elastic_departure_increment(dw, branch(dw), 1.0 - 10 * dw, error)
+    assert needed == pytest.approx(dw * error / departure)
+    x = np.linspace(0.0, dw, 1001)
+    chord = 1.0 + (branch(dw) - 1.0) * x / dw
+    miss = np.max(np.abs(chord - np.array([branch(v) for v in x])))
+    assert miss <= departure
+    x = np.linspace(0.0, needed, 1001)  # the re-taken chord: within the error
+    chord = 1.0 + (branch(needed) - 1.0) * x / needed
+    assert np.max(np.abs(chord - np.array([branch(v) for v in x]))) <= error
+
+
 def test_the_merit_weighs_equilibrium_and_local_equations():
     from fem.problem import Residuals
 
