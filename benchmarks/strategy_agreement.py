@@ -38,12 +38,12 @@ def fe_results(folder: Path) -> dict[str, Path]:
 
 
 def branch_deviation(ref: FECurve, cand: FECurve, unloading: bool) -> float:
-    """max |F_cand(w) - F_ref(w)| over the reference's points of one branch, / F_max."""
-    r, c = ref.unloading == unloading, cand.unloading == unloading
-    if not r.any() or not c.any():
+    """max |F_cand(w) - F_ref(w)| over the reference's points of one branch, / F_max (the
+    unloading branches from their reversals)."""
+    if unloading and not (ref.unloading.any() and cand.unloading.any()):
         return float("nan")
-    wr, fr = ref.w[r], ref.force[r]
-    wc, fc = cand.w[c], cand.force[c]
+    wr, fr = ref.unloading_branch if unloading else ref.loading
+    wc, fc = cand.unloading_branch if unloading else cand.loading
     order = np.argsort(wc)
     inside = (wr >= wc.min()) & (wr <= wc.max())
     dev = np.abs(np.interp(wr[inside], wc[order], fc[order]) - fr[inside])

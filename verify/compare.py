@@ -39,6 +39,11 @@ class FECurve:
         keep = ~self.unloading
         return self.w[keep], self.force[keep]
 
+    @property
+    def unloading_branch(self) -> tuple[np.ndarray, np.ndarray]:
+        """(w, F) of the unloading branch from its reversal, by increasing w."""
+        return unloading_branch(self.w, self.force, self.unloading)
+
     def load_at(self, w: float) -> float:
         wl, fl = self.loading
         if w > wl.max() * (1 + 1e-9):
@@ -48,6 +53,19 @@ class FECurve:
     def loop_area(self) -> float:
         """Area between the loading and unloading branches [N mm] (work in - work back)."""
         return float(np.sum(0.5 * (self.force[1:] + self.force[:-1]) * np.diff(self.w)))
+
+
+def unloading_branch(
+    w: np.ndarray, force: np.ndarray, unloading: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(w, F) of the unloading branch with the reversal it starts from (the last loading point
+    before it), by increasing w, for interpolation: without the reversal a deflection between it
+    and the first unloading point would read that point's load."""
+    idx = np.flatnonzero(unloading)
+    if idx.size and idx[0] > 0:
+        idx = np.r_[idx[0] - 1, idx]
+    order = np.argsort(w[idx], kind="stable")
+    return w[idx][order], force[idx][order]
 
 
 @dataclass(frozen=True)

@@ -443,9 +443,8 @@ def metrics(
     if fe is not None:
         f_fe = np.interp(meas.w, *fe.loading)
         if fe.unloading.any():
-            wu, fu = fe.w[fe.unloading], fe.force[fe.unloading]
-            order = np.argsort(wu)
-            f_un = np.interp(meas.w, wu[order], fu[order], left=0.0)
+            wu, fu = fe.unloading_branch
+            f_un = np.interp(meas.w, wu, fu, left=0.0)
             f_fe = np.where(meas.unloading, f_un, f_fe)
         values["curve_rms"]["fe"] = float(np.sqrt(np.mean((f_fe - meas.force) ** 2)))
     units = {

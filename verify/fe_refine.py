@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from analytic import Specimen
+from verify.compare import unloading_branch
 
 DEFAULT_ELEMENT_LENGTH = 1.0  # mm: the paper suite's mesh (converged in F to 0.1%, findings)
 MAX_SOLVES = 8
@@ -58,15 +59,15 @@ def fe_residual(
     unloading: np.ndarray,
 ) -> np.ndarray:
     """F_FE - F_measured at the measured points: the FE's loading branch at the loading points,
-    its unloading branch (zero below its residual deflection) at the unloading ones."""
+    its unloading branch from the reversal (zero below its residual deflection) at the unloading
+    ones."""
     load = ~unloading_fe
     f = np.interp(w, w_fe[load], f_fe[load])
     if unloading.any():
-        wu, fu = w_fe[unloading_fe], f_fe[unloading_fe]
-        if not wu.size:
+        if not unloading_fe.any():
             raise RefinementError("the FE curve has no unloading branch to fit")
-        order = np.argsort(wu)
-        f = np.where(unloading, np.interp(w, wu[order], fu[order], left=0.0), f)
+        wu, fu = unloading_branch(w_fe, f_fe, unloading_fe)
+        f = np.where(unloading, np.interp(w, wu, fu, left=0.0), f)
     return f - force
 
 

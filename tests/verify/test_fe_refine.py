@@ -10,6 +10,7 @@ import pytest
 from analytic import identify
 from analytic.specimen import Specimen
 from verify.cli import main
+from verify.compare import unloading_branch
 from verify.fe_refine import fe_residual, refine_friction
 
 SPEC = Specimen(n_layers=4, span=40.0, overhang=10.0, pressure=0.0068)  # mu = 0.55, w0 0.29 mm
@@ -24,11 +25,20 @@ def _fe_made_curve(noise: float = 0.001, seed: int = 1):
     r = solve_cycle(build_stack(SPEC, Resolution(element_length=1.0)), w_max=0.6)
     unl = np.asarray(r.phase) == "unload"
     wl = np.linspace(0.0, 0.6, 61)
-    order = np.argsort(r.w[unl])
     wu = np.linspace(0.6, r.w[unl].min(), 25)[1:]
-    f = np.r_[np.interp(wl, r.w[~unl], r.F[~unl]), np.interp(wu, r.w[unl][order], r.F[unl][order])]
+    f = np.r_[np.interp(wl, r.w[~unl], r.F[~unl]), np.interp(wu, *unloading_branch(r.w, r.F, unl))]
     f += np.random.default_rng(seed).normal(0.0, noise, f.size)
     return np.r_[wl, wu], f, np.r_[np.zeros(wl.size, bool), np.ones(wu.size, bool)]
+
+
+def test_the_unloading_branch_is_read_from_its_reversal():
+    """Between the reversal and the first unloading point the FE's unloading branch is the
+    chord from the reversal, not the first point's load."""
+    w_fe = np.array([0.0, 1.0, 2.0, 1.0, 0.5])
+    f_fe = np.array([0.0, 1.0, 2.0, 0.0, -1.0])
+    unl_fe = np.array([False, False, False, True, True])
+    r = fe_residual(w_fe, f_fe, unl_fe, np.array([1.5]), np.zeros(1), np.array([True]))
+    assert r == pytest.approx([1.0])  # halfway down the chord (2, 2) -> (1, 0)
 
 
 def test_the_residual_takes_each_branch_at_its_points():
