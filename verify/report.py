@@ -85,6 +85,15 @@ FE_SOURCE = {
 }
 
 
+# what a slip-field image's stippled band at a stick/slip front is (docs/findings.md)
+FRONT_BANDS = (
+    "In the slip-field images a band at a stick/slip front where slip and stick alternate node "
+    "by node (vertex pairs slipping, mid-edge pairs sticking) is a property of the "
+    "discretisation (one Q2 element per layer), not partial slip at the band's scale "
+    "(docs/findings.md)."
+)
+
+
 def stamp() -> dict[str, str]:
     """When, from which revision and with which software the report is written."""
     from fem.versions import software_versions
@@ -205,6 +214,8 @@ def legend_lines() -> list[str]:
         "",
         "Interfaces are numbered j = 1 .. n-1 from the top (as in the analytical tables), in "
         "every table, field file and image.",
+        "",
+        FRONT_BANDS,
     ]
     return out
 
@@ -448,6 +459,7 @@ def html_legend() -> list[str]:
         _dl(FE_SOURCE, classes=False),
         "<p>Interfaces are numbered j = 1 .. n-1 from the top (as in the analytical tables), in "
         "every table, field file and image.</p>",
+        f"<p>{html.escape(FRONT_BANDS)}</p>",
     ]
 
 
