@@ -188,3 +188,16 @@ def test_strategy_agreement_compares_loop_energies_only_of_real_loops():
     assert np.isnan(tiny["loop_energy_rel"])
     real = bench.agreement("slipping", curve(0.5), curve(0.25))
     assert real["loop_energy_rel"] == pytest.approx(-0.5)
+
+
+def test_strategy_agreement_compares_the_unloading_branch_from_its_reversal():
+    """A reference point between the reversal and the candidate's first unloading point is
+    compared with the candidate's chord from the reversal, not skipped."""
+    bench = _load("strategy_agreement")
+    from verify.compare import FECurve
+
+    unl = np.array([False, False, False, True, True])
+    ref = FECurve(np.array([0.0, 1.0, 2.0, 1.99, 1.5]), np.array([0.0, 1.0, 2.0, 1.9, 0.0]), unl)
+    cand = FECurve(np.array([0.0, 1.0, 2.0, 1.95, 1.5]), np.array([0.0, 1.0, 2.0, 0.5, 0.0]), unl)
+    # at 1.99 the candidate's chord (2, 2) -> (1.95, 0.5) gives 1.7: 0.2 below, / F_max 2
+    assert bench.branch_deviation(ref, cand, True) == pytest.approx(0.1)

@@ -1,13 +1,14 @@
 """Load-unload cycles: adaptive path, energy balance, clear failure."""
 
 import dataclasses
+import types
 
 import numpy as np
 import pytest
 
 from analytic.specimen import Specimen
-from fem.path import solve_cycle
-from fem.settings import ConvergenceError, NewtonSettings, SolverSettings
+from fem.path import LoadPath, curve_resolution_increment, solve_cycle
+from fem.settings import ConvergenceError, NewtonSettings, PathSettings, SolverSettings
 from meshes import Resolution, build_stack
 
 
@@ -309,6 +310,34 @@ def test_the_unloading_branch_is_resolved_from_the_reversal():
         curvature = abs(2 * (s2 - s1) / (w[k + 1] - w[k - 1]))
         for h in (w[k] - w[k - 1], w[k + 1] - w[k]):
             assert curvature * h**2 / 8 <= 4 * tol, (w[k - 1], w[k], w[k + 1])
+
+
+class _Recorded(LoadPath):
+    """A load path reduced to its records, for the curve control's rules (no problem built)."""
+
+    def __init__(self, points: list[tuple[str, float, float]], attempt_load: float = 0.0):
+        self.settings = PathSettings()
+        self.records = [dict(phase=p, w=w, F=F) for p, w, F in points]
+        self._resume = None
+        self._attempt_load = attempt_load
+
+    def _load(self, u, R, w):
+        return self._attempt_load
+
+
+def test_the_second_unloading_step_is_checked_through_the_reversal():
+    """The reversal's point begins the unloading branch: with it and the first unloading
+    point, a bent second step is re-taken, and the next increment is bounded, where points of
+    one phase alone would see too few."""
+    points = [("vacuum", 0.0, 0.0), ("load", 0.5, 1.0), ("load", 1.0, 2.0), ("unload", 0.99, 1.8)]
+    path = _Recorded(points, attempt_load=1.7)  # the slope falls from 20 to 1 N/mm
+    attempt = types.SimpleNamespace(u=None, R=None)  # its load is ``attempt_load``
+    needed = path._missing_chord(attempt, 0.89, 0.1)
+    error = 1e-3 * 2.0
+    h = curve_resolution_increment([1.0, 0.99, 0.89], [2.0, 1.8, 1.7], error)
+    assert needed == pytest.approx(h) and h < 0.1
+    path.records.append(dict(phase="unload", w=0.89, F=1.7))
+    assert path._resolved_increment() == pytest.approx(h)
 
 
 def test_the_first_step_after_a_reversal_is_retaken_where_it_leaves_the_elastic_line():
