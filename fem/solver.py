@@ -132,6 +132,22 @@ class NewtonSolver:
         F_last = math.nan  # the driven dof's reaction at the last iterate
         change_F = math.nan
         F_predicted = math.nan
+
+        def report(
+            converged: bool, iterations: int, rule: str, u: np.ndarray, R: np.ndarray
+        ) -> NewtonReport:
+            return NewtonReport(
+                converged,
+                iterations,
+                tuple(history),
+                rule,
+                tuple(changes),
+                u,
+                R,
+                load_change=change_F,
+                predicted_load=F_predicted,
+            )
+
         for it in range(s.max_iterations + 1):
             R, R_law = res_all.newton, res_all.law
             remaining = bc_values - u[bc_dofs]
@@ -157,17 +173,7 @@ class NewtonSolver:
                 )
                 if done or stalled or settled:
                     rule = "rtol" if done else ("stalled" if stalled else "load")
-                    return NewtonReport(
-                        True,
-                        it,
-                        tuple(history),
-                        rule,
-                        tuple(changes),
-                        u,
-                        R_law,
-                        change_F,
-                        F_predicted,
-                    )
+                    return report(True, it, rule, u, R_law)
             if it == s.max_iterations or not np.isfinite(res):
                 break
             if _diverging(history, s.divergence_ratio):
@@ -196,18 +202,7 @@ class NewtonSolver:
                 bc_values,
                 u[bc_dofs],
             )
-        R_law = res_all.law
-        return NewtonReport(
-            False,
-            len(history) - 1,
-            tuple(history),
-            "",
-            tuple(changes),
-            u,
-            R_law,
-            change_F,
-            F_predicted,
-        )
+        return report(False, len(history) - 1, "", u, res_all.law)
 
     def _direction(
         self,

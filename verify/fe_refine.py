@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from analytic import Specimen
-from verify.compare import unloading_branch
+
+from .compare import unloading_branch
 
 DEFAULT_ELEMENT_LENGTH = 1.0  # mm: the paper suite's mesh (converged in F to 0.1%, findings)
 MAX_SOLVES = 8
