@@ -224,20 +224,20 @@ class LoadPath:
         Through the two last points of the attempt's branch and the attempt
         (``curve_resolution_increment``); a reversal's point begins the new branch. The first
         step after a reversal has no second point: its chord misses the curve by at most its
-        load's departure from the elastic predictor's (``elastic_departure_increment``)."""
+        load's departure from the elastic predictor's (``elastic_departure_increment``), which
+        needs a driven dof (``NewtonReport.predicted_load``)."""
         s = self.settings
         recs = self.records
         if s.curve_tolerance <= 0 or dw <= s.onset_resolution or self._resume is not None:
             return None
         F = self._load(rep.u, rep.R, w)
-        if reversal:
-            if math.isnan(rep.predicted_load) or self.problem.nose is not None:
-                return None
+        if reversal and not math.isnan(rep.predicted_load):
             F_elastic = -self.scale * rep.predicted_load
             needed = elastic_departure_increment(dw, F, F_elastic, self._curve_error(F))
         elif len(recs) < 3:  # (the vacuum's point is no point of the loading branch)
             return None
-        else:
+        else:  # after a reversal with no driven dof (a loading nose): through the other
+            # branch's two last points, which asks for short steps rather than miss the knee
             needed = self._curve_increment(recs[-2:], (w, F))
         return needed if dw > needed else None
 

@@ -320,6 +320,7 @@ class _Recorded(LoadPath):
         self.records = [dict(phase=p, w=w, F=F) for p, w, F in points]
         self._resume = None
         self._attempt_load = attempt_load
+        self.scale = 1.0
 
     def _load(self, u, R, w):
         return self._attempt_load
@@ -338,6 +339,21 @@ def test_the_second_unloading_step_is_checked_through_the_reversal():
     assert needed == pytest.approx(h) and h < 0.1
     path.records.append(dict(phase="unload", w=0.89, F=1.7))
     assert path._resolved_increment() == pytest.approx(h)
+
+
+def test_a_reversal_without_an_elastic_prediction_is_checked_through_the_last_points():
+    """With no driven dof (a loading nose) the first unloading step has no elastic predictor's
+    load: it is checked by the parabola through the two last loading points, not left
+    unchecked; with one, by its departure from that load."""
+    points = [("vacuum", 0.0, 0.0), ("load", 0.5, 1.0), ("load", 1.0, 2.0)]
+    path = _Recorded(points, attempt_load=1.0)
+    nose = types.SimpleNamespace(u=None, R=None, predicted_load=float("nan"))
+    needed = path._missing_chord(nose, 0.9, 0.1, reversal=True)
+    h = curve_resolution_increment([0.5, 1.0, 0.9], [1.0, 2.0, 1.0], 1e-3 * 2.0)
+    assert needed == pytest.approx(h) and h < 0.1
+    # driven: the load's elastic prediction (reported F = -scale x reaction) is 1.0 + 0.001
+    driven = types.SimpleNamespace(u=None, R=None, predicted_load=-1.001)
+    assert path._missing_chord(driven, 0.9, 0.1, reversal=True) is None  # within 1e-3 F_max
 
 
 def test_the_first_step_after_a_reversal_is_retaken_where_it_leaves_the_elastic_line():
