@@ -5,8 +5,12 @@
 2. Loading: the load point is moved down to ``w_max`` in increments that grow after easy steps
    and are halved after a failed Newton solve (the failed attempt is discarded; the interface
    history only advances on converged steps). Too many halvings raise ``ConvergenceError``.
-3. Unloading: the load point moves back up until the load returns to zero; the crossing is
-   bracketed and found by regula falsi.
+   The last loading step, whose state the unloading starts from, is converged to ``rtol``
+   (not by the load test, whose front left behind a step in the other direction never takes
+   up).
+3. Unloading: the load point moves back up until the load returns to zero, the first step at
+   most twice the first slip's deflection (Masing); the first step past zero load stops it,
+   and the crossing is bracketed and found by regula falsi.
 """
 
 from __future__ import annotations
@@ -86,6 +90,7 @@ class LoadPath:
         self._n_interfaces = stack.specimen.n_layers - 1
         self.increment = self.settings.initial_increment
         self.onset_located = False  # a loading step has passed the first slip
+        self.onset_w = math.inf  # the deflection of that step [mm]
         self.onset_refinements = 0  # attempts re-taken shorter to locate it
         self._resume: float | None = None  # the increment to go on with once it is located
         self._direction = 1.0  # sign of the last accepted deflection increment
@@ -122,8 +127,9 @@ class LoadPath:
         self._record("vacuum", rep, 0)
         self._keep()
 
-    def advance(self, w_target: float, phase: str) -> None:
-        """Move the load point to deflection ``w_target`` in adaptive increments."""
+    def advance(self, w_target: float, phase: str, until: Callable[[], bool] | None = None) -> None:
+        """Move the load point to deflection ``w_target`` in adaptive increments, or until
+        ``until()`` holds after an accepted step."""
         s = self.settings
         while abs(w_target - self.w) > 1e-12 * max(1.0, abs(w_target)):
             direction = float(np.sign(w_target - self.w))
@@ -131,7 +137,9 @@ class LoadPath:
             while True:
                 dw = min(self.increment, abs(w_target - self.w))
                 w_try = self.w + direction * dw
-                rep = self._attempt(w_try, reversal=direction != self._direction)
+                # a loading phase's last state is reversed from or stored: no front left behind
+                final = phase == "load" and abs(w_target - w_try) <= 1e-12 * max(1.0, abs(w_target))
+                rep = self._attempt(w_try, reversal=direction != self._direction, tight=final)
                 if rep.converged and phase == "load" and self._passes_onset(rep, dw):
                     if self._resume is None:
                         self._resume = self.increment  # go on with it once located
@@ -166,13 +174,17 @@ class LoadPath:
                 self.increment = dw
             if self._resume is None:
                 self.increment = min(self.increment, self._resolved_increment())
+            if until is not None and until():
+                return
 
     def unload_to_zero_force(self, tol: float | None = None) -> None:
         """Move the load point back until the load returns to zero (regula falsi at the end)."""
         s = self.settings
         F_max = float(np.max(np.abs([r["F"] for r in self.records])))
         tol = 1e-4 * F_max if tol is None else tol
-        self.increment = max(self.increment, s.initial_increment)
+        # Masing: the unloading branch is the loading one scaled by two about the reversal, so
+        # it sticks for twice the deflection the loading first slipped at
+        self.increment = min(max(self.increment, s.initial_increment), 2.0 * self.onset_w)
         w_floor = -abs(self.records[-1]["w"]) - 1.0
         self._loaded = self._snapshot()
         while self.F > tol:
@@ -180,7 +192,7 @@ class LoadPath:
                 raise ConvergenceError(
                     f"unloading: the load did not return to zero by w = {self.w}"
                 )
-            self.advance(self.w - self.increment, "unload")
+            self.advance(self.w - self.increment, "unload", until=lambda: self.F < -tol)
             if self.F < -tol:
                 self._close_zero_load(tol)
                 return
@@ -272,7 +284,7 @@ class LoadPath:
         fractions = self._slip_fractions(rep.u, self.state)
         return bool(np.max(fractions, initial=0.0) >= s.onset_fraction)
 
-    def _attempt(self, w_try: float, reversal: bool = False) -> NewtonReport:
+    def _attempt(self, w_try: float, reversal: bool = False, tight: bool = False) -> NewtonReport:
         B = self.boundary
         self.problem.nose_descent = self.u_load0 + w_try  # a nose (if any) to w_try
         rep, self._trial_state = self._solve(
@@ -281,6 +293,7 @@ class LoadPath:
             B.values(self.u_load0 - w_try),
             self._predictor(w_try, reversal),
             self._start(w_try),
+            by_load=not tight,
         )
         return rep
 
@@ -326,6 +339,7 @@ class LoadPath:
         values: np.ndarray,
         predictor: Any | None = None,
         start: np.ndarray | None = None,
+        by_load: bool = True,
     ) -> tuple[NewtonReport, Any]:
         """Newton from the accepted step (or ``start``), then, for a law with multipliers,
         re-solves with them updated until ``augment`` finds them converged (Uzawa); the report
@@ -339,6 +353,7 @@ class LoadPath:
             values,
             predictor,
             load_dof=self.boundary.driven,
+            by_load=by_load,
         )
         reports = [rep]
         while rep.converged and (updated := law.augment(rep.u, state)) is not None:
@@ -440,6 +455,8 @@ class LoadPath:
         # the stick/slip status of the step: evaluated with the history *before* it
         frac = self._slip_fractions(self.u, state if state is not None else self.state)
         if phase == "load" and np.max(frac, initial=0.0) >= self.settings.onset_fraction:
+            if not self.onset_located:
+                self.onset_w = self.w
             self.onset_located = True
         U_bulk = P.strain_energy(self.u) - self._energy0[0]
         U_int = self._stored_energy(self.u, self.state) - self._energy0[1]

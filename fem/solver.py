@@ -97,6 +97,7 @@ class NewtonSolver:
         bc_values: np.ndarray,
         predictor: Any | None = None,
         load_dof: int | None = None,
+        by_load: bool = True,
     ) -> NewtonReport:
         """Solve R(u) = 0 with u[bc_dofs] = bc_values, starting from u0 (not modified).
 
@@ -107,7 +108,8 @@ class NewtonSolver:
         correction of which the line search took the share a changed F by at most a x
         ``load_change`` x |F| (the whole correction's change, linearised, by at most
         ``load_change`` x |F|) with |R_free| <= ``load_residual`` x |F| (rule "load"; not for
-        a law with multipliers).
+        a law with multipliers; nor with ``by_load`` False, for a state the path reverses
+        from or stores).
 
         ``predictor``: the law's state for the first iteration, which imposes the prescribed
         increment (``ContactLaw.predictor``: the elastic predictor); None: the tangent and
@@ -128,7 +130,7 @@ class NewtonSolver:
         alpha = 0.0  # the share of the last correction taken (line search)
         driven = load_dof is not None and bool(np.any(bc_dofs == load_dof))
         # the load test needs the driven dof prescribed, and a law without multipliers
-        by_load = s.load_change > 0 and law.max_augmentations == 0 and driven
+        by_load = by_load and s.load_change > 0 and law.max_augmentations == 0 and driven
         F_last = math.nan  # the driven dof's reaction at the last iterate
         change_F = math.nan
         F_predicted = math.nan

@@ -445,3 +445,77 @@ def test_a_single_layer_cycles_with_the_default_onset_control():
     r = solve_cycle(stack, SolverSettings.from_flat(initial_increment=0.1), w_max=0.3)
     assert r.slip_fraction.shape[1] == 0
     assert r.F.max() > 0 and abs(r.F[-1]) <= 1e-4 * r.F.max()
+
+
+@pytest.fixture(scope="module")
+def deep8():
+    """The deep-slip 8-layer cycle (L = 40 mm, 6.8 kPa, to 16 w0 and back) at the defaults,
+    with every attempt's target and every accepted step (the zero-load search's included)."""
+    import analytic
+
+    s = Specimen(n_layers=8, span=40.0, overhang=10.0, pressure=0.0068)
+    w_max = 16 * analytic.first_slip_deflection(s)
+    steps = []
+    path = LoadPath(_stack_of(s), SolverSettings(), progress=steps.append)
+    attempts = []
+    attempt = path._attempt
+
+    def logged(w_try, reversal=False, tight=False):
+        rep = attempt(w_try, reversal, tight)
+        attempts.append((path.w, w_try, rep))
+        return rep
+
+    path._attempt = logged
+    path.pressurise()
+    path.advance(w_max, "load")
+    reversal = len(attempts)
+    path.unload_to_zero_force()
+    return types.SimpleNamespace(
+        path=path, steps=steps, attempts=attempts, reversal=reversal, w_max=w_max
+    )
+
+
+def test_the_unloading_stops_where_the_load_crosses_zero(deep8):
+    """Once an unloading step overshoots the zero load, the next step is the zero-load
+    search's, from the bracket's loaded end (above it), not one further down the branch."""
+    tol = 1e-4 * max(abs(s.F) for s in deep8.steps)
+    unloading = [s for s in deep8.steps if s.phase == "unload"]
+    overshoots = [k for k, s in enumerate(unloading[:-1]) if s.F < -tol]
+    assert overshoots
+    for k in overshoots:
+        assert unloading[k + 1].w > unloading[k].w, (unloading[k], unloading[k + 1])
+
+
+def test_advance_stops_once_its_condition_holds():
+    """``until`` is checked after each accepted step: the path stops at the first step that
+    meets it, short of the target (the unloading's stop at the zero-load crossing)."""
+    fixed = dict(
+        initial_increment=0.05, max_increment=0.05, onset_resolution=0.0, curve_tolerance=0.0
+    )
+    path = LoadPath(_stack(n=2), SolverSettings.from_flat(**fixed))
+    path.pressurise()
+    path.advance(0.5, "load", until=lambda: path.w >= 0.2 - 1e-9)
+    assert path.w == pytest.approx(0.2)
+    assert len(path.records) == 5  # the vacuum and four steps
+
+
+def test_the_first_unloading_step_is_at_most_twice_the_first_slip(deep8):
+    """Masing: the unloading branch is the loading one scaled by two, so it sticks for twice
+    the first slip's deflection; the first unloading attempt is no longer (where the last
+    loading increment was several times that)."""
+    w_from, w_to, _ = deep8.attempts[deep8.reversal]
+    onset = deep8.path.onset_w
+    assert w_from == pytest.approx(deep8.w_max)
+    assert 0.0 < onset < deep8.w_max / 4
+    assert w_from - w_to <= 2.0 * onset * (1 + 1e-12)
+    last_loading = deep8.attempts[deep8.reversal - 1]
+    assert last_loading[1] - last_loading[0] > 2.0 * onset  # the cap is what bounds it
+
+
+def test_the_state_reversed_from_is_converged_to_rtol(deep8):
+    """The last loading step (whose state the unloading starts from and whose fields are
+    stored) is not accepted by the load test, which would leave a front behind for a next
+    step that goes the other way; the steps before it mostly are."""
+    rules = [r["rule"] for r in deep8.path.records if r["phase"] == "load"]
+    assert rules[-1] in ("rtol", "stalled")
+    assert rules[:-1].count("load") > len(rules) // 2
