@@ -234,24 +234,41 @@ class LoadPath:
         ``onset_resolution`` (then it is re-taken); None if its chord resolves the curve.
 
         Through the two last points of the attempt's branch and the attempt
-        (``curve_resolution_increment``); a reversal's point begins the new branch. The first
-        step after a reversal has no second point: its chord misses the curve by at most its
-        load's departure from the elastic predictor's (``elastic_departure_increment``), which
-        needs a driven dof (``NewtonReport.predicted_load``)."""
+        (``curve_resolution_increment``); a reversal's point begins the new branch. A step
+        from an elastic state, the first after a reversal or an unloading step after one that
+        stuck (``_stuck``), has an elastic predictor: its chord misses the curve by at most its
+        load's departure from the predictor's (``elastic_departure_increment``), which needs a
+        driven dof (``NewtonReport.predicted_load``). Points on an elastic line give no
+        curvature of the knee it ends in, and the first step after a reversal has no second
+        point."""
         s = self.settings
         recs = self.records
         if s.curve_tolerance <= 0 or dw <= s.onset_resolution or self._resume is not None:
             return None
         F = self._load(rep.u, rep.R, w)
-        if reversal and not math.isnan(rep.predicted_load):
+        if not math.isnan(rep.predicted_load) and (reversal or self._stuck()):
             F_elastic = -self.scale * rep.predicted_load
             needed = elastic_departure_increment(dw, F, F_elastic, self._curve_error(F))
+            if not reversal and len(recs) >= 3:
+                needed = min(needed, self._curve_increment(recs[-2:], (w, F)))
         elif len(recs) < 3:  # (the vacuum's point is no point of the loading branch)
             return None
         else:  # after a reversal with no driven dof (a loading nose): through the other
             # branch's two last points, which asks for short steps rather than miss the knee
             needed = self._curve_increment(recs[-2:], (w, F))
         return needed if dw > needed else None
+
+    def _stuck(self) -> bool:
+        """The last step unloaded and dissipated at most ``curve_tolerance`` of its work: it
+        was elastic to the curve's tolerance, and so is the next step's predictor (which goes
+        on with its slips). On loading the first slip is located by the onset bisection."""
+        recs = self.records
+        if len(recs) < 2 or recs[-1]["phase"] != "unload":
+            return False
+        dissipated = abs(recs[-1]["dissipation"] - recs[-2]["dissipation"])
+        return dissipated <= self.settings.curve_tolerance * abs(
+            recs[-1]["work"] - recs[-2]["work"]
+        )
 
     def _resolved_increment(self) -> float:
         """The longest next increment that keeps the curve resolved (``curve_tolerance``)."""

@@ -332,7 +332,8 @@ def test_the_second_unloading_step_is_checked_through_the_reversal():
     one phase alone would see too few."""
     points = [("vacuum", 0.0, 0.0), ("load", 0.5, 1.0), ("load", 1.0, 2.0), ("unload", 0.99, 1.8)]
     path = _Recorded(points, attempt_load=1.7)  # the slope falls from 20 to 1 N/mm
-    attempt = types.SimpleNamespace(u=None, R=None)  # its load is ``attempt_load``
+    # its load is ``attempt_load``; no elastic prediction
+    attempt = types.SimpleNamespace(u=None, R=None, predicted_load=float("nan"))
     needed = path._missing_chord(attempt, 0.89, 0.1)
     error = 1e-3 * 2.0
     h = curve_resolution_increment([1.0, 0.99, 0.89], [2.0, 1.8, 1.7], error)
@@ -354,6 +355,25 @@ def test_a_reversal_without_an_elastic_prediction_is_checked_through_the_last_po
     # driven: the load's elastic prediction (reported F = -scale x reaction) is 1.0 + 0.001
     driven = types.SimpleNamespace(u=None, R=None, predicted_load=-1.001)
     assert path._missing_chord(driven, 0.9, 0.1, reversal=True) is None  # within 1e-3 F_max
+
+
+def test_an_unloading_step_from_a_stuck_state_is_checked_by_its_elastic_departure():
+    """Points on the elastic unloading line give the parabola no curvature of the knee the
+    next step runs into; a step after one that dissipated at most ``curve_tolerance`` of its
+    work is re-taken where its load leaves the (elastic) predictor's by more than the error,
+    and is not when the last step slipped."""
+    points = [("vacuum", 0.0, 0.0), ("load", 0.5, 1.0), ("load", 1.0, 2.0)]
+    points += [("unload", 0.99, 1.9), ("unload", 0.98, 1.8)]  # elastic: slope 10 N/mm
+    path = _Recorded(points, attempt_load=1.005)  # at 0.90 mm, 0.005 N above the line
+    for r, work in zip(path.records, [0.0, 0.25, 1.0, 0.98, 0.962]):
+        r["work"], r["dissipation"] = work, 0.5
+    attempt = types.SimpleNamespace(u=None, R=None, predicted_load=-1.0)  # F_elastic 1.0
+    error = 1e-3 * 2.0
+    h = curve_resolution_increment([0.99, 0.98, 0.90], [1.9, 1.8, 1.005], error)
+    assert h > 0.08  # the parabola through the points alone would accept the step
+    assert path._missing_chord(attempt, 0.90, 0.08) == pytest.approx(0.08 * error / 0.005)
+    path.records[-1]["dissipation"] = 0.5 + 2e-3 * 0.018  # the last step slipped: 2e-3 of it
+    assert path._missing_chord(attempt, 0.90, 0.08) is None
 
 
 def test_the_first_step_after_a_reversal_is_retaken_where_it_leaves_the_elastic_line():
