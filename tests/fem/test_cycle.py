@@ -365,7 +365,7 @@ def test_an_unloading_step_from_a_stuck_state_is_checked_by_its_elastic_departur
     points = [("vacuum", 0.0, 0.0), ("load", 0.5, 1.0), ("load", 1.0, 2.0)]
     points += [("unload", 0.99, 1.9), ("unload", 0.98, 1.8)]  # elastic: slope 10 N/mm
     path = _Recorded(points, attempt_load=1.005)  # at 0.90 mm, 0.005 N above the line
-    for r, work in zip(path.records, [0.0, 0.25, 1.0, 0.98, 0.962]):
+    for r, work in zip(path.records, [0.0, 0.25, 1.0, 0.98, 0.962], strict=True):
         r["work"], r["dissipation"] = work, 0.5
     attempt = types.SimpleNamespace(u=None, R=None, predicted_load=-1.0)  # F_elastic 1.0
     error = 1e-3 * 2.0
