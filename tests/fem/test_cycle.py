@@ -1,6 +1,7 @@
 """Load-unload cycles: adaptive path, energy balance, clear failure."""
 
 import dataclasses
+import math
 import types
 
 import numpy as np
@@ -470,13 +471,18 @@ def test_a_single_layer_cycles_with_the_default_onset_control():
 @pytest.fixture(scope="module")
 def deep8():
     """The deep-slip 8-layer cycle (L = 40 mm, 6.8 kPa, to 16 w0 and back) at the defaults,
-    with every attempt's target and every accepted step (the zero-load search's included)."""
+    with every attempt's target and every accepted step (the zero-load search's included);
+    and its unloading again from the same w_max state without the Masing cap (``walk``: the
+    first unloading step the last loading increment, 0.33 mm, whose re-take left an advance's
+    target far past zero load)."""
     import analytic
 
     s = Specimen(n_layers=8, span=40.0, overhang=10.0, pressure=0.0068)
     w_max = 16 * analytic.first_slip_deflection(s)
-    steps = []
-    path = LoadPath(_stack_of(s), SolverSettings(), progress=steps.append)
+    steps: list = []
+    walk: list = []
+    log = {"to": steps}
+    path = LoadPath(_stack_of(s), SolverSettings(), progress=lambda step: log["to"].append(step))
     attempts = []
     attempt = path._attempt
 
@@ -489,17 +495,28 @@ def deep8():
     path.pressurise()
     path.advance(w_max, "load")
     reversal = len(attempts)
+    at_w_max = (path._snapshot(), path.increment, path._direction)
+    path.unload_to_zero_force()
+    capped = types.SimpleNamespace(
+        onset_w=path.onset_w, records=list(path.records), w=path.w, F=path.F
+    )
+    saved, increment, direction = at_w_max
+    path._restore(saved)
+    path.increment, path._direction, path.onset_w = increment, direction, math.inf
+    log["to"] = walk
     path.unload_to_zero_force()
     return types.SimpleNamespace(
-        path=path, steps=steps, attempts=attempts, reversal=reversal, w_max=w_max
+        path=capped, steps=steps, walk=walk, attempts=attempts, reversal=reversal, w_max=w_max
     )
 
 
 def test_the_unloading_stops_where_the_load_crosses_zero(deep8):
     """Once an unloading step overshoots the zero load, the next step is the zero-load
-    search's, from the bracket's loaded end (above it), not one further down the branch."""
+    search's, from the bracket's loaded end (above it), not one further down the branch
+    towards the target of the advance it was in (without the Masing cap that target is far
+    past zero load)."""
     tol = 1e-4 * max(abs(s.F) for s in deep8.steps)
-    unloading = [s for s in deep8.steps if s.phase == "unload"]
+    unloading = [s for s in deep8.walk if s.phase == "unload"]
     overshoots = [k for k, s in enumerate(unloading[:-1]) if s.F < -tol]
     assert overshoots
     for k in overshoots:
