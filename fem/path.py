@@ -5,9 +5,9 @@
 2. Loading: the load point is moved down to ``w_max`` in increments that grow after easy steps
    and are halved after a failed Newton solve (the failed attempt is discarded; the interface
    history only advances on converged steps). Too many halvings raise ``ConvergenceError``.
-   The last loading step, whose state the unloading starts from, is converged to ``rtol``
-   (not by the load test, whose front left behind a step in the other direction never takes
-   up).
+   The last loading step, whose state the unloading starts from, is converged to ``rtol``:
+   the load test leaves a front's tail for the next step to take up, and the next step goes
+   the other way.
 3. Unloading: the load point moves back up until the load returns to zero, the first step at
    most twice the first slip's deflection (Masing); the first step past zero load stops it,
    and the crossing is bracketed and found by regula falsi.
@@ -131,15 +131,16 @@ class LoadPath:
         """Move the load point to deflection ``w_target`` in adaptive increments, or until
         ``until()`` holds after an accepted step."""
         s = self.settings
-        while abs(w_target - self.w) > 1e-12 * max(1.0, abs(w_target)):
+        while not _reached(self.w, w_target):
             direction = float(np.sign(w_target - self.w))
+            reversal = direction != self._direction
             cuts = 0
             while True:
                 dw = min(self.increment, abs(w_target - self.w))
                 w_try = self.w + direction * dw
                 # a loading phase's last state is reversed from or stored: no front left behind
-                final = phase == "load" and abs(w_target - w_try) <= 1e-12 * max(1.0, abs(w_target))
-                rep = self._attempt(w_try, reversal=direction != self._direction, tight=final)
+                final = phase == "load" and _reached(w_try, w_target)
+                rep = self._attempt(w_try, reversal=reversal, tight=final)
                 if rep.converged and phase == "load" and self._passes_onset(rep, dw):
                     if self._resume is None:
                         self._resume = self.increment  # go on with it once located
@@ -147,9 +148,7 @@ class LoadPath:
                     self.onset_refinements += 1
                     continue
                 if rep.converged:
-                    needed = self._missing_chord(
-                        rep, w_try, dw, reversal=direction != self._direction
-                    )
+                    needed = self._missing_chord(rep, w_try, dw, reversal=reversal)
                     if needed is None:
                         break
                     self.increment = retake_increment(dw, needed, s)  # re-take shorter
@@ -253,8 +252,8 @@ class LoadPath:
                 needed = min(needed, self._curve_increment(recs[-2:], (w, F)))
         elif len(recs) < 3:  # (the vacuum's point is no point of the loading branch)
             return None
-        else:  # after a reversal with no driven dof (a loading nose): through the other
-            # branch's two last points, which asks for short steps rather than miss the knee
+        else:  # (after a reversal with no driven dof, a loading nose, the two last points
+            # are the other branch's: short steps rather than a missed knee)
             needed = self._curve_increment(recs[-2:], (w, F))
         return needed if dw > needed else None
 
@@ -583,6 +582,11 @@ class ZeroBracket:
         return ZeroBracket(w, F, self.hi, F_hi, kept=1)
 
 
+def _reached(w: float, target: float) -> bool:
+    """``w`` is ``target`` to round-off."""
+    return abs(target - w) <= 1e-12 * max(1.0, abs(target))
+
+
 def curve_resolution_increment(w: Sequence[float], F: Sequence[float], error: float) -> float:
     """The increment h at which a chord misses a parabola through three points by ``error``.
 
@@ -599,9 +603,9 @@ def curve_resolution_increment(w: Sequence[float], F: Sequence[float], error: fl
 
 
 def elastic_departure_increment(dw: float, F: float, F_elastic: float, error: float) -> float:
-    """The increment at which the first step after a reversal departs from its elastic
+    """The increment at which a step from an elastic state departs from its elastic
     predictor's load ``F_elastic`` by ``error``, the departure growing linearly in the step
-    (past the knee of the new branch; a chord from the reversal misses a bilinear curve by at
+    (past the knee it runs into; a chord from the elastic state misses a bilinear curve by at
     most the departure at the chord's end). Infinite when it departs by no more."""
     departure = abs(F - F_elastic)
     return math.inf if departure <= error else dw * error / departure
