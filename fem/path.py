@@ -234,33 +234,37 @@ class LoadPath:
 
         Through the two last points of the attempt's branch and the attempt
         (``curve_resolution_increment``); a reversal's point begins the new branch. A step
-        from an elastic state, the first after a reversal or an unloading step after one that
-        stuck (``_stuck``), has an elastic predictor: its chord misses the curve by at most its
-        load's departure from the predictor's (``elastic_departure_increment``), which needs a
-        driven dof (``NewtonReport.predicted_load``). Points on an elastic line give no
-        curvature of the knee it ends in, and the first step after a reversal has no second
-        point."""
+        from an elastic state misses the curve by at most its load's departure from the
+        elastic line (``elastic_departure_increment``), as points on that line give the
+        parabola no curvature of the knee it ends in: for the first step after a reversal,
+        which has no second point, the line of the elastic predictor
+        (``NewtonReport.predicted_load``, with a driven dof); for an unloading step after one
+        that stuck (``_stuck``), the branch's last chord (the predictor's load carries its
+        own linearisation's error)."""
         s = self.settings
         recs = self.records
         if s.curve_tolerance <= 0 or dw <= s.onset_resolution or self._resume is not None:
             return None
         F = self._load(rep.u, rep.R, w)
-        if not math.isnan(rep.predicted_load) and (reversal or self._stuck()):
+        if reversal and not math.isnan(rep.predicted_load):
             F_elastic = -self.scale * rep.predicted_load
-            needed = elastic_departure_increment(dw, F, F_elastic, self._curve_error(F))
-            if not reversal and len(recs) >= 3:
-                needed = min(needed, self._curve_increment(recs[-2:], (w, F)))
-        elif len(recs) < 3:  # (the vacuum's point is no point of the loading branch)
+            return _longer(dw, elastic_departure_increment(dw, F, F_elastic, self._curve_error(F)))
+        if len(recs) < 3:  # (the vacuum's point is no point of the loading branch)
             return None
-        else:  # (after a reversal with no driven dof, a loading nose, the two last points
-            # are the other branch's: short steps rather than a missed knee)
-            needed = self._curve_increment(recs[-2:], (w, F))
-        return needed if dw > needed else None
+        # (after a reversal with no driven dof, a loading nose, the two last points are the
+        # other branch's: short steps rather than a missed knee)
+        needed = self._curve_increment(recs[-2:], (w, F))
+        if self._stuck():  # the branch's last chord is its elastic line
+            (w0, F0), (w1, F1) = ((r["w"], r["F"]) for r in recs[-2:])
+            F_elastic = F1 + (F1 - F0) / (w1 - w0) * (w - w1)
+            departure = elastic_departure_increment(dw, F, F_elastic, self._curve_error(F))
+            needed = min(needed, departure)
+        return _longer(dw, needed)
 
     def _stuck(self) -> bool:
         """The last step unloaded and dissipated at most ``curve_tolerance`` of its work: it
-        was elastic to the curve's tolerance, and so is the next step's predictor (which goes
-        on with its slips). On loading the first slip is located by the onset bisection."""
+        was elastic to the curve's tolerance. On loading the first slip is located by the
+        onset bisection."""
         recs = self.records
         if len(recs) < 2 or recs[-1]["phase"] != "unload":
             return False
@@ -580,6 +584,11 @@ class ZeroBracket:
             return ZeroBracket(self.lo, F_lo, w, F, kept=-1)
         F_hi = 0.5 * self.F_hi if self.kept == 1 else self.F_hi
         return ZeroBracket(w, F, self.hi, F_hi, kept=1)
+
+
+def _longer(dw: float, needed: float) -> float | None:
+    """``needed`` if the step ``dw`` is longer than it (then it is re-taken), else None."""
+    return needed if dw > needed else None
 
 
 def _reached(w: float, target: float) -> bool:

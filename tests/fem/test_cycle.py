@@ -318,7 +318,11 @@ class _Recorded(LoadPath):
 
     def __init__(self, points: list[tuple[str, float, float]], attempt_load: float = 0.0):
         self.settings = PathSettings()
-        self.records = [dict(phase=p, w=w, F=F) for p, w, F in points]
+        # every step dissipates (none is stuck) unless a test sets its work and dissipation
+        self.records = [
+            dict(phase=p, w=w, F=F, work=0.0, dissipation=float(k))
+            for k, (p, w, F) in enumerate(points)
+        ]
         self._resume = None
         self._attempt_load = attempt_load
         self.scale = 1.0
@@ -361,14 +365,14 @@ def test_a_reversal_without_an_elastic_prediction_is_checked_through_the_last_po
 def test_an_unloading_step_from_a_stuck_state_is_checked_by_its_elastic_departure():
     """Points on the elastic unloading line give the parabola no curvature of the knee the
     next step runs into; a step after one that dissipated at most ``curve_tolerance`` of its
-    work is re-taken where its load leaves the (elastic) predictor's by more than the error,
-    and is not when the last step slipped."""
+    work is re-taken where its load leaves the line of the branch's last chord by more than
+    the error (no elastic predictor's load needed), and is not when the last step slipped."""
     points = [("vacuum", 0.0, 0.0), ("load", 0.5, 1.0), ("load", 1.0, 2.0)]
     points += [("unload", 0.99, 1.9), ("unload", 0.98, 1.8)]  # elastic: slope 10 N/mm
     path = _Recorded(points, attempt_load=1.005)  # at 0.90 mm, 0.005 N above the line
     for r, work in zip(path.records, [0.0, 0.25, 1.0, 0.98, 0.962], strict=True):
         r["work"], r["dissipation"] = work, 0.5
-    attempt = types.SimpleNamespace(u=None, R=None, predicted_load=-1.0)  # F_elastic 1.0
+    attempt = types.SimpleNamespace(u=None, R=None, predicted_load=float("nan"))
     error = 1e-3 * 2.0
     h = curve_resolution_increment([0.99, 0.98, 0.90], [1.9, 1.8, 1.005], error)
     assert h > 0.08  # the parabola through the points alone would accept the step
