@@ -93,6 +93,12 @@ def _curve(folder: Path) -> np.ndarray:
     return np.array(data[:, [header.index("w_mm"), header.index("F_N")]], dtype=float)
 
 
+def _branches(curve: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(loading, unloading from the reversal) rows of a (w, F) curve, each by increasing w."""
+    k = int(np.argmax(curve[:, 0]))
+    return curve[: k + 1], curve[k:][::-1]
+
+
 @pytest.mark.mpi
 def test_layerjam_solve_on_two_ranks_gives_the_one_process_curve(tmp_path, mpi_env):
     """``mpirun -n 2 layerjam solve``: one case on both ranks, the same curve as on one, one
@@ -105,9 +111,16 @@ def test_layerjam_solve_on_two_ranks_gives_the_one_process_curve(tmp_path, mpi_e
     assert two.stdout.count("Newton iterations") == 1  # rank 0 alone reports
     a, b = _curve(tmp_path / "one"), _curve(tmp_path / "two")
     assert a.shape == b.shape and a.shape[0] > 5
-    # the two LUs differ in round-off, so the states agree to Newton's tolerance, and the
-    # steps placed from them (curve resolution, zero-load search) as well: 3e-8 mm, 2e-7 F_max
-    np.testing.assert_allclose(b[:, 0], a[:, 0], rtol=0, atol=1e-6)
-    np.testing.assert_allclose(b[:, 1], a[:, 1], rtol=0, atol=1e-6 * np.abs(a[:, 1]).max())
+    # the two LUs differ in round-off, so the states agree to Newton's tolerance; the steps
+    # placed from their loads (curve resolution, zero-load search) move with it, by up to
+    # 6e-6 mm where a re-take's length is the allowed error over a small departure: the
+    # curves agree as curves (each branch read at the other's points) and the zero load is
+    # found at the same residual deflection
+    F_max = np.abs(a[:, 1]).max()
+    for one, other in ((a, b), (b, a)):
+        for mine, theirs in zip(_branches(one), _branches(other), strict=True):
+            f = np.interp(mine[:, 0], theirs[:, 0], theirs[:, 1])
+            assert np.abs(f - mine[:, 1]).max() <= 1e-6 * F_max
+    assert abs(b[-1, 0] - a[-1, 0]) <= 1e-6
     for folder, ranks in (("one", 1), ("two", 2)):
         assert json.loads((tmp_path / folder / "run.json").read_text())["lu_ranks"] == ranks
