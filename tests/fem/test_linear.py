@@ -95,8 +95,11 @@ def _curve(folder: Path) -> np.ndarray:
 
 def _branches(curve: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(loading, unloading from the reversal) rows of a (w, F) curve, each by increasing w."""
+    from verify.compare import unloading_branch
+
     k = int(np.argmax(curve[:, 0]))
-    return curve[: k + 1], curve[k:][::-1]
+    unloading = np.arange(curve.shape[0]) > k
+    return curve[: k + 1], np.column_stack(unloading_branch(curve[:, 0], curve[:, 1], unloading))
 
 
 @pytest.mark.mpi
