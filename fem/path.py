@@ -263,10 +263,11 @@ class LoadPath:
 
     def _stuck(self) -> bool:
         """The last step unloaded and dissipated at most ``curve_tolerance`` of its work: it
-        was elastic to the curve's tolerance. On loading the first slip is located by the
-        onset bisection."""
+        was elastic to the curve's tolerance, on a stack whose loading slipped, so that a
+        reverse slip's knee lies ahead (an elastic stack's smooth unloading is the parabola's).
+        On loading the first slip is located by the onset bisection."""
         recs = self.records
-        if len(recs) < 2 or recs[-1]["phase"] != "unload":
+        if not self.onset_located or len(recs) < 2 or recs[-1]["phase"] != "unload":
             return False
         dissipated = abs(recs[-1]["dissipation"] - recs[-2]["dissipation"])
         return dissipated <= self.settings.curve_tolerance * abs(

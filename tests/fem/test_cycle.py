@@ -324,6 +324,7 @@ class _Recorded(LoadPath):
             for k, (p, w, F) in enumerate(points)
         ]
         self._resume = None
+        self.onset_located = True  # the loading slipped
         self._attempt_load = attempt_load
         self.scale = 1.0
 
@@ -366,7 +367,8 @@ def test_an_unloading_step_from_a_stuck_state_is_checked_by_its_elastic_departur
     """Points on the elastic unloading line give the parabola no curvature of the knee the
     next step runs into; a step after one that dissipated at most ``curve_tolerance`` of its
     work is re-taken where its load leaves the line of the branch's last chord by more than
-    the error (no elastic predictor's load needed), and is not when the last step slipped."""
+    the error (no elastic predictor's load needed), and is not when the last step slipped or
+    the loading never did."""
     points = [("vacuum", 0.0, 0.0), ("load", 0.5, 1.0), ("load", 1.0, 2.0)]
     points += [("unload", 0.99, 1.9), ("unload", 0.98, 1.8)]  # elastic: slope 10 N/mm
     path = _Recorded(points, attempt_load=1.005)  # at 0.90 mm, 0.005 N above the line
@@ -377,6 +379,9 @@ def test_an_unloading_step_from_a_stuck_state_is_checked_by_its_elastic_departur
     h = curve_resolution_increment([0.99, 0.98, 0.90], [1.9, 1.8, 1.005], error)
     assert h > 0.08  # the parabola through the points alone would accept the step
     assert path._missing_chord(attempt, 0.90, 0.08) == pytest.approx(0.08 * error / 0.005)
+    path.onset_located = False  # a stack that never slipped has no reverse slip's knee ahead
+    assert path._missing_chord(attempt, 0.90, 0.08) is None
+    path.onset_located = True
     path.records[-1]["dissipation"] = 0.5 + 2e-3 * 0.018  # the last step slipped: 2e-3 of it
     assert path._missing_chord(attempt, 0.90, 0.08) is None
 
