@@ -167,10 +167,8 @@ class LoadPath:
                 self.increment = dw
                 if self.onset_located:
                     self.increment, self._resume = self._resume, None
-            elif rep.iterations <= s.easy_iterations and cuts == 0:
-                self.increment = grown_increment(dw, s)
-            else:
-                self.increment = dw
+            else:  # (the increment attempted: longer than dw if the target cut the step short)
+                self.increment = next_increment(dw, self.increment, rep.iterations, cuts, s)
             if self._resume is None:
                 self.increment = min(self.increment, self._resolved_increment())
             if until is not None and until():
@@ -186,15 +184,12 @@ class LoadPath:
         self.increment = min(max(self.increment, s.initial_increment), 2.0 * self.onset_w)
         w_floor = -abs(self.records[-1]["w"]) - 1.0
         self._loaded = self._snapshot()
-        while self.F > tol:
-            if self.w < w_floor:
-                raise ConvergenceError(
-                    f"unloading: the load did not return to zero by w = {self.w}"
-                )
-            self.advance(self.w - self.increment, "unload", until=lambda: self.F < -tol)
-            if self.F < -tol:
-                self._close_zero_load(tol)
-                return
+        if self.F > tol:  # one walk, so that no target cuts a step short on the way
+            self.advance(w_floor, "unload", until=lambda: self.F <= tol)
+        if self.F > tol:
+            raise ConvergenceError(f"unloading: the load did not return to zero by w = {self.w}")
+        if self.F < -tol:
+            self._close_zero_load(tol)
 
     def _close_zero_load(self, tol: float) -> None:
         """Find |F| <= ``tol`` between the last unloading step with F > 0 and the overshooting
@@ -627,6 +622,23 @@ def retake_increment(dw: float, needed: float, settings: PathSettings) -> float:
     most half of ``dw`` (re-taking by halves alone costs a converged, discarded solve per
     halving), at least ``onset_resolution``."""
     return max(min(dw / 2.0, 0.9 * needed), settings.onset_resolution, settings.min_increment)
+
+
+def next_increment(
+    dw: float, planned: float, iterations: int, cuts: int, settings: PathSettings
+) -> float:
+    """The increment after an accepted step of length ``dw`` attempted with ``planned`` (longer
+    when the phase's target cut the step short): halved after a hard step (more than
+    ``hard_iterations``; not below ``onset_resolution`` by halving); else ``planned`` after a
+    step the target cut short (its length says nothing of the next); else grown after an easy
+    step (at most ``easy_iterations``, no cut); else ``dw``."""
+    if iterations > settings.hard_iterations:
+        return max(dw / 2.0, min(dw, settings.onset_resolution))
+    if dw < planned:
+        return planned
+    if iterations <= settings.easy_iterations and cuts == 0:
+        return grown_increment(dw, settings)
+    return dw
 
 
 def grown_increment(dw: float, settings: PathSettings) -> float:

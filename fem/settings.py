@@ -127,7 +127,12 @@ class PathSettings:
     min_increment: float = 1.0e-5  # smallest increment before giving up [mm]
     max_increment: float = 0.5  # [mm]: longer steps mostly fail in the slip regime
     grow_factor: float = 2.0  # increment growth after an easy step (back up fast after a cut)
-    easy_iterations: int = 10  # a step converged in at most this many iterations is easy
+    # a step converged in at most ``easy_iterations`` without a cut grows the next increment;
+    # one that took more than ``hard_iterations`` halves it (not below ``onset_resolution``):
+    # in slip a step's iterations grow faster than its length (p24's 0.5 mm steps took 9-21,
+    # its 0.125 mm steps 4), so short steps there cost no more per mm
+    easy_iterations: int = 3
+    hard_iterations: int = 6
     max_cuts: int = 12  # bisections allowed within one step (0.5 mm -> 1.2e-4 mm)
     # the first loading step in which an interface slips over ``onset_fraction`` of its length
     # between load point and support is re-taken with halved increments until it is at most
@@ -155,6 +160,17 @@ class PathSettings:
             raise SettingsError(f"front_stiffness must be in [0, 1], got {self.front_stiffness!r}")
         if not self.grow_factor >= 1.0:
             raise SettingsError(f"grow_factor must be >= 1, got {self.grow_factor!r}")
+        if not (isinstance(self.easy_iterations, int) and self.easy_iterations >= 0):
+            raise SettingsError(
+                f"easy_iterations must be an int >= 0, got {self.easy_iterations!r}"
+            )
+        if not (
+            isinstance(self.hard_iterations, int) and self.hard_iterations >= self.easy_iterations
+        ):
+            raise SettingsError(
+                f"hard_iterations must be an int >= easy_iterations ({self.easy_iterations}), "
+                f"got {self.hard_iterations!r}"
+            )
         if not 0.0 < self.onset_fraction <= 1.0:
             raise SettingsError(f"onset_fraction must be in (0, 1], got {self.onset_fraction!r}")
         if self.min_increment > self.max_increment:

@@ -481,9 +481,8 @@ def test_a_single_layer_cycles_with_the_default_onset_control():
 def deep8():
     """The deep-slip 8-layer cycle (L = 40 mm, 6.8 kPa, to 16 w0 and back) at the defaults,
     with every attempt's target and every accepted step (the zero-load search's included);
-    and its unloading again from the same w_max state without the Masing cap (``walk``: the
-    first unloading step the last loading increment, 0.33 mm, whose re-take left an advance's
-    target far past zero load)."""
+    and its unloading again from the same w_max state with the largest increment, once
+    without the Masing cap (``walk``) and once with it (``long_first``: its first attempt)."""
     import analytic
 
     s = Specimen(n_layers=8, span=40.0, overhang=10.0, pressure=0.0068)
@@ -510,12 +509,26 @@ def deep8():
         onset_w=path.onset_w, records=list(path.records), w=path.w, F=path.F
     )
     saved, increment, direction = at_w_max
+    longest = path.settings.max_increment
     path._restore(saved)
-    path.increment, path._direction, path.onset_w = increment, direction, math.inf
+    path.increment, path._direction, path.onset_w = longest, direction, math.inf
     log["to"] = walk
     path.unload_to_zero_force()
+    path._restore(saved)
+    path.increment, path._direction, path.onset_w = longest, direction, capped.onset_w
+    log["to"] = []
+    n_attempts = len(attempts)
+    path.unload_to_zero_force()
+    long_first = attempts[n_attempts]
+    del attempts[n_attempts:]
     return types.SimpleNamespace(
-        path=capped, steps=steps, walk=walk, attempts=attempts, reversal=reversal, w_max=w_max
+        path=capped,
+        steps=steps,
+        walk=walk,
+        attempts=attempts,
+        reversal=reversal,
+        w_max=w_max,
+        long_first=long_first,
     )
 
 
@@ -547,15 +560,15 @@ def test_advance_stops_once_its_condition_holds():
 
 def test_the_first_unloading_step_is_at_most_twice_the_first_slip(deep8):
     """Masing: the unloading branch is the loading one scaled by two, so it sticks for twice
-    the first slip's deflection; the first unloading attempt is no longer (where the last
-    loading increment was several times that)."""
-    w_from, w_to, _ = deep8.attempts[deep8.reversal]
+    the first slip's deflection; the first unloading attempt is no longer, also from the
+    largest increment, several times that."""
     onset = deep8.path.onset_w
-    assert w_from == pytest.approx(deep8.w_max)
     assert 0.0 < onset < deep8.w_max / 4
-    assert w_from - w_to <= 2.0 * onset * (1 + 1e-12)
-    last_loading = deep8.attempts[deep8.reversal - 1]
-    assert last_loading[1] - last_loading[0] > 2.0 * onset  # the cap is what bounds it
+    for w_from, w_to, _ in (deep8.attempts[deep8.reversal], deep8.long_first):
+        assert w_from == pytest.approx(deep8.w_max)
+        assert w_from - w_to <= 2.0 * onset * (1 + 1e-12)
+    # from the largest increment (0.5 mm) the cap is what bounds it
+    assert deep8.long_first[0] - deep8.long_first[1] == pytest.approx(2.0 * onset)
 
 
 def test_the_state_reversed_from_is_converged_to_rtol(deep8):
@@ -565,3 +578,51 @@ def test_the_state_reversed_from_is_converged_to_rtol(deep8):
     rules = [r["rule"] for r in deep8.path.records if r["phase"] == "load"]
     assert rules[-1] in ("rtol", "stalled")
     assert rules[:-1].count("load") > len(rules) // 2
+
+
+def test_a_step_cut_short_by_the_target_keeps_the_planned_increment():
+    """The last step of a leg is as long as the target leaves; the next leg goes on with the
+    increment that step was attempted with, not one grown from its remainder."""
+    fixed = dict(
+        initial_increment=0.05, max_increment=0.5, onset_resolution=0.0, curve_tolerance=0.0
+    )
+    path = LoadPath(_stack(n=2), SolverSettings.from_flat(**fixed))
+    path.pressurise()
+    path.advance(0.2, "load")  # 0.05, 0.1, then 0.05 of a planned 0.2
+    assert [round(r["w"], 12) for r in path.records[1:]] == [0.05, 0.15, 0.2]
+    assert path.records[-1]["iterations"] <= path.settings.easy_iterations
+    assert path.increment == pytest.approx(0.2)
+
+
+def test_a_hard_step_halves_the_next_increment(deep8):
+    """After an accepted step that took more than ``hard_iterations``, the next attempt is at
+    most half as long (or the onset resolution); the deep-slip cycle has such steps."""
+    s = PathSettings()
+    steps = [st for st in deep8.steps if st.phase == "load"]
+    w = [0.0] + [st.w for st in steps]
+    hard = [  # (past the first slip's bisection, which goes on with the increment it had)
+        k
+        for k in range(len(steps) - 1)
+        if steps[k].iterations > s.hard_iterations and steps[k].w > deep8.path.onset_w
+    ]
+    assert hard
+    for k in hard:
+        dw = w[k + 1] - w[k]
+        bound = max(dw / 2.0, min(dw, s.onset_resolution))
+        assert w[k + 2] - w[k + 1] <= bound * (1 + 1e-9), (steps[k], steps[k + 1])
+
+
+def test_the_unloading_walks_to_zero_load_without_a_remainder_step(deep8):
+    """Each unloading step before the zero-load search is as long as the increment it was
+    attempted with: the walk has one target, past zero load, so no step is cut short."""
+    tol = 1e-4 * max(abs(s.F) for s in deep8.steps)
+    unloading = [s for s in deep8.steps if s.phase == "unload"]
+    previous = [s for s in deep8.steps if s.phase == "load"][-1].w
+    checked = 0
+    for st in unloading:
+        if st.F <= tol:
+            break
+        assert previous - st.w == pytest.approx(st.increment, rel=1e-9), st
+        previous = st.w
+        checked += 1
+    assert checked >= 3
