@@ -23,7 +23,7 @@ import numpy as np
 
 from analytic.specimen import DEFAULT_W_MAX, Specimen
 from fem.path import solve_cycle
-from fem.settings import NewtonSettings, PathSettings, SolverSettings
+from fem.settings import NewtonSettings, PathSettings, SettingsError, SolverSettings
 from fem.versions import blas_library
 from meshes import Resolution, build_stack
 from verify.io import write_csv
@@ -75,17 +75,22 @@ def main() -> None:
     parser.add_argument("--element-length", type=float, default=1.0)
     parser.add_argument("--max-iterations", type=int, default=NewtonSettings.max_iterations)
     parser.add_argument("--easy-iterations", type=int, default=PathSettings.easy_iterations)
+    parser.add_argument("--hard-iterations", type=int, default=PathSettings.hard_iterations)
     parser.add_argument("--grow-factor", type=float, default=PathSettings.grow_factor)
     parser.add_argument("--csv", type=Path, help="also write the rows to this CSV file")
     args = parser.parse_args()
     resolution = Resolution(element_length=args.element_length)
-    settings = SolverSettings.from_flat(
-        initial_increment=0.1,
-        max_increment=0.5,
-        max_iterations=args.max_iterations,
-        easy_iterations=args.easy_iterations,
-        grow_factor=args.grow_factor,
-    )
+    try:
+        settings = SolverSettings.from_flat(
+            initial_increment=0.1,
+            max_increment=0.5,
+            max_iterations=args.max_iterations,
+            easy_iterations=args.easy_iterations,
+            hard_iterations=args.hard_iterations,
+            grow_factor=args.grow_factor,
+        )
+    except SettingsError as err:
+        parser.error(str(err))  # exit 2, one line naming the setting
     head = (
         f"{'n':>3} {'dofs':>7} {'steps':>5} {'its':>5} {'all':>5} {'med':>4} {'max':>4} "
         f"{'cuts':>4} {'s/it':>6} {'curve s':>8} {'LU %':>5} {'J %':>4} {'R %':>4} {'F_max N':>8} "
@@ -94,6 +99,7 @@ def main() -> None:
     print(
         f"0 -> {args.w_max} mm -> unload, element length {args.element_length} mm, "
         f"max {args.max_iterations} its/attempt, grow if <= {args.easy_iterations} its, "
+        f"halve if > {args.hard_iterations} its, "
         f"BLAS {blas_library()}",
         flush=True,
     )

@@ -151,7 +151,7 @@ class LoadPath:
                     needed = self._missing_chord(rep, w_try, dw, reversal=reversal)
                     if needed is None:
                         break
-                    self.increment = retake_increment(dw, needed, s)  # re-take shorter
+                    self.increment = retake_increment(dw, needed, s, self._chord_floor())
                     continue
                 cuts += 1
                 self.increment = dw / 2.0
@@ -225,7 +225,8 @@ class LoadPath:
         self, rep: NewtonReport, w: float, dw: float, reversal: bool = False
     ) -> float | None:
         """The increment the curve asks for if the attempt is longer than it and than
-        ``onset_resolution`` (then it is re-taken); None if its chord resolves the curve.
+        the chord floor (``_chord_floor``; then it is re-taken); None if its chord resolves
+        the curve.
 
         Through the two last points of the attempt's branch and the attempt
         (``curve_resolution_increment``); a reversal's point begins the new branch. A step
@@ -238,7 +239,7 @@ class LoadPath:
         own linearisation's error)."""
         s = self.settings
         recs = self.records
-        if s.curve_tolerance <= 0 or dw <= s.onset_resolution or self._resume is not None:
+        if s.curve_tolerance <= 0 or dw <= self._chord_floor() or self._resume is not None:
             return None
         F = self._load(rep.u, rep.R, w)
         if reversal and not math.isnan(rep.predicted_load):
@@ -255,6 +256,13 @@ class LoadPath:
             departure = elastic_departure_increment(dw, F, F_elastic, self._curve_error(F))
             needed = min(needed, departure)
         return _longer(dw, needed)
+
+    def _chord_floor(self) -> float:
+        """The shortest step the curve control checks and re-takes: ``onset_resolution``, or
+        ``knee_resolution`` x the first slip's deflection where that is less (a stack that
+        slips within microns has knees as narrow; before the first slip: no knee)."""
+        s = self.settings
+        return min(s.onset_resolution, s.knee_resolution * self.onset_w)
 
     def _stuck(self) -> bool:
         """The last step unloaded and dissipated at most ``curve_tolerance`` of its work: it
@@ -293,9 +301,14 @@ class LoadPath:
         return self.settings.curve_tolerance * F_scale
 
     def _passes_onset(self, rep: NewtonReport, dw: float) -> bool:
-        """This attempt is longer than ``onset_resolution`` and contains the first slip."""
+        """This attempt is longer than ``onset_resolution`` (or ``knee_resolution`` x the
+        deflection it starts from, where that is less: the located step's chord spans the
+        first slip's knee) and contains the first slip."""
         s = self.settings
-        if s.onset_resolution <= 0 or dw <= s.onset_resolution or self.onset_located:
+        resolution = s.onset_resolution
+        if self.w > 0:
+            resolution = min(resolution, s.knee_resolution * self.w)
+        if s.onset_resolution <= 0 or dw <= resolution or self.onset_located:
             return False
         fractions = self._slip_fractions(rep.u, self.state)
         return bool(np.max(fractions, initial=0.0) >= s.onset_fraction)
@@ -616,12 +629,15 @@ def elastic_departure_increment(dw: float, F: float, F_elastic: float, error: fl
     return math.inf if departure <= error else dw * error / departure
 
 
-def retake_increment(dw: float, needed: float, settings: PathSettings) -> float:
+def retake_increment(
+    dw: float, needed: float, settings: PathSettings, floor: float | None = None
+) -> float:
     """The increment a step of length ``dw`` whose chord misses the curve is re-taken with:
     0.9 x the ``needed`` one (over a long chord the knee's curvature is underestimated), at
     most half of ``dw`` (re-taking by halves alone costs a converged, discarded solve per
-    halving), at least ``onset_resolution``."""
-    return max(min(dw / 2.0, 0.9 * needed), settings.onset_resolution, settings.min_increment)
+    halving), at least ``floor`` (default ``onset_resolution``)."""
+    floor = settings.onset_resolution if floor is None else floor
+    return max(min(dw / 2.0, 0.9 * needed), floor, settings.min_increment)
 
 
 def next_increment(

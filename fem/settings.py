@@ -139,6 +139,10 @@ class PathSettings:
     # ``onset_resolution`` [mm] long (0: off), locating the first slip to that resolution
     onset_fraction: float = 0.5
     onset_resolution: float = 0.01
+    # the curve control's shortest chord is at most this share of the first slip's deflection
+    # (and ``onset_resolution``): a 4-layer stack at 6.8 kPa first slips at 0.03 mm, and its
+    # knees spanned by 0.01 mm chords were missed by 4e-3 of F_max
+    knee_resolution: float = 0.1
     # the curve's resolution: the next increment is at most sqrt(8 tol F_max / |F''|) (F''
     # from the last three points), so that a straight line between points misses the curve by
     # <= tol x the largest |F| so far (0: off); at the slip knees the steps of the faster
@@ -151,7 +155,9 @@ class PathSettings:
                 f"unknown predictor {self.predictor!r}; known: {sorted(PREDICTORS)}"
             )
         _positive(self, "initial_increment", "min_increment", "max_increment", "max_cuts")
-        _non_negative(self, "onset_resolution", "curve_tolerance", "steady_rate_tolerance")
+        _non_negative(
+            self, "onset_resolution", "curve_tolerance", "steady_rate_tolerance", "knee_resolution"
+        )
         if not 0.0 < self.slip_rate_stiffness <= 1.0:
             raise SettingsError(
                 f"slip_rate_stiffness must be in (0, 1], got {self.slip_rate_stiffness!r}"

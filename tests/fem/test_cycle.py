@@ -160,6 +160,7 @@ def test_the_branch_tests_constant_changes_the_iterates_not_the_solution(stack4)
     fixed = dict(
         initial_increment=0.02,
         max_increment=0.02,
+        hard_iterations=25,  # never halved: fixed increments
         onset_resolution=0.0,
         curve_tolerance=0.0,
         predictor="tangent",
@@ -191,6 +192,7 @@ def test_the_slip_rate_predictor_changes_the_iterations_not_the_solution(stack4)
     fixed = dict(
         initial_increment=0.025,
         max_increment=0.025,
+        hard_iterations=25,  # never halved: fixed increments
         onset_resolution=0.0,
         curve_tolerance=0.0,
         load_change=0.0,  # Newton to rtol: the claim is about the solution
@@ -214,6 +216,7 @@ def test_the_front_hold_changes_the_iterations_not_the_solution(stack4):
     fixed = dict(
         initial_increment=0.025,
         max_increment=0.025,
+        hard_iterations=25,  # never halved: fixed increments
         onset_resolution=0.0,
         curve_tolerance=0.0,
         load_change=0.0,  # Newton to rtol: the claim is about the solution
@@ -238,7 +241,11 @@ def test_the_load_test_stops_newton_once_the_load_has_settled(stack4):
     of F (the default ``load_change``) gives the states Newton reaches at rtol within a share
     of F_max of that order, in fewer iterations; each such step records its last change."""
     fixed = dict(
-        initial_increment=0.025, max_increment=0.025, onset_resolution=0.0, curve_tolerance=0.0
+        initial_increment=0.025,
+        max_increment=0.025,
+        onset_resolution=0.0,
+        curve_tolerance=0.0,
+        hard_iterations=25,  # never halved: fixed increments
     )
     runs = {
         c: solve_cycle(stack4, SolverSettings.from_flat(load_change=c, **fixed), 1.5)
@@ -464,6 +471,8 @@ def test_a_missing_chord_is_retaken_at_the_increment_the_parabola_asks_for():
     assert retake(0.0, 0.4) == pytest.approx(0.9 * 0.01633, rel=1e-3)  # a sharp knee
     settings = PathSettings(curve_tolerance=1e-3, onset_resolution=0.02)
     assert retake(0.0, 0.4) == pytest.approx(0.02)  # not below the resolution
+    needed = curve_resolution_increment([0.1, 0.2, 0.6], [1.0, 2.0, 0.0], 2e-3)
+    assert retake_increment(0.4, needed, settings, floor=0.001) == pytest.approx(0.9 * needed)
 
 
 def test_a_single_layer_cycles_with_the_default_onset_control():
@@ -549,7 +558,11 @@ def test_advance_stops_once_its_condition_holds():
     """``until`` is checked after each accepted step: the path stops at the first step that
     meets it, short of the target (the unloading's stop at the zero-load crossing)."""
     fixed = dict(
-        initial_increment=0.05, max_increment=0.05, onset_resolution=0.0, curve_tolerance=0.0
+        initial_increment=0.05,
+        max_increment=0.05,
+        onset_resolution=0.0,
+        curve_tolerance=0.0,
+        hard_iterations=25,  # never halved: fixed increments
     )
     path = LoadPath(_stack(n=2), SolverSettings.from_flat(**fixed))
     path.pressurise()
@@ -612,17 +625,50 @@ def test_a_hard_step_halves_the_next_increment(deep8):
         assert w[k + 2] - w[k + 1] <= bound * (1 + 1e-9), (steps[k], steps[k + 1])
 
 
-def test_the_unloading_walks_to_zero_load_without_a_remainder_step(deep8):
+def test_the_unloading_walks_to_zero_load_without_a_remainder_step():
     """Each unloading step before the zero-load search is as long as the increment it was
-    attempted with: the walk has one target, past zero load, so no step is cut short."""
-    tol = 1e-4 * max(abs(s.F) for s in deep8.steps)
-    unloading = [s for s in deep8.steps if s.phase == "unload"]
-    previous = [s for s in deep8.steps if s.phase == "load"][-1].w
+    attempted with: the walk has one target, past zero load, so no step is cut short (the
+    n4-L20 deep-slip stack, whose unloading knee re-takes steps; one leg per increment had
+    left remainders of microns)."""
+    s = Specimen(n_layers=4, span=20.0, overhang=4.0, pressure=0.0068)
+    steps: list = []
+    solve_cycle(_stack_of(s, element_length=0.5), SolverSettings(), 1.0, progress=steps.append)
+    tol = 1e-4 * max(abs(st.F) for st in steps)
+    previous = [st for st in steps if st.phase == "load"][-1].w
     checked = 0
-    for st in unloading:
+    for st in (st for st in steps if st.phase == "unload"):
         if st.F <= tol:
             break
         assert previous - st.w == pytest.approx(st.increment, rel=1e-9), st
         previous = st.w
         checked += 1
-    assert checked >= 3
+    assert checked >= 10
+
+
+def _first_slip_step(knee_resolution):
+    """The n4-L20 deep-slip stack (first slip at ~0.03 mm) loaded to 0.08 mm: the located
+    first-slip step (start, end) and the curve control's shortest chord after it."""
+    s = Specimen(n_layers=4, span=20.0, overhang=4.0, pressure=0.0068)
+    path = LoadPath(
+        _stack_of(s, element_length=0.5),
+        SolverSettings.from_flat(knee_resolution=knee_resolution),
+    )
+    path.pressurise()
+    path.advance(0.08, "load")
+    w = [r["w"] for r in path.records]
+    k = w.index(path.onset_w)
+    return (w[k - 1], w[k]), path._chord_floor()
+
+
+def test_the_first_slip_is_located_to_a_share_of_its_deflection():
+    """A stack that slips within microns has knees as narrow: the first-slip step is bisected
+    to ``knee_resolution`` x the deflection it starts from where that is less than
+    ``onset_resolution``, and the curve control re-takes steps down to that share of the
+    first slip's deflection (with a share of 1 both stop at ``onset_resolution``)."""
+    (a, b), floor = _first_slip_step(0.1)
+    assert 0.02 < a < 0.05
+    assert b - a <= 0.1 * a * (1 + 1e-9)
+    assert floor == pytest.approx(0.1 * b)  # the first slip's deflection: the located step's
+    (a1, b1), floor1 = _first_slip_step(1.0)
+    assert b1 - a1 > 0.1 * a1
+    assert floor1 == pytest.approx(0.01)
