@@ -332,6 +332,7 @@ class _Recorded(LoadPath):
         ]
         self._resume = None
         self.onset_located = True  # the loading slipped
+        self.onset_w = 0.5  # at 0.5 mm: the chord floor is onset_resolution
         self._attempt_load = attempt_load
         self.scale = 1.0
 
