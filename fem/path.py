@@ -168,7 +168,8 @@ class LoadPath:
                 if self.onset_located:
                     self.increment, self._resume = self._resume, None
             else:  # (the increment attempted: longer than dw if the target cut the step short)
-                self.increment = next_increment(dw, self.increment, rep.iterations, cuts, s)
+                per_solve = rep.iterations / rep.solves  # (a law's Uzawa re-solves: one each)
+                self.increment = next_increment(dw, self.increment, per_solve, cuts, s)
             if self._resume is None:
                 self.increment = min(self.increment, self._resolved_increment())
             if until is not None and until():
@@ -396,6 +397,7 @@ class LoadPath:
             return rep, state
         return replace(
             rep,
+            solves=len(reports),
             iterations=sum(r.iterations for r in reports),
             residuals=tuple(x for r in reports for x in r.residuals),
             status_changes=tuple(x for r in reports for x in r.status_changes),
@@ -641,10 +643,11 @@ def retake_increment(
 
 
 def next_increment(
-    dw: float, planned: float, iterations: int, cuts: int, settings: PathSettings
+    dw: float, planned: float, iterations: float, cuts: int, settings: PathSettings
 ) -> float:
     """The increment after an accepted step of length ``dw`` attempted with ``planned`` (longer
-    when the phase's target cut the step short): halved after a hard step (more than
+    when the phase's target cut the step short), whose Newton solves took ``iterations`` each
+    (on average): halved after a hard step (more than
     ``hard_iterations``; not below ``onset_resolution`` by halving); else ``planned`` after a
     step the target cut short (its length says nothing of the next); else grown after an easy
     step (at most ``easy_iterations``, no cut); else ``dw``."""

@@ -65,6 +65,9 @@ class NewtonReport:
     # the driven dof's reaction after the predictor iteration: the linear prediction of the
     # prescribed increment (nan: no predictor, or no driven dof among the prescribed ones)
     predicted_load: float = math.nan
+    # the Newton solves the iterations were spent in (a law with multipliers re-solves a step
+    # after each update of them: ``LoadPath._solve``)
+    solves: int = 1
 
 
 class NewtonSolver:

@@ -139,6 +139,10 @@ def test_the_augmented_curve_does_not_depend_on_the_penalties(stack3):
     al_soft, _ = _loading(stack3, law="augmented_lagrange", **soft)
     pen, pen_path = _loading(stack3, law="penalty")
     pen_soft, _ = _loading(stack3, law="penalty", **soft)
+    # a step's Uzawa re-solves are not a hard step's iterations: the increments follow the
+    # iterations per Newton solve, so the augmented path takes about the penalty's steps
+    print("steps: augmented", len(path.records), "penalty", len(pen_path.records))
+    assert len(path.records) <= 1.5 * len(pen_path.records)
     # the Uzawa loop's solves are converged to rtol; the load test is the penalty law's only
     assert {r["rule"] for r in path.records} <= {"rtol", "stalled"}
     assert "load" in {r["rule"] for r in pen_path.records}
