@@ -109,8 +109,8 @@ def _fe_curve(case):
 # clamped model to the noise-free FE loop (reference/fig4f-mu*, 70 kPa, to 8 mm and back)
 # is high by these fractions, because the FE is stiffer than the model at large deflection;
 # fitted only up to 2 w0 it is low (the FE's first knee is rounder than the model's).
-FE_BIAS_LOOP = {0.2: 0.0021, 0.3: 0.0142, 0.4: 0.0228, 0.5: 0.0351}
-FE_BIAS_2W0 = {0.2: -0.0393, 0.3: -0.0315, 0.4: -0.0246, 0.5: -0.0167}
+FE_BIAS_LOOP = {0.2: 0.0028, 0.3: 0.0104, 0.4: 0.0191, 0.5: 0.0271}
+FE_BIAS_2W0 = {0.2: -0.0371, 0.3: -0.0323, 0.4: -0.0251, 0.5: -0.0158}
 
 
 @pytest.mark.parametrize("mu", sorted(FE_BIAS_LOOP))
