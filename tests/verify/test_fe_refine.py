@@ -53,8 +53,8 @@ def test_the_residual_takes_each_branch_at_its_points():
 
 def test_fe_refinement_recovers_the_friction_the_analytic_fit_misses():
     """An FE-made curve (mu = 0.55, noise sd 1 mN): the clamped model's fit is 8% low and its
-    interval does not cover 0.55 (measured 0.5063 [0.5037, 0.5089]); refined on FE curves of
-    the same mesh it is recovered within its interval (measured 0.5494 [0.5482, 0.5506], four
+    interval does not cover 0.55 (measured 0.5064 [0.5037, 0.5090]); refined on FE curves of
+    the same mesh it is recovered within its interval (measured 0.5494 [0.5483, 0.5506], four
     FE solves)."""
     w, f, unl = _fe_made_curve()
     analytic = identify(SPEC, w, f, unl, hypothesis="clamped")
