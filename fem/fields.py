@@ -9,16 +9,15 @@ from __future__ import annotations
 
 import csv
 import gzip
-import io
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from analytic.files import atomic_write_text
+from analytic.files import atomic_write_text, csv_text
 from fem.result import FEResult
 
 # per-pair field (``ContactLaw.fields``) -> column of the field CSVs, with its unit
@@ -66,14 +65,6 @@ def interface_from_top(k: np.ndarray | int, n_interfaces: int) -> Any:
 
 def n_interfaces(result: FEResult) -> int:
     return int(result.slip_fraction.shape[1])
-
-
-def csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    buf = io.StringIO()
-    out = csv.writer(buf, lineterminator="\n")
-    out.writerow(header)
-    out.writerows(rows)
-    return buf.getvalue()
 
 
 def interface_fields(fields: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:

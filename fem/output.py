@@ -13,11 +13,11 @@ import numpy as np
 
 from analytic.files import (
     atomic_write_text,
+    csv_text,
     remove_outputs,
 )
 from fem.fields import (
     REACTION_COLUMNS,
-    csv_text,
     fields_table,
     interface_fields,
     n_interfaces,

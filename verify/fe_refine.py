@@ -22,7 +22,7 @@ import numpy as np
 
 from analytic import Specimen
 
-from .compare import unloading_branch
+from .compare import FECurve
 
 DEFAULT_ELEMENT_LENGTH = 1.0  # mm: the paper suite's mesh (converged in F to 0.1%, findings)
 MAX_SOLVES = 8
@@ -52,22 +52,16 @@ class FERefinement:
 
 
 def fe_residual(
-    w_fe: np.ndarray,
-    f_fe: np.ndarray,
-    unloading_fe: np.ndarray,
-    w: np.ndarray,
-    force: np.ndarray,
-    unloading: np.ndarray,
+    curve: FECurve, w: np.ndarray, force: np.ndarray, unloading: np.ndarray
 ) -> np.ndarray:
-    """F_FE - F_measured at the measured points: the FE's loading branch at the loading points,
-    its unloading branch from the reversal (zero below its residual deflection) at the unloading
-    ones."""
-    load = ~unloading_fe
-    f = np.interp(w, w_fe[load], f_fe[load])
+    """F_FE - F_measured at the measured points: the FE curve's loading branch at the loading
+    points, its unloading branch from the reversal (zero below its residual deflection) at the
+    unloading ones."""
+    f = np.interp(w, *curve.loading)
     if unloading.any():
-        if not unloading_fe.any():
+        if not curve.unloading.any():
             raise RefinementError("the FE curve has no unloading branch to fit")
-        wu, fu = unloading_branch(w_fe, f_fe, unloading_fe)
+        wu, fu = curve.unloading_branch
         f = np.where(unloading, np.interp(w, wu, fu, left=0.0), f)
     return f - force
 
@@ -113,7 +107,7 @@ def refine_friction(
             r = solve_cycle(stack, w_max=w_top, unload=w_fit_max is None, friction=mu)
         except ConvergenceError as err:
             raise RefinementError(f"the FE solve at mu = {mu:.5g} failed: {err}") from None
-        res = fe_residual(r.w, r.F, np.asarray(r.phase) == "unload", w, force, unl)
+        res = fe_residual(FECurve(r.w, r.F, np.asarray(r.phase) == "unload"), w, force, unl)
         rms = float(np.sqrt(np.mean(res**2)))
         history.append((mu, rms))
         say(f"  FE solve {len(history)}: mu = {mu:.6g}, RMS residual {rms:.4g} N "

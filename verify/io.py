@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import csv
 import json
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from analytic.files import atomic_write_text
+from analytic.files import atomic_write_text, csv_text
 
 
 def write_json(path: str | Path, data: Any) -> Path:
@@ -25,25 +24,17 @@ def write_csv(
     """CSV that pandas reads: either column arrays of equal length or a list of row dicts."""
     if (columns is None) == (rows is None):
         raise ValueError("give exactly one of columns or rows")
-    import io
-
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
     if columns is not None:
         names = list(columns)
         lengths = {len(columns[k]) for k in names}
         if len(lengths) > 1:
             raise ValueError(f"columns of unequal length: { {k: len(columns[k]) for k in names} }")
-        writer.writerow(names)
-        for values in zip(*(columns[k] for k in names), strict=True):
-            writer.writerow([_cell(v) for v in values])
+        body = [[_cell(v) for v in vs] for vs in zip(*(columns[k] for k in names), strict=True)]
     else:
         rows = list(rows or [])
         names = list(dict.fromkeys(k for r in rows for k in r))
-        writer.writerow(names)
-        for r in rows:
-            writer.writerow([_cell(r.get(k, "")) for k in names])
-    return atomic_write_text(path, buf.getvalue())
+        body = [[_cell(r.get(k, "")) for k in names] for r in rows]
+    return atomic_write_text(path, csv_text(names, body))
 
 
 def _cell(v: Any) -> Any:

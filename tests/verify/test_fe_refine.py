@@ -10,7 +10,7 @@ import pytest
 from analytic import identify
 from analytic.specimen import Specimen
 from verify.cli import main
-from verify.compare import unloading_branch
+from verify.compare import FECurve, unloading_branch
 from verify.fe_refine import fe_residual, refine_friction
 
 SPEC = Specimen(n_layers=4, span=40.0, overhang=10.0, pressure=0.0068)  # mu = 0.55, w0 0.29 mm
@@ -37,7 +37,8 @@ def test_the_unloading_branch_is_read_from_its_reversal():
     w_fe = np.array([0.0, 1.0, 2.0, 1.0, 0.5])
     f_fe = np.array([0.0, 1.0, 2.0, 0.0, -1.0])
     unl_fe = np.array([False, False, False, True, True])
-    r = fe_residual(w_fe, f_fe, unl_fe, np.array([1.5]), np.zeros(1), np.array([True]))
+    curve = FECurve(w_fe, f_fe, unl_fe)
+    r = fe_residual(curve, np.array([1.5]), np.zeros(1), np.array([True]))
     assert r == pytest.approx([1.0])  # halfway down the chord (2, 2) -> (1, 0)
 
 
@@ -47,7 +48,7 @@ def test_the_residual_takes_each_branch_at_its_points():
     unl_fe = np.array([False, False, False, True, True])
     w = np.array([0.5, 1.5, 1.25, 0.5])
     unl = np.array([False, False, True, True])
-    r = fe_residual(w_fe, f_fe, unl_fe, w, np.zeros(4), unl)
+    r = fe_residual(FECurve(w_fe, f_fe, unl_fe), w, np.zeros(4), unl)
     assert np.allclose(r, [0.5, 1.5, 0.5, 0.0])  # below the residual deflection: zero load
 
 
