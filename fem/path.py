@@ -250,7 +250,12 @@ class LoadPath:
             return None
         # (after a reversal with no driven dof, a loading nose, the two last points are the
         # other branch's: short steps rather than a missed knee)
-        needed = self._curve_increment(recs[-2:], (w, F))
+        before = recs[-2:]
+        if reversal and len(recs) >= 4 and abs(w - before[0]["w"]) <= 1e-6 * dw:
+            # the step mirrors the last loading one: a parabola through two points at one
+            # deflection is degenerate (it would pass any chord); take the point before
+            before = [recs[-3], recs[-1]]
+        needed = self._curve_increment(before, (w, F))
         if self._stuck():  # the branch's last chord is its elastic line
             (w0, F0), (w1, F1) = ((r["w"], r["F"]) for r in recs[-2:])
             F_elastic = F1 + (F1 - F0) / (w1 - w0) * (w - w1)

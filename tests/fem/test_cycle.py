@@ -371,6 +371,18 @@ def test_a_reversal_without_an_elastic_prediction_is_checked_through_the_last_po
     assert path._missing_chord(driven, 0.9, 0.1, reversal=True) is None  # within 1e-3 F_max
 
 
+def test_a_reversal_that_mirrors_the_last_loading_step_is_still_checked():
+    """Without an elastic prediction (a loading nose), a first unloading step as long as the
+    last loading one ends where that one began: the parabola through the two last points and
+    it would be degenerate and pass any chord; the point before them is taken instead."""
+    points = [("vacuum", 0.0, 0.0), ("load", 0.5, 1.0), ("load", 1.0, 2.0), ("load", 1.5, 3.0)]
+    path = _Recorded(points, attempt_load=1.0)  # back at 1.0 mm with half the loading's load
+    nose = types.SimpleNamespace(u=None, R=None, predicted_load=float("nan"))
+    needed = path._missing_chord(nose, 1.0, 0.5, reversal=True)
+    h = curve_resolution_increment([0.5, 1.5, 1.0], [1.0, 3.0, 1.0], 1e-3 * 3.0)
+    assert needed == pytest.approx(h) and h < 0.5
+
+
 def test_an_unloading_step_from_a_stuck_state_is_checked_by_its_elastic_departure():
     """Points on the elastic unloading line give the parabola no curvature of the knee the
     next step runs into; a step after one that dissipated at most ``curve_tolerance`` of its
