@@ -2,9 +2,10 @@
 
 1. Vacuum: the pressure is applied with the load point free (only symmetry and the support
    hold the stack), so the load is zero at w = 0.
-2. Loading: the load point is moved down to ``w_max`` in increments that grow after easy steps
-   and are halved after a failed Newton solve (the failed attempt is discarded; the interface
-   history only advances on converged steps). Too many halvings raise ``ConvergenceError``.
+2. Loading: the load point is moved down to ``w_max`` in increments that grow after easy steps,
+   are halved after hard ones (``next_increment``) and after a failed Newton solve (the failed
+   attempt is discarded; the interface history only advances on converged steps). Too many
+   halvings raise ``ConvergenceError``.
    The last loading step, whose state the unloading starts from, is converged to ``rtol``:
    the load test leaves a front's tail for the next step to take up, and the next step goes
    the other way.
@@ -652,10 +653,10 @@ def next_increment(
 ) -> float:
     """The increment after an accepted step of length ``dw`` attempted with ``planned`` (longer
     when the phase's target cut the step short), whose Newton solves took ``iterations`` each
-    (on average): halved after a hard step (more than
-    ``hard_iterations``; not below ``onset_resolution`` by halving); else ``planned`` after a
-    step the target cut short (its length says nothing of the next); else grown after an easy
-    step (at most ``easy_iterations``, no cut); else ``dw``."""
+    (on average): halved after a hard step (more than ``hard_iterations``; not below
+    ``onset_resolution`` by halving); else ``planned`` after a step the target cut short (its
+    length says nothing of the next); else grown after an easy step (at most
+    ``easy_iterations``, no cut); else ``dw``."""
     if iterations > settings.hard_iterations:
         return max(dw / 2.0, min(dw, settings.onset_resolution))
     if dw < planned:
