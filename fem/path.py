@@ -265,11 +265,9 @@ class LoadPath:
         return _longer(dw, needed)
 
     def _chord_floor(self) -> float:
-        """The shortest step the curve control checks and re-takes: ``onset_resolution``, or
-        ``knee_resolution`` x the first slip's deflection where that is less (a stack that
-        slips within microns has knees as narrow; before the first slip: no knee)."""
-        s = self.settings
-        return min(s.onset_resolution, s.knee_resolution * self.onset_w)
+        """The shortest step the curve control checks and re-takes: ``knee_floor`` at the
+        first slip's deflection (before the first slip, none: ``onset_resolution``)."""
+        return knee_floor(self.onset_w, self.settings)
 
     def _stuck(self) -> bool:
         """The last step unloaded and dissipated at most ``curve_tolerance`` of its work: it
@@ -312,10 +310,7 @@ class LoadPath:
         deflection it starts from, where that is less: the located step's chord spans the
         first slip's knee) and contains the first slip."""
         s = self.settings
-        resolution = s.onset_resolution
-        if self.w > 0:
-            resolution = min(resolution, s.knee_resolution * self.w)
-        if s.onset_resolution <= 0 or dw <= resolution or self.onset_located:
+        if s.onset_resolution <= 0 or dw <= knee_floor(self.w, s) or self.onset_located:
             return False
         fractions = self._slip_fractions(rep.u, self.state)
         return bool(np.max(fractions, initial=0.0) >= s.onset_fraction)
@@ -635,6 +630,15 @@ def elastic_departure_increment(dw: float, F: float, F_elastic: float, error: fl
     most the departure at the chord's end). Infinite when it departs by no more."""
     departure = abs(F - F_elastic)
     return math.inf if departure <= error else dw * error / departure
+
+
+def knee_floor(w_onset: float, settings: PathSettings) -> float:
+    """The shortest chord at a knee of a stack that first slips at ``w_onset``:
+    ``onset_resolution``, or ``knee_resolution`` x ``w_onset`` where that is less (a stack that
+    slips within microns has knees as narrow); ``onset_resolution`` for ``w_onset`` <= 0."""
+    if not w_onset > 0:
+        return settings.onset_resolution
+    return min(settings.onset_resolution, settings.knee_resolution * w_onset)
 
 
 def retake_increment(

@@ -638,14 +638,21 @@ def test_a_hard_step_halves_the_next_increment(deep8):
         assert w[k + 2] - w[k + 1] <= bound * (1 + 1e-9), (steps[k], steps[k + 1])
 
 
-def test_the_unloading_walks_to_zero_load_without_a_remainder_step():
+@pytest.fixture(scope="module")
+def stack_n4_l20():
+    """The deep-slip set's 4-layer stack (L = 20 mm, 6.8 kPa, 0.5 mm elements; first slip at
+    ~0.03 mm)."""
+    s = Specimen(n_layers=4, span=20.0, overhang=4.0, pressure=0.0068)
+    return _stack_of(s, element_length=0.5)
+
+
+def test_the_unloading_walks_to_zero_load_without_a_remainder_step(stack_n4_l20):
     """Each unloading step before the zero-load search is as long as the increment it was
     attempted with: the walk has one target, past zero load, so no step is cut short (the
     n4-L20 deep-slip stack, whose unloading knee re-takes steps; one leg per increment had
     left remainders of microns)."""
-    s = Specimen(n_layers=4, span=20.0, overhang=4.0, pressure=0.0068)
     steps: list = []
-    solve_cycle(_stack_of(s, element_length=0.5), SolverSettings(), 1.0, progress=steps.append)
+    solve_cycle(stack_n4_l20, SolverSettings(), 1.0, progress=steps.append)
     tol = 1e-4 * max(abs(st.F) for st in steps)
     previous = [st for st in steps if st.phase == "load"][-1].w
     checked = 0
@@ -658,14 +665,10 @@ def test_the_unloading_walks_to_zero_load_without_a_remainder_step():
     assert checked >= 10
 
 
-def _first_slip_step(knee_resolution):
-    """The n4-L20 deep-slip stack (first slip at ~0.03 mm) loaded to 0.08 mm: the located
-    first-slip step (start, end) and the curve control's shortest chord after it."""
-    s = Specimen(n_layers=4, span=20.0, overhang=4.0, pressure=0.0068)
-    path = LoadPath(
-        _stack_of(s, element_length=0.5),
-        SolverSettings.from_flat(knee_resolution=knee_resolution),
-    )
+def _first_slip_step(stack, knee_resolution):
+    """``stack`` (n4-L20) loaded to 0.08 mm: the located first-slip step (start, end) and the
+    curve control's shortest chord after it."""
+    path = LoadPath(stack, SolverSettings.from_flat(knee_resolution=knee_resolution))
     path.pressurise()
     path.advance(0.08, "load")
     w = [r["w"] for r in path.records]
@@ -673,15 +676,15 @@ def _first_slip_step(knee_resolution):
     return (w[k - 1], w[k]), path._chord_floor()
 
 
-def test_the_first_slip_is_located_to_a_share_of_its_deflection():
+def test_the_first_slip_is_located_to_a_share_of_its_deflection(stack_n4_l20):
     """A stack that slips within microns has knees as narrow: the first-slip step is bisected
     to ``knee_resolution`` x the deflection it starts from where that is less than
     ``onset_resolution``, and the curve control re-takes steps down to that share of the
     first slip's deflection (with a share of 1 both stop at ``onset_resolution``)."""
-    (a, b), floor = _first_slip_step(0.1)
+    (a, b), floor = _first_slip_step(stack_n4_l20, 0.1)
     assert 0.02 < a < 0.05
     assert b - a <= 0.1 * a * (1 + 1e-9)
     assert floor == pytest.approx(0.1 * b)  # the first slip's deflection: the located step's
-    (a1, b1), floor1 = _first_slip_step(1.0)
+    (a1, b1), floor1 = _first_slip_step(stack_n4_l20, 1.0)
     assert b1 - a1 > 0.1 * a1
     assert floor1 == pytest.approx(0.01)
