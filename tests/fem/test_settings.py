@@ -60,6 +60,11 @@ def test_each_field_is_defined_once():
         ("front_stiffness", math.nan, r"front_stiffness must be in \[0, 1\]"),
         ("lu_scaling", 5, r"lu_scaling must be one of MUMPS' ICNTL\(8\) values"),
         ("lu_scaling", 0.0, "lu_scaling must be a int"),
+        ("easy_iterations", -1, "easy_iterations must be an int >= 0"),
+        ("easy_iterations", 2.5, "easy_iterations must be a"),
+        ("hard_iterations", 2, r"hard_iterations must be an int >= easy_iterations \(3\)"),
+        ("knee_resolution", -0.1, "knee_resolution must be a finite number >= 0"),
+        ("knee_resolution", math.nan, "knee_resolution must be a finite number >= 0"),
     ],
 )
 def test_bad_values_name_the_setting(key, value, message):
@@ -87,14 +92,6 @@ def test_the_next_increment_follows_the_steps_iterations():
     assert next_increment(0.2, 0.25, 9, 0, s) == pytest.approx(0.1)  # ... unless it was hard
 
 
-@pytest.mark.parametrize(
-    "values, message",
-    [
-        (dict(easy_iterations=-1), "easy_iterations must be an int >= 0"),
-        (dict(easy_iterations=2.5), "easy_iterations must be a"),
-        (dict(easy_iterations=4, hard_iterations=3), r"hard_iterations must be an int >= "),
-    ],
-)
-def test_bad_iteration_thresholds_name_the_setting(values, message):
-    with pytest.raises(SettingsError, match=message):
-        SolverSettings.from_flat(**values)
+def test_the_hard_threshold_is_checked_against_the_easy_one():
+    with pytest.raises(SettingsError, match=r"hard_iterations must be an int >= easy_iterations"):
+        SolverSettings.from_flat(easy_iterations=4, hard_iterations=3)
