@@ -18,6 +18,20 @@ def _stack(n=4, element_length=1.0, pressure=0.0068):
     return build_stack(s, Resolution(element_length=element_length))
 
 
+def _fixed_increments(dw: float, **more):
+    """Path settings for steps of one length ``dw``: none grown past it, halved
+    (``hard_iterations`` at ``max_iterations``: no step is hard) or re-taken (no onset or
+    curve control)."""
+    return dict(
+        initial_increment=dw,
+        max_increment=dw,
+        hard_iterations=25,
+        onset_resolution=0.0,
+        curve_tolerance=0.0,
+        **more,
+    )
+
+
 @pytest.fixture(scope="module")
 def cycle4(stack4):
     """n = 4, loaded to ~2 w0 (past full slip between the supports) and unloaded."""
@@ -157,15 +171,7 @@ def test_the_branch_tests_constant_changes_the_iterates_not_the_solution(stack4)
     choose the branch) take the same fixed increments past full slip between the supports and
     reach the same states: F within 1e-6 of F_max at every step, same dissipation. (With the
     tangent predictor: from the slip-rate one, rho = 1 cuts one of these increments.)"""
-    fixed = dict(
-        initial_increment=0.02,
-        max_increment=0.02,
-        hard_iterations=25,  # never halved: fixed increments
-        onset_resolution=0.0,
-        curve_tolerance=0.0,
-        predictor="tangent",
-        load_change=0.0,  # Newton to rtol: the claim is about the solution
-    )
+    fixed = _fixed_increments(0.02, predictor="tangent", load_change=0.0)  # Newton to rtol
     runs = {
         rho: solve_cycle(
             stack4,
@@ -189,14 +195,7 @@ def test_the_slip_rate_predictor_changes_the_iterations_not_the_solution(stack4)
     one reach the same states (F within 1e-6 of F_max at every step), the slip-rate one in
     fewer Newton iterations: it holds the slipped stack's slip at its rate, where the tangent
     leaves its rotation about the support free (docs/solver.md)."""
-    fixed = dict(
-        initial_increment=0.025,
-        max_increment=0.025,
-        hard_iterations=25,  # never halved: fixed increments
-        onset_resolution=0.0,
-        curve_tolerance=0.0,
-        load_change=0.0,  # Newton to rtol: the claim is about the solution
-    )
+    fixed = _fixed_increments(0.025, load_change=0.0)  # Newton to rtol: about the solution
     runs = {
         p: solve_cycle(stack4, SolverSettings.from_flat(predictor=p, **fixed), 1.5, unload=False)
         for p in ("tangent", "slip_rate")
@@ -213,14 +212,7 @@ def test_the_slip_rate_predictor_changes_the_iterations_not_the_solution(stack4)
 def test_the_front_hold_changes_the_iterations_not_the_solution(stack4):
     """The path hands ``front_stiffness`` to the predictor: with the front hold (default) and
     without it (0) the same fixed increments reach the same states in other iteration counts."""
-    fixed = dict(
-        initial_increment=0.025,
-        max_increment=0.025,
-        hard_iterations=25,  # never halved: fixed increments
-        onset_resolution=0.0,
-        curve_tolerance=0.0,
-        load_change=0.0,  # Newton to rtol: the claim is about the solution
-    )
+    fixed = _fixed_increments(0.025, load_change=0.0)  # Newton to rtol: about the solution
     runs = {
         c: solve_cycle(
             stack4, SolverSettings.from_flat(front_stiffness=c, **fixed), 1.5, unload=False
@@ -240,13 +232,7 @@ def test_the_load_test_stops_newton_once_the_load_has_settled(stack4):
     """Past full slip in fixed increments, accepting once a correction moves F by <= 1e-3
     of F (the default ``load_change``) gives the states Newton reaches at rtol within a share
     of F_max of that order, in fewer iterations; each such step records its last change."""
-    fixed = dict(
-        initial_increment=0.025,
-        max_increment=0.025,
-        onset_resolution=0.0,
-        curve_tolerance=0.0,
-        hard_iterations=25,  # never halved: fixed increments
-    )
+    fixed = _fixed_increments(0.025)
     runs = {
         c: solve_cycle(stack4, SolverSettings.from_flat(load_change=c, **fixed), 1.5)
         for c in (0.0, NewtonSettings().load_change)
@@ -570,13 +556,7 @@ def test_the_unloading_stops_where_the_load_crosses_zero(deep8):
 def test_advance_stops_once_its_condition_holds():
     """``until`` is checked after each accepted step: the path stops at the first step that
     meets it, short of the target (the unloading's stop at the zero-load crossing)."""
-    fixed = dict(
-        initial_increment=0.05,
-        max_increment=0.05,
-        onset_resolution=0.0,
-        curve_tolerance=0.0,
-        hard_iterations=25,  # never halved: fixed increments
-    )
+    fixed = _fixed_increments(0.05)
     path = LoadPath(_stack(n=2), SolverSettings.from_flat(**fixed))
     path.pressurise()
     path.advance(0.5, "load", until=lambda: path.w >= 0.2 - 1e-9)
