@@ -32,6 +32,7 @@ from analytic.specimen import DEFAULT_W_MAX, Specimen, SpecimenError, preset
 from fem.settings import SettingsError, SolverSettings
 from fem.supports import DEFAULT_SUPPORT, Support, SupportError, support_of
 from fem.vacuum import DEFAULT_VACUUM, VacuumError, VacuumModel, vacuum_model
+from layerjam.order import natural_sorted
 from verify.compare.metrics import METRICS, UNIFORM_LOAD_METRICS, Check
 
 CHECKOUT = Path(__file__).resolve().parents[2]  # analytic/, meshes/, fem/, verify/, cases/
@@ -617,7 +618,8 @@ def load_suite(suite: str, cases_dir: Path = CASES_DIR) -> list[Case]:
     Returns
     -------
     list[Case]
-        The cases whose ``suites`` list it.
+        The cases whose ``suites`` list it, in natural order of their names
+        (``layerjam.order``: n8 before n12).
 
     Raises
     ------
@@ -637,4 +639,4 @@ def load_suite(suite: str, cases_dir: Path = CASES_DIR) -> list[Case]:
     dupes = {n for n in names if names.count(n) > 1}
     if dupes:
         raise CaseError(f"duplicate case names in {cases_dir}: {sorted(dupes)}")
-    return selected
+    return natural_sorted(selected, lambda c: c.name)

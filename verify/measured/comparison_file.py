@@ -21,6 +21,7 @@ from analytic.identify import FIT_ALIASES, IdentificationError, parse_parameters
 from analytic.slip import Hypothesis
 from analytic.specimen_options import check_deflection
 from analytic.uncertainty import MAX_SAMPLES, Scatter, ScatterError, parse_scatter
+from layerjam.order import natural_sorted
 from verify.cases.case_file import (
     CASES_DIR,
     MAX_NAME,
@@ -395,4 +396,4 @@ def load_comparisons(suite: str, folder: Path, reference_dir: Path) -> list[Comp
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
         raise CaseError(f"duplicate comparison names in {folder}: {dupes}")
-    return [c for c in found if suite in c.suites]
+    return natural_sorted((c for c in found if suite in c.suites), lambda c: c.name)

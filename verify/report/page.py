@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from analytic.files import atomic_write_text
+from layerjam.order import natural_sorted
 from verify.cases.case_file import REFERENCE_DIR
 from verify.compare.metrics import METRICS
 from verify.measured.runs import ComparisonRecord
@@ -211,7 +212,7 @@ def read_records(out: Path, names: list[str] | None = None) -> list[CaseRecord]:
     out
         The run's output folder (its ``cases/<name>/case.json``).
     names
-        The cases, in this order; None for every record found, by name.
+        The cases, in this order; None for every record found, in natural order of the names.
 
     Returns
     -------
@@ -221,7 +222,9 @@ def read_records(out: Path, names: list[str] | None = None) -> list[CaseRecord]:
     """
     folder = out / "cases"
     if names is None:
-        return [_read(p) for p in sorted(folder.glob("*/case.json"))]
+        return [
+            _read(p) for p in natural_sorted(folder.glob("*/case.json"), lambda p: p.parent.name)
+        ]
     records = []
     for name in names:
         p = folder / name / "case.json"

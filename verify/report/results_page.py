@@ -27,6 +27,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from layerjam.order import natural_sorted
 from verify.report.tables import markdown_table
 from verify.store.fe_store import read_record
 from verify.store.format import number
@@ -188,6 +189,7 @@ def paper_suite(reference: Path) -> list[str]:
         The section's lines: heading, intro, table and the total cost of the solves.
     """
     o = pd.read_csv(reference / "report" / "overview.csv")
+    o = o.iloc[[i for i, _ in natural_sorted(enumerate(o["case"]), lambda ic: str(ic[1]))]]
     passed = int((o["status"] == "pass").sum())
     out = [
         "## The paper suite",
@@ -243,7 +245,10 @@ def declared_checks(reference: Path) -> list[str]:
         The section's lines; none if every check holds.
     """
     rows = []
-    for path in sorted((reference / "report" / "cases").glob("*/case.json")):
+    cases = natural_sorted(
+        (reference / "report" / "cases").glob("*/case.json"), lambda p: p.parent.name
+    )
+    for path in cases:
         case = CaseRecord.from_json(json.loads(path.read_text()), where=str(path))
         for c in case.checks:
             if c.status in ("known-disagreement", "finding", "FAIL", "unexpected-pass"):

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from layerjam.order import natural_sorted
 from verify.store.integrity import Damaged, Found, StoredStudy
 from verify.studies.roller_files import (
     CSV_NAME,
@@ -115,7 +116,8 @@ def clamped_load(run: Run, w: float) -> float:
 
 
 def comparisons(study: StoredStudy[Point]) -> list[RollerAgainstPoint]:
-    """Each roller run against the point supports of the same n (in the CSV's order).
+    """Each roller run against the point supports of the same n (in the natural order of the
+    runs' labels: n, then R, then mu_r).
 
     Parameters
     ----------
@@ -128,7 +130,7 @@ def comparisons(study: StoredStudy[Point]) -> list[RollerAgainstPoint]:
         One comparison per roller run that shares checkpoints with its point-support run.
     """
     out = []
-    runs = list(dict.fromkeys(p.run for p in study.points))
+    runs = natural_sorted(dict.fromkeys(p.run for p in study.points), lambda r: r.label)
     for run in (r for r in runs if r.is_roller):
         point, roller = run_curve(study, Run(run.n_layers)), run_curve(study, run)
         common = sorted(set(point) & set(roller))
@@ -191,7 +193,7 @@ def profiles(study: StoredStudy[Point]) -> list[Profile]:
         One profile per run with fields at w_max and points in both bands.
     """
     out = []
-    for run in dict.fromkeys(f.run for f in study.fields):
+    for run in natural_sorted(dict.fromkeys(f.run for f in study.fields), lambda r: r.label):
         curve = run_curve(study, run)
         if W_MAX not in curve:
             continue

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from layerjam.order import natural_sorted
 from verify.store.format import number
 from verify.store.integrity import Damaged, DamagedFile, Found, read_table, why
 
@@ -150,10 +151,11 @@ def read_rows(path: Path) -> tuple[Agreement, ...]:
     Returns
     -------
     tuple[Agreement, ...]
-        One agreement per case, in the file's order.
+        One agreement per case, in natural order of the names (n8 before n12).
     """
     table = read_table(path, COLUMNS)
     rows = tuple(_row(i + 2, r) for i, r in enumerate(table))  # line 1 is the header
+    rows = tuple(natural_sorted(rows, lambda r: r.case))
     cases = [r.case for r in rows]
     if len(set(cases)) != len(cases):
         raise DamagedFile("a case appears twice")

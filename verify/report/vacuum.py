@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from analytic.specimen import Specimen, SpecimenError
+from layerjam.order import natural_sorted
 from verify.store.format import number
 from verify.store.integrity import Damaged, Found, StoredStudy
 from verify.studies.vacuum_files import (
@@ -120,7 +121,7 @@ def tangential_estimate(s: Specimen, w: float, f_follower: float, top_rise: floa
 
 
 def comparisons(study: StoredStudy[Point]) -> list[ModelAgainstFollower]:
-    """Each model against the follower model, per specimen (in the order of the CSV).
+    """Each model against the follower model, per specimen (n, then p, in natural order).
 
     Parameters
     ----------
@@ -134,7 +135,10 @@ def comparisons(study: StoredStudy[Point]) -> list[ModelAgainstFollower]:
         it.
     """
     out = []
-    specimens = list(dict.fromkeys((p.n_layers, p.pressure_kpa) for p in study.points))
+    specimens = natural_sorted(
+        dict.fromkeys((p.n_layers, p.pressure_kpa) for p in study.points),
+        lambda s: f"n = {s[0]}, p = {s[1]:g} kPa",
+    )
     for n, kpa in specimens:
         try:
             s = specimen_of(n, kpa)
