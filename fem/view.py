@@ -88,9 +88,11 @@ def read_series(folder: str | os.PathLike[str]) -> Series:
     case_json = folder / "case.json"
     if not (folder / SERIES).exists() and case_json.exists():  # a report's case folder
         fe_output = json.loads(case_json.read_text()).get("fe_output")
-        if not fe_output or not Path(fe_output).is_dir():
+        # relative to the case folder (an absolute path of an older record stays as it is)
+        run = (folder.resolve() / fe_output).resolve() if fe_output else None
+        if run is None or not run.is_dir():
             raise ViewError(f"{case_json}: its FE folder (fe_output) {fe_output} is missing")
-        return read_series(fe_output)
+        return read_series(run)
     if (folder / "fe" / SERIES).exists():  # a verify cache entry: the run is in fe/
         return _with_case(read_run_series(folder / "fe"), folder)
     if (folder / SERIES).exists():

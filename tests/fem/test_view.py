@@ -117,6 +117,26 @@ def test_verify_case_folders_lead_to_their_run(run_dir, tmp_path):
     assert view.read_series(report_case).steps == view.read_series(run_dir).steps
 
 
+def test_a_case_folder_naming_its_run_relatively_is_read_from_another_folder(
+    run_dir, tmp_path, monkeypatch
+):
+    """A verify case.json stores its FE folder relative to itself (verify.store.records
+    .stored_path): ``layerjam view`` on the case folder works from any working folder."""
+    entry = tmp_path / "run" / ".cache" / "fe" / "key"
+    entry.mkdir(parents=True)
+    (entry / "fe").symlink_to(run_dir)
+    (entry / "fe_record.json").write_text(json.dumps({"provenance": {"case": "n2-small"}}))
+    report_case = tmp_path / "run" / "report" / "cases" / "n2-small"
+    report_case.mkdir(parents=True)
+    (report_case / "case.json").write_text(json.dumps({"fe_output": "../../../.cache/fe/key"}))
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    assert view.read_series(report_case).case == "n2-small"
+    monkeypatch.chdir(tmp_path / "run")
+    assert view.read_series("report/cases/n2-small").steps == view.read_series(run_dir).steps
+
+
 def test_a_reference_shows_its_fields_at_w_max_undeformed(tmp_path):
     from pathlib import Path
 

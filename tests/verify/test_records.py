@@ -197,3 +197,24 @@ def test_a_record_without_a_field_is_refused():
     for key in ("message", "fe_source", "cached", "checks"):
         with pytest.raises(CaseError, match=f"not a case record: KeyError: '{key}'"):
             CaseRecord.from_json({k: v for k, v in data.items() if k != key})
+
+
+def test_the_fe_folder_is_stored_relative_to_the_record_and_resolves_from_anywhere(
+    tmp_path, monkeypatch
+):
+    """A run in ``work/`` stores ``.cache/fe/<key>`` relative to ``report/cases/x``; read from
+    another working folder it is the same folder. An absolute path (older records) stays."""
+    from verify.store.records import resolved_path, stored_path
+
+    work = tmp_path / "work"
+    entry, case_dir = work / ".cache" / "fe" / "key", work / "report" / "cases" / "x"
+    entry.mkdir(parents=True)
+    case_dir.mkdir(parents=True)
+    monkeypatch.chdir(work)
+    stored = stored_path(Path(".cache/fe/key"), Path("report/cases/x"))
+    assert stored == "../../../.cache/fe/key"
+    monkeypatch.chdir(tmp_path)
+    record = CaseRecord.from_json({**CaseRecord.missing("x").to_json(), "fe_output": stored})
+    assert record.fe_folder(case_dir) == entry.resolve()
+    assert resolved_path(str(entry), tmp_path / "other") == entry.resolve()
+    assert resolved_path("", case_dir) is None

@@ -18,6 +18,7 @@ from verify.compare.metrics import FECurve, compare_case
 from verify.report.page import ReportContent, read_records, write_report
 from verify.store.fe_store import has_fe, load_fe, save_fe
 from verify.store.io import write_csv
+from verify.store.records import CaseRecord
 from verify.suite.run import assigned, run_cases
 
 CASE = """
@@ -339,7 +340,10 @@ def test_expected_failures_are_known_disagreements_until_they_pass(tmp_path):
     assert line.startswith("[x] pass (") and "known disagreement: load_at @ 6 mm" in line
     record = json.loads((out / "cases" / "x" / "case.json").read_text())
     assert "known-disagreement" in [c["status"] for c in record["checks"]]
-    assert record["fe_source"] == "solved" and record["fe_output"].startswith(str(tmp_path / "c"))
+    assert record["fe_source"] == "solved" and not Path(record["fe_output"]).is_absolute()
+    # relative to the case folder: it resolves to the cache entry from any working folder
+    stored = CaseRecord.from_json(record).fe_folder(out / "cases" / "x")
+    assert stored is not None and stored.is_relative_to((tmp_path / "c").resolve())
     # the same check made to hold: an unexpected pass fails the case and names the check
     holds = text.replace(
         'against = "simply_supported"\nrtol = 0.02', 'against = "clamped"\nrtol = 0.02', 1

@@ -31,7 +31,7 @@ from . import measured as comparison_section
 from . import rollers as roller_section
 from .overview import html_overview, markdown_overview
 from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
-from .tables import inline_png
+from .tables import inline_png, shown_path
 from .vacuum import ANCHOR as VACUUM_ANCHOR
 from .vacuum import FIGURE as VACUUM_FIGURE
 from .vacuum import TITLE as VACUUM_TITLE
@@ -147,28 +147,32 @@ def fe_source(record: CaseRecord, fe_dirs: Mapping[str, Path]) -> str:
     return "reference" if Path(folder).resolve().is_relative_to(REFERENCE_DIR) else "cached"
 
 
-def fe_files(record: CaseRecord, fe_dirs: Mapping[str, Path]) -> str:
-    """The folder of the case's FE files ("" if unknown).
+def fe_files(record: CaseRecord, fe_dirs: Mapping[str, Path], out: Path) -> str:
+    """The folder of the case's FE files ("" if unknown), relative to the report folder or
+    the checkout (``shown_path``).
 
     Parameters
     ----------
     record
-        The case's record.
+        The case's record (its ``fe_output`` relative to ``out/cases/<name>``).
     fe_dirs
         Case name -> its FE folder, for records that do not name it.
+    out
+        The report folder.
 
     Returns
     -------
     str
         The folder (a cache entry's ``fe`` subfolder if it has one).
     """
-    if record.fe_output:
-        return record.fe_output
+    stored = record.fe_folder(out / "cases" / record.name)
+    if stored is not None:
+        return shown_path(stored, out)
     folder = fe_dirs.get(record.name)
     if folder is None or not record.has_fe:
         return ""
     run = Path(folder) / "fe"  # a cache entry keeps the run's own folder inside
-    return str(run if run.is_dir() else folder)
+    return shown_path(run if run.is_dir() else folder, out)
 
 
 def anchor(name: str) -> str:
@@ -381,7 +385,7 @@ def _study_cells(study: SweepStudy) -> tuple[list[str], list[list[str]]]:
 
 
 def _rel(path: Path, out: Path) -> str:
-    return path.relative_to(out).as_posix() if path.is_relative_to(out) else str(path)
+    return shown_path(path, out)
 
 
 def markdown_studies(studies: Sequence[SweepStudy], out: Path) -> list[str]:
@@ -510,7 +514,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         "|---|---|---|---|---|---|",
     ]
     for r in records:
-        files = fe_files(r, content.fe_dirs)
+        files = fe_files(r, content.fe_dirs, out_dir)
         out.append(
             f"| [{r.name}](#{anchor(r.name)}) | {r.study} | {r.status} | {number(r.seconds)} "
             f"| {fe_source(r, content.fe_dirs) or '-'} | {f'`{files}`' if files else '-'} |"
@@ -519,7 +523,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     for r in records:
         out += [f'<a id="{anchor(r.name)}"></a>', "", f"### {r.name} ({r.status})", ""]
         out += [f"Claim: {r.claim}", ""]
-        source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs)
+        source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs, out_dir)
         if source:
             out += [
                 f"FE curve: {FE_SOURCE.get(source, source)}"
@@ -682,7 +686,7 @@ def html_page(content: ReportContent, out: Path) -> str:
         "<th>FE curve</th><th>FE files</th></tr>"
     )
     for r in records:
-        files = fe_files(r, content.fe_dirs)
+        files = fe_files(r, content.fe_dirs, out)
         parts.append(
             f"<tr><td><a href='#{anchor(r.name)}'>{e(r.name)}</a></td><td>{e(r.study)}</td>"
             f"<td class='{e(r.status)}'>{e(r.status)}</td><td>{number(r.seconds)}</td>"
@@ -696,7 +700,7 @@ def html_page(content: ReportContent, out: Path) -> str:
             f"{e(r.status)}</span></h2>"
         )
         parts.append(f"<p><b>{e(r.study)}</b> {e(r.claim)}</p>")
-        source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs)
+        source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs, out)
         if source:
             where = f"; files: <code>{e(files)}</code>" if files else ""
             parts.append(

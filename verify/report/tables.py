@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import base64
 import html
+import os
 from collections.abc import Sequence
 from pathlib import Path
+
+from layerjam.revision import ROOT as CHECKOUT
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
@@ -47,6 +50,31 @@ def html_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str
     out = ["<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in header) + "</tr>"]
     out += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in rows]
     return out + ["</table>"]
+
+
+def shown_path(path: str | Path, report_dir: Path, checkout: Path = CHECKOUT) -> str:
+    """A path as the report prints it: relative to the report folder if inside it, else to the
+    checkout if inside that (``reference/fig4b-n20``), else relative to the report folder.
+
+    Parameters
+    ----------
+    path
+        The path (absolute, or relative to the working folder).
+    report_dir
+        The report folder.
+    checkout
+        The checkout's root folder.
+
+    Returns
+    -------
+    str
+        The relative path, POSIX separators; never a machine's absolute path.
+    """
+    target, report = Path(path).resolve(), Path(report_dir).resolve()
+    for base in (report, Path(checkout).resolve()):
+        if target.is_relative_to(base):
+            return target.relative_to(base).as_posix() or "."
+    return Path(os.path.relpath(target, report)).as_posix()
 
 
 def inline_png(path: Path, alt: str | None = None) -> str:

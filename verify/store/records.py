@@ -10,8 +10,10 @@ another, or of none, is refused naming the file) and holds every field: ``to_jso
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from analytic import Specimen, schema
@@ -222,7 +224,9 @@ class CaseRecord:
     ``inputs`` is None for a case that was not run (status "missing"). ``fe_source`` says where
     the FE curve came from ("solved", "cached" or "reference"; "" without an FE curve) and
     ``fe_output`` the folder of the FE run's files (curve, fields, ParaView series, images;
-    "" without).
+    "" without), relative to the record's own folder (``stored_path``), so that it resolves
+    from any working folder (``fe_folder``); an absolute path, as older records hold, stays
+    valid.
     """
 
     name: str
@@ -282,6 +286,21 @@ class CaseRecord:
         if self.inputs is None:
             raise ValueError(f"{self.name}: the record has no inputs (status {self.status})")
         return self.inputs
+
+    def fe_folder(self, record_dir: str | os.PathLike[str]) -> Path | None:
+        """The folder of the FE run's files, resolved from the record's folder.
+
+        Parameters
+        ----------
+        record_dir
+            The folder holding the record's ``case.json``.
+
+        Returns
+        -------
+        Path | None
+            The folder (absolute), or None if the record names none.
+        """
+        return resolved_path(self.fe_output, record_dir)
 
     def check(self, label: str) -> CheckRecord | None:
         """The check with this label, if the case has it.
@@ -364,6 +383,45 @@ class CaseRecord:
             raise
         except (KeyError, TypeError, ValueError) as err:
             raise CaseError(f"{where}: not a case record: {type(err).__name__}: {err}") from None
+
+
+def stored_path(folder: str | os.PathLike[str], record_dir: str | os.PathLike[str]) -> str:
+    """A folder as a record in ``record_dir`` stores it: relative to ``record_dir``.
+
+    Parameters
+    ----------
+    folder
+        The folder to name (relative to the working folder, or absolute).
+    record_dir
+        The folder the record is written to.
+
+    Returns
+    -------
+    str
+        The relative path (POSIX separators); ``resolved_path`` turns it back.
+    """
+    rel = os.path.relpath(Path(folder).resolve(), Path(record_dir).resolve())
+    return Path(rel).as_posix()
+
+
+def resolved_path(stored: str, record_dir: str | os.PathLike[str]) -> Path | None:
+    """A folder a record in ``record_dir`` names (``stored_path``), as an absolute path.
+
+    Parameters
+    ----------
+    stored
+        The path as the record holds it: relative to ``record_dir``, or absolute.
+    record_dir
+        The folder holding the record.
+
+    Returns
+    -------
+    Path | None
+        The resolved folder; None for "".
+    """
+    if not stored:
+        return None
+    return (Path(record_dir).resolve() / stored).resolve()
 
 
 def _status(value: object) -> str:

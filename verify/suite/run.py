@@ -13,7 +13,7 @@ import time
 import traceback
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import analytic
@@ -25,7 +25,7 @@ from verify.store.fe_store import RECORD as FE_RECORD
 from verify.store.io import write_json
 from verify.store.plots import Series, plot_curves
 from verify.store.provenance import fe_code_fingerprint, provenance, provenance_time
-from verify.store.records import CaseInputs, CaseRecord, CheckRecord
+from verify.store.records import CaseInputs, CaseRecord, CheckRecord, stored_path
 
 Solve = Callable[[Case, Path, Callable[[str], None]], FECurve]
 RECORD = "case.json"  # a CaseRecord (verify.store.records)
@@ -260,7 +260,11 @@ def describe(r: CheckResult, status: bool = True) -> str:
 
 
 def _write_record(outcome: CaseOutcome, out: Path, fe: FECurve | None, trace: str) -> None:
-    write_json(case_dir(out, outcome.case) / RECORD, case_record(outcome, fe, trace).to_json())
+    folder = case_dir(out, outcome.case)
+    record = case_record(outcome, fe, trace)
+    if record.fe_output:  # relative to the record, so that it resolves from any working folder
+        record = replace(record, fe_output=stored_path(record.fe_output, folder))
+    write_json(folder / RECORD, record.to_json())
 
 
 def case_record(outcome: CaseOutcome, fe: FECurve | None, trace: str = "") -> CaseRecord:
