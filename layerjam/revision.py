@@ -29,3 +29,40 @@ def code_revision(root: Path = ROOT) -> str:
     except (OSError, subprocess.CalledProcessError):
         return UNKNOWN
     return rev + ("-dirty" if dirty else "")
+
+
+def short(revision: str) -> str:
+    """A revision as printed: 7 hex digits, its "-dirty" kept (``unknown`` as it is)."""
+    head, dirty = revision.removesuffix("-dirty"), revision.endswith("-dirty")
+    return (head[:7] if head != UNKNOWN else head) + ("-dirty" if dirty else "")
+
+
+def commits_between(old: str, new: str = "HEAD", root: Path = ROOT) -> int | None:
+    """How many commits ``new`` is ahead of ``old`` (None if git cannot tell)."""
+    try:
+        out = subprocess.run(
+            ["git", "rev-list", "--count", f"{old.removesuffix('-dirty')}..{new}"],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=root,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return int(out) if out.isdigit() else None
+
+
+def changed_between(
+    old: str, paths: tuple[str, ...], new: str = "HEAD", root: Path = ROOT
+) -> bool | None:
+    """Whether any of ``paths`` differs between the revisions ``old`` and ``new`` (None if git
+    cannot tell)."""
+    try:
+        done = subprocess.run(
+            ["git", "diff", "--quiet", old.removesuffix("-dirty"), new, "--", *paths],
+            capture_output=True,
+            cwd=root,
+        )
+    except OSError:
+        return None
+    return {0: False, 1: True}.get(done.returncode)

@@ -66,7 +66,7 @@ def test_two_ranks_share_the_suite(tmp_path, mpi_env):
     assert "[0] [tiny-0] pass (" in run.stdout  # one line per case, no step lines
     assert "[1] [tiny-1] pass (" in run.stdout
     assert "step" not in run.stdout
-    assert run.stdout.count("verdict: PASS (2/2 cases pass)") == 1
+    assert run.stdout.count("verdict: PASS: 2 cases - 2 passed, 0 with a known disagreement") == 1
     for i in range(2):
         assert (
             json.loads((out / "cases" / f"tiny-{i}" / "case.json").read_text())["status"] == "pass"

@@ -23,7 +23,10 @@ from verify.measured.comparison_file import load_comparisons
 from verify.measured.runs import read_comparisons, run_comparisons
 from verify.report.findings import analytic_findings
 from verify.report.overview import overview_rows, write_overview
+from verify.report.overview_figure import FIGURE as OVERVIEW_FIGURE
+from verify.report.overview_figure import write_overview_figure
 from verify.report.page import ReportContent, read_records, write_report
+from verify.report.verdict import tally
 from verify.store.fe_store import (
     DamagedResult,
     has_fe,
@@ -208,6 +211,9 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     studies = write_studies(args.out, records, sweeps_of(cases), curves)
     overview = overview_rows(records, curves)
     write_overview(args.out, overview)
+    figure = args.out / OVERVIEW_FIGURE
+    if write_overview_figure(figure, records, studies, curves) is None:
+        figure.unlink(missing_ok=True)  # no stale figure of an earlier run
     content = ReportContent(
         records,
         title,
@@ -216,21 +222,13 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
         overview,
         reference_dir=reference_dir,
         comparisons=compared,
+        suite=args.suite,
     )
     ok = write_report(args.out, content)
-    known = sum(c.status == "known-disagreement" for r in records for c in r.checks)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
-        f"verdict: {'PASS' if ok else 'FAIL'} ({sum(r.status == 'pass' for r in records)}"
-        f"/{len(records)} cases pass"
-        + (f"; {known} known disagreement{'s' * (known != 1)} (expect = fail)" if known else "")
-        + (
-            f"; {len(compared)} measured-curve comparison{'s' * (len(compared) != 1)}"
-            if compared
-            else ""
-        )
+        f"verdict: {tally(records, compared).sentence()}"
         + "".join(f"; comparison {c.name}: {c.error}" for c in compared if c.error)
-        + ")"
     )
     return 0 if ok else 1
 

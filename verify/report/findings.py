@@ -1,9 +1,16 @@
-"""Disagreements found in the paper's analytical model itself (stated at the top of a report)."""
+"""The report's findings: the paper's analytical model against itself, the FE against the
+clamped "upper bound", and the checks stated as findings or known disagreements, each once."""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 import analytic
 from analytic import Specimen
+from verify.store.format import number, number_range
+from verify.store.records import CaseRecord, CheckRecord
 
 
 def analytic_findings() -> list[str]:
@@ -31,3 +38,120 @@ def analytic_findings() -> list[str]:
         f"Section 5.1 quotes w0 = 11.3 mm for n = 8; Eq. 12 with E_bar gives {w8:.4g} mm "
         f"({100 * (w8 / 11.3 - 1):+.1f}%).",
     ]
+
+
+# the statuses of a check that the Findings list states, grouped across cases
+STATED = ("finding", "known-disagreement")
+FAILING = ("FAIL", "unexpected-pass", "error")
+
+
+def check_findings(records: Sequence[CaseRecord]) -> list[str]:
+    """The checks stated as findings or known disagreements, each statement once: the checks of
+    one label, status and reason grouped over the cases, with the range of their values; then
+    every failing check and every case that errored or is missing, one line each.
+
+    Parameters
+    ----------
+    records
+        The cases' records.
+
+    Returns
+    -------
+    list[str]
+        The lines (a failure's starts with its status in bold).
+    """
+    groups: dict[tuple[str, str, str], list[tuple[str, CheckRecord]]] = {}
+    for r in records:
+        for c in r.checks:
+            if c.status in STATED:
+                groups.setdefault((c.label, c.status, c.message), []).append((r.name, c))
+    lines = []
+    for (label, status, reason), members in groups.items():
+        checks = [c for _, c in members]
+        cases = ", ".join(name for name, _ in members)
+        n = len(members)
+        head = f"{label} ({n} case{'s' * (n != 1)}: {cases}): {measured_range(checks)}"
+        if status == "finding":
+            lines.append(f"{head} - a finding about the model (expect = finding), not a failure")
+        else:
+            lines.append(
+                f"{head} - a known disagreement (expect = fail)" + (f": {reason}" if reason else "")
+            )
+    for r in records:
+        for c in r.checks:
+            if c.status in FAILING:
+                lines.append(f"**{c.status}** {r.name}: {c.label}: {measured_range([c])}")
+        if r.status in ("error", "missing"):
+            lines.append(f"**{r.status.upper()}** {r.name}: {r.message}")
+    return lines
+
+
+def measured_range(checks: Sequence[CheckRecord]) -> str:
+    """The numbers of checks of one label in words, each a range over the checks.
+
+    Parameters
+    ----------
+    checks
+        The checks (one label; at least one).
+
+    Returns
+    -------
+    str
+        ``FE 0.255 to 0.528, required >= 0.9`` for a minimum; ``FE .. vs model .. (rtol error
+        .., tolerance ..)`` otherwise.
+    """
+    c = checks[0]
+    fe = number_range(x.fe for x in checks)
+    if c.kind == "minimum":
+        return f"FE {fe}, required >= {number(c.tolerance, '.3g')}"
+    model = number_range(x.model for x in checks)
+    error = number_range(x.error for x in checks)
+    tolerance = number_range([c.tolerance])
+    return f"FE {fe} vs model {model} ({c.kind} error {error}, tolerance {tolerance})"
+
+
+def upper_bound_findings(
+    records: Sequence[CaseRecord], rows: Sequence[Mapping[str, Any]]
+) -> list[str]:
+    """The FE against the clamped model, the paper's upper bound, at w_max: per w_max the range
+    of F_FE / F_clamped - 1 over the cases that slip before it (the overview's loads).
+
+    Parameters
+    ----------
+    records
+        The cases' records (their w_max; a cantilever is left out).
+    rows
+        The overview's rows (``verify.report.overview.overview_rows``).
+
+    Returns
+    -------
+    list[str]
+        One sentence per w_max, the largest w_max first; [] without a slipping case.
+    """
+    by_name = {r.name: r for r in records}
+    groups: dict[float, list[tuple[str, float]]] = {}
+    for row in rows:
+        r = by_name.get(row["case"])
+        fe, clamped = row["fe_load_N"], row["clamped_load_N"]
+        slipped = math.isfinite(row["first_slip_F_ratio"])
+        if r is None or r.is_cantilever or not slipped or not (clamped > 0 and math.isfinite(fe)):
+            continue
+        groups.setdefault(r.w_max, []).append((r.name, fe / clamped - 1))
+    lines = []
+    for w_max in sorted(groups, reverse=True):
+        excess = sorted(groups[w_max], key=lambda ce: ce[1])
+        (low_case, low), (high_case, high) = excess[0], excess[-1]
+        above = sum(e > 0 for _, e in excess)
+        all_above = above == len(excess)
+        lines.append(
+            f'At w = {w_max:g} mm the FE is above the clamped model, the paper\'s "upper bound", '
+            f"in {above} of {len(excess)} cases that slip before it: F_FE / F_clamped - 1 = "
+            f"{_percent(low)} ({low_case}) to {_percent(high)} ({high_case})"
+            + ("; the stiffness after slip that the clamped model underestimates" * all_above)
+            + " (the overview's F(w_max))."
+        )
+    return lines
+
+
+def _percent(x: float) -> str:
+    return f"{100 * x:+#.3g}%"

@@ -199,9 +199,9 @@ def markdown_overview(
     if not rows:
         return []
     lines = [
-        "| case | status | pre-slip K FE/model | first slip F FE/2F0 | w FE/w0 "
+        "| case | status | pre-slip K FE/model [-] | first slip F FE/2F0 [-] | w FE/w0 [-] "
         "| F(w_max) FE / clamped / SS [N] | loop energy FE / clamped / SS [N mm] "
-        "| max FE/clamped - 1 | FE time [s] | Newton its (median) |",
+        "| max FE/clamped - 1 [-] | FE solve [s] | Newton iterations (median per step) [-] |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     sources = ("fe", "clamped", "simply_supported")

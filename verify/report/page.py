@@ -29,13 +29,19 @@ from verify.studies.sweeps import AXIS, SweepStudy
 
 from . import measured as comparison_section
 from . import rollers as roller_section
+from .findings import check_findings, upper_bound_findings
+from .first_screen import html_flagged, html_verdict, markdown_verdict, what_checked
+from .legend import metrics_in
 from .overview import html_overview, markdown_overview
+from .overview_figure import FIGURE as OVERVIEW_FIGURE
+from .revisions import Revisions, read_revisions, revision_lines
 from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
 from .tables import inline_png, shown_path
 from .vacuum import ANCHOR as VACUUM_ANCHOR
 from .vacuum import FIGURE as VACUUM_FIGURE
 from .vacuum import TITLE as VACUUM_TITLE
 from .vacuum import html_vacuum, markdown_vacuum, write_figure
+from .verdict import tally
 
 
 @dataclass(frozen=True)
@@ -56,6 +62,10 @@ class ReportContent:
     reference_dir: Path = REFERENCE_DIR
     # the suite's measured-curve comparisons (``verify.measured.runs.read_comparisons``)
     comparisons: Sequence[ComparisonRecord] = ()
+    suite: str = ""  # the suite's name, for "what was checked"
+    # the report's, the checkout's and the FE results' revisions (default: read when written,
+    # ``verify.report.revisions.read_revisions``)
+    revisions: Revisions | None = None
 
 
 # every status of a case or a check, in one legend
@@ -89,6 +99,11 @@ FE_SOURCE = {
     "reference": "read from the stored FE references (reference/<case>)",
 }
 
+
+PATHS = (
+    "Paths are relative to the report folder, or to the checkout where they lie in it "
+    "(reference/<case>: the stored FE references; .cache/fe: the run cache)."
+)
 
 # what a slip-field image's stippled band at a stick/slip front is (docs/findings.md)
 FRONT_BANDS = (
@@ -260,8 +275,7 @@ def verdict(records: Sequence[CaseRecord], comparisons: Sequence[ComparisonRecor
     bool
         Whether the report passes (False without records).
     """
-    ran = not any(c.error for c in comparisons)
-    return bool(records) and all(r.status == "pass" for r in records) and ran
+    return tally(records, comparisons).ok
 
 
 def _measured(c: CheckRecord) -> str:
@@ -301,15 +315,24 @@ def check_cells(c: CheckRecord) -> list[str]:
     return [c.label, unit, number(c.fe), number(c.model), error, tolerance, c.status]
 
 
-def legend_lines() -> list[str]:
+def legend_lines(records: Sequence[CaseRecord] = ()) -> list[str]:
     """The legend as Markdown bullet lines.
+
+    Parameters
+    ----------
+    records
+        The cases' records: the metrics they check are defined.
 
     Returns
     -------
     list[str]
-        The case and check statuses, the check kinds, the FE sources and the interface numbering.
+        The metrics, the case and check statuses, the check kinds, the FE sources, the paths and
+        the interface numbering.
     """
-    out = ["Case status:"]
+    metrics = metrics_in(records)
+    out = ["Metrics (the checks' first word):"] if metrics else []
+    out += [f"- **{k}**: {v}" for k, v in metrics.items()] + ([""] if metrics else [])
+    out += ["Case status:"]
     out += [f"- **{k}**: {v}" for k, v in CASE_STATUS.items()]
     out += ["", "Check status:"]
     out += [f"- **{k}**: {v}" for k, v in CHECK_STATUS.items()]
@@ -319,33 +342,14 @@ def legend_lines() -> list[str]:
     out += [f"- **{k}**: {v}" for k, v in FE_SOURCE.items()]
     out += [
         "",
+        PATHS,
+        "",
         "Interfaces are numbered j = 1 .. n-1 from the top (as in the analytical tables), in "
         "every table, field file and image.",
         "",
         FRONT_BANDS,
     ]
     return out
-
-
-def _findings(records: Sequence[CaseRecord]) -> list[str]:
-    lines = []
-    for r in records:
-        for c in r.checks:
-            if c.status == "finding":
-                lines.append(
-                    f"{r.name}: {c.label}: {_measured(c)} - a finding about the model "
-                    "(expect = finding), not a failure"
-                )
-            elif c.status == "known-disagreement":
-                lines.append(
-                    f"{r.name}: {c.label}: {_measured(c)} - a known disagreement (expect = fail)"
-                    + (f": {c.message}" if c.message else "")
-                )
-            elif c.status in ("FAIL", "unexpected-pass"):
-                lines.append(f"**{c.status}** {r.name}: {c.label}: {_measured(c)}")
-        if r.status in ("error", "missing"):
-            lines.append(f"**{r.status.upper()}** {r.name}: {r.message}")
-    return lines
 
 
 STUDY_COLUMNS = (
@@ -376,7 +380,8 @@ def _study_cells(study: SweepStudy) -> tuple[list[str], list[list[str]]]:
     """Header and rows of a study's table (the parameter in the plotted unit)."""
     field = study.sweep.field
     axis = AXIS[field]
-    header = ["case", axis.label] + [name for name, _ in STUDY_COLUMNS]
+    unit = axis.label if axis.unit or field == "n_layers" else f"{axis.symbol} [-]"
+    header = ["case", unit] + [name for name, _ in STUDY_COLUMNS]
     rows = [
         [row["case"], axis.show(row[field])] + [number(row[col]) for _, col in STUDY_COLUMNS]
         for row in study.rows
@@ -434,6 +439,129 @@ def _source_counts(content: ReportContent) -> str:
     return ", ".join(f"{v} {k}" for k, v in counts.items())
 
 
+CASES_HEADER = (
+    "case",
+    "study",
+    "status",
+    "FE solve [s]",
+    "comparison [s]",
+    "FE curve",
+    "FE files",
+)
+
+
+def case_cells(record: CaseRecord, source: str, files: str) -> list[str]:
+    """A case's row of the Cases table (``CASES_HEADER``): the FE solve's wall time (its run's
+    meta data, also for a stored or cached result) beside this run's comparison time.
+
+    Parameters
+    ----------
+    record
+        The case's record.
+    source
+        Where its FE curve came from ("" for none).
+    files
+        Its FE folder as shown ("" for none).
+
+    Returns
+    -------
+    list[str]
+        The cells.
+    """
+    solve = record.fe_meta.get("wall_time")
+    return [
+        record.name,
+        record.study,
+        shown_status(record),
+        number(solve, ".3g"),
+        number(record.seconds, ".2g"),
+        source or "-",
+        files or "-",
+    ]
+
+
+def shown_status(record: CaseRecord) -> str:
+    """The case's status as the report shows it: a pass with a known disagreement says so.
+
+    Parameters
+    ----------
+    record
+        The case's record.
+
+    Returns
+    -------
+    str
+        e.g. ``pass`` or ``pass, with a known disagreement``.
+    """
+    known = sum(c.status == "known-disagreement" for c in record.checks)
+    if record.status == "pass" and known:
+        return f"pass, with {known} known disagreement{'s' * (known != 1)}"
+    return record.status
+
+
+def declared(record: CaseRecord) -> list[str]:
+    """What the case's checks declare and found, beside its claim: each known disagreement
+    with its reason and numbers, each finding, each unexpected pass.
+
+    Parameters
+    ----------
+    record
+        The case's record.
+
+    Returns
+    -------
+    list[str]
+        One sentence per such check.
+    """
+    out = []
+    for c in record.checks:
+        if c.status == "known-disagreement":
+            reason = f": {c.message}" if c.message else ""
+            out.append(f"Known disagreement, {c.label}: {_measured(c)}{reason}")
+        elif c.status == "finding":
+            out.append(f"Finding, {c.label}: {_measured(c)} (stated, not a failure)")
+        elif c.status == "unexpected-pass":
+            out.append(
+                f"Unexpected pass, {c.label}: {_measured(c)}: the declared disagreement is gone"
+            )
+    return out
+
+
+def report_findings(content: ReportContent, rollers: Any = None) -> list[str]:
+    """The Findings list, each statement once: the FE against the clamped upper bound, the
+    notes (the paper against itself), the checks grouped over the cases, the studies'.
+
+    Parameters
+    ----------
+    content
+        What the report says.
+    rollers
+        The stored roller study (``roller_files.read_study``; None: read it).
+
+    Returns
+    -------
+    list[str]
+        The statements.
+    """
+    if rollers is None:
+        rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
+    records = content.records
+    return (
+        upper_bound_findings(records, content.overview)
+        + list(content.notes)
+        + check_findings(records)
+        + roller_section.findings(rollers)
+        + comparison_section.findings(content.comparisons)
+    )
+
+
+def _revision_lines(content: ReportContent, out: Path) -> list[str]:
+    rev = content.revisions
+    if rev is None:
+        rev = read_revisions(_stamp(content)["revision"], content.records, out)
+    return revision_lines(rev)
+
+
 def markdown(content: ReportContent, out_dir: Path) -> str:
     """The report as Markdown (``summary.md``): verdict, contents, legend, findings, overview,
     studies, the stored studies' sections, the measured curves and every case.
@@ -450,21 +578,30 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     str
         The page's text, ending in a newline.
     """
-    records, title, notes = content.records, content.title, list(content.notes)
+    records, title = content.records, content.title
     studies, overview = content.studies, content.overview
-    ok = verdict(records, content.comparisons)
-    n_pass = sum(r.status == "pass" for r in records)
     st = _stamp(content)
     strategies = read_strategies(content.reference_dir)
     vacuum = vacuum_files.read_study(content.reference_dir / vacuum_files.FOLDER)
     rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
+    figure = out_dir / OVERVIEW_FIGURE
     out = [
         f"# {title}",
         "",
-        f"Written {st['date']} by revision `{st['revision']}`; software: {st['software']}. "
-        f"FE curves: {_source_counts(content)}.",
+        what_checked(content.suite, len(records), len(content.comparisons)),
         "",
-        f"**Verdict: {'PASS' if ok else 'FAIL'}** - {n_pass}/{len(records)} cases pass.",
+        markdown_verdict(tally(records, content.comparisons)),
+        "",
+        *[f"- {line}" for line in _revision_lines(content, out_dir)],
+        "",
+        f"Written {st['date']}; software: {st['software']}. FE curves: {_source_counts(content)}.",
+        "",
+        *([f"![overview]({OVERVIEW_FIGURE})", ""] if figure.is_file() else []),
+        '<a id="findings"></a>',
+        "",
+        "## Findings",
+        "",
+        *[f"- {f}" for f in report_findings(content, rollers)],
         "",
         "Contents: "
         + " · ".join(
@@ -487,14 +624,9 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         "",
         "## Legend",
         "",
-        *legend_lines(),
+        *legend_lines(records),
         "",
     ]
-    findings = _findings(records) + roller_section.findings(rollers)
-    findings += comparison_section.findings(content.comparisons)
-    if findings or notes:
-        out += ['<a id="findings"></a>', "", "## Findings", ""]
-        out += [f"- {f}" for f in notes + findings] + [""]
     if overview:
         out += ['<a id="overview"></a>', "", "## Overview", "", OVERVIEW_INTRO, ""]
         out += markdown_overview(overview, link=anchor) + [""]
@@ -510,19 +642,20 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         "",
         "## Cases",
         "",
-        "| case | study | status | time [s] | FE curve | FE files |",
-        "|---|---|---|---|---|---|",
+        "| " + " | ".join(CASES_HEADER) + " |",
+        "|" + "---|" * len(CASES_HEADER),
     ]
     for r in records:
         files = fe_files(r, content.fe_dirs, out_dir)
-        out.append(
-            f"| [{r.name}](#{anchor(r.name)}) | {r.study} | {r.status} | {number(r.seconds)} "
-            f"| {fe_source(r, content.fe_dirs) or '-'} | {f'`{files}`' if files else '-'} |"
-        )
+        cells = case_cells(r, fe_source(r, content.fe_dirs), files)
+        cells[0] = f"[{r.name}](#{anchor(r.name)})"
+        cells[-1] = f"`{files}`" if files else "-"
+        out.append("| " + " | ".join(cells) + " |")
     out.append("")
     for r in records:
-        out += [f'<a id="{anchor(r.name)}"></a>', "", f"### {r.name} ({r.status})", ""]
+        out += [f'<a id="{anchor(r.name)}"></a>', "", f"### {r.name} ({shown_status(r)})", ""]
         out += [f"Claim: {r.claim}", ""]
+        out += [f"- {line}" for line in declared(r)] + ([""] if declared(r) else [])
         source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs, out_dir)
         if source:
             out += [
@@ -580,6 +713,10 @@ CSS = (
     ".FAIL,.error,.missing,.unexpected-pass{color:#b00020;font-weight:bold}"
     ".finding,.known-disagreement{color:#a55a00}"
     "img{max-width:100%;margin:.3em 0}code{font-size:13px}"
+    ".verdict{font-size:20px;border:2px solid;padding:.4em .7em;margin:.6em 0;font-weight:normal}"
+    ".verdict .word{font-size:26px;font-weight:bold}.verdict.pass{background:#eef7ee}"
+    ".verdict.FAIL{background:#fdeef0}ul.revisions{font-size:14px}"
+    "li.flag{color:#a55a00;font-weight:bold}.checked{font-size:15px}"
     ".stamp{color:#555;font-size:14px}.toc{columns:3;font-size:14px}"
     "dl.legend dt{font-weight:bold;float:left;clear:left;width:13em}"
     "dl.legend dd{margin:0 0 .25em 13.5em}td:first-child{white-space:nowrap}"
@@ -595,17 +732,28 @@ def _dl(items: Mapping[str, str], classes: bool = True) -> str:
     return f"<dl class='legend'>{rows}</dl>"
 
 
-def html_legend() -> list[str]:
-    """The legend as HTML elements: heading, the statuses, kinds and FE sources as definition
-    lists.
+def html_legend(records: Sequence[CaseRecord] = ()) -> list[str]:
+    """The legend as HTML elements: heading, the metrics, statuses, kinds and FE sources as
+    definition lists.
+
+    Parameters
+    ----------
+    records
+        The cases' records: the metrics they check are defined.
 
     Returns
     -------
     list[str]
         The elements.
     """
+    metrics = metrics_in(records)
     return [
         "<h2 id='legend'>Legend</h2>",
+        *(
+            ["<h3>Metrics (the checks' first word)</h3>", _dl(metrics, classes=False)]
+            if metrics
+            else []
+        ),
         "<h3>Case status</h3>",
         _dl(CASE_STATUS),
         "<h3>Check status</h3>",
@@ -616,6 +764,7 @@ def html_legend() -> list[str]:
         _dl(FE_SOURCE, classes=False),
         "<p>Interfaces are numbered j = 1 .. n-1 from the top (as in the analytical tables), in "
         "every table, field file and image.</p>",
+        f"<p>{html.escape(PATHS)}</p>",
         f"<p>{html.escape(FRONT_BANDS)}</p>",
     ]
 
@@ -636,12 +785,11 @@ def html_page(content: ReportContent, out: Path) -> str:
     str
         The page.
     """
-    records, title, notes = content.records, content.title, list(content.notes)
+    records, title = content.records, content.title
     studies, overview = content.studies, content.overview
-    ok = verdict(records, content.comparisons)
     e = html.escape
     st = _stamp(content)
-    n_pass = sum(r.status == "pass" for r in records)
+    checked = what_checked(content.suite, len(records), len(content.comparisons))
     strategies = read_strategies(content.reference_dir)
     vacuum = vacuum_files.read_study(content.reference_dir / vacuum_files.FOLDER)
     rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
@@ -658,20 +806,20 @@ def html_page(content: ReportContent, out: Path) -> str:
         "<!doctype html><html><head><meta charset='utf-8'>",
         f"<title>{e(title)}</title><style>{CSS}</style></head><body>",
         f"<h1>{e(title)}</h1>",
-        f"<p class='stamp'>Written {e(st['date'])} by revision <code>{e(st['revision'])}</code>"
-        f"<br>Software: {e(st['software'])}<br>FE curves: {e(_source_counts(content))}</p>",
-        f"<p class='{'pass' if ok else 'FAIL'}'>Verdict: {'PASS' if ok else 'FAIL'} - "
-        f"{n_pass}/{len(records)} cases pass</p>",
+        f"<p class='checked'>{e(checked)}</p>",
+        html_verdict(tally(records, content.comparisons)),
+        html_flagged(_revision_lines(content, out)),
+        f"<p class='stamp'>Written {e(st['date'])}; software: {e(st['software'])}<br>"
+        f"FE curves: {e(_source_counts(content))}</p>",
+        inline_png(out / OVERVIEW_FIGURE, "the FE curves against both models"),
+        "<h2 id='findings'>Findings</h2><ul>",
+        *[f"<li>{e(f.replace('**', ''))}</li>" for f in report_findings(content, rollers)],
+        "</ul>",
         "<h2>Contents</h2><ul class='toc'>"
         + "".join(f"<li><a href='#{e(a)}'>{e(t)}</a></li>" for a, t in toc)
         + "</ul>",
     ]
-    findings = notes + _findings(records) + roller_section.findings(rollers)
-    findings += comparison_section.findings(content.comparisons)
-    parts.append("<h2 id='findings'>Findings</h2><ul>")
-    parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
-    parts.append("</ul>")
-    parts += html_legend()
+    parts += html_legend(records)
     if overview:
         parts += ["<h2 id='overview'>Overview</h2>", f"<p>{e(OVERVIEW_INTRO)}</p>"]
         parts += html_overview(overview, link=anchor)
@@ -681,25 +829,29 @@ def html_page(content: ReportContent, out: Path) -> str:
     parts += roller_section.html_rollers(rollers, inline_png(out / roller_section.FIGURE))
     parts += comparison_section.html_comparisons(content.comparisons)
     parts.append("<h2 id='cases'>Cases</h2>")
-    parts.append(
-        "<table><tr><th>case</th><th>study</th><th>status</th><th>time [s]</th>"
-        "<th>FE curve</th><th>FE files</th></tr>"
-    )
+    parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in CASES_HEADER) + "</tr>")
     for r in records:
         files = fe_files(r, content.fe_dirs, out)
+        row = [e(x) for x in case_cells(r, fe_source(r, content.fe_dirs), files)]
         parts.append(
-            f"<tr><td><a href='#{anchor(r.name)}'>{e(r.name)}</a></td><td>{e(r.study)}</td>"
-            f"<td class='{e(r.status)}'>{e(r.status)}</td><td>{number(r.seconds)}</td>"
-            f"<td>{e(fe_source(r, content.fe_dirs) or '-')}</td>"
-            f"<td><code>{e(files) if files else '-'}</code></td></tr>"
+            f"<tr><td><a href='#{anchor(r.name)}'>{row[0]}</a></td><td>{row[1]}</td>"
+            f"<td class='{e(r.status)}'>{row[2]}</td>"
+            + "".join(f"<td>{x}</td>" for x in row[3:-1])
+            + f"<td><code>{row[-1]}</code></td></tr>"
         )
     parts.append("</table>")
     for r in records:
         parts.append(
             f"<h2 id='{anchor(r.name)}'>{e(r.name)} <span class='{e(r.status)}'>"
-            f"{e(r.status)}</span></h2>"
+            f"{e(shown_status(r))}</span></h2>"
         )
-        parts.append(f"<p><b>{e(r.study)}</b> {e(r.claim)}</p>")
+        parts.append(f"<p><b>{e(r.study)}</b> Claim: {e(r.claim)}</p>")
+        if declared(r):
+            parts.append(
+                "<ul class='declared'>"
+                + "".join(f"<li>{e(line)}</li>" for line in declared(r))
+                + "</ul>"
+            )
         source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs, out)
         if source:
             where = f"; files: <code>{e(files)}</code>" if files else ""

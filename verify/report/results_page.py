@@ -29,6 +29,7 @@ import pandas as pd
 
 from layerjam.order import natural_sorted
 from verify.report.tables import markdown_table
+from verify.report.verdict import Tally, tally
 from verify.store.fe_store import read_record
 from verify.store.format import number
 from verify.store.records import CaseRecord
@@ -175,6 +176,25 @@ def provenance(reference: Path) -> list[str]:
     return [f"The stored FE curves: {', '.join(parts)}{when}.", ""]
 
 
+def stored_tally(reference: Path) -> Tally:
+    """The verdict's count of the stored report's records (``verify.report.verdict``).
+
+    Parameters
+    ----------
+    reference
+        The reference folder (its ``report/cases/*/case.json``).
+
+    Returns
+    -------
+    Tally
+        The count.
+    """
+    paths = natural_sorted(
+        (reference / "report" / "cases").glob("*/case.json"), lambda p: p.parent.name
+    )
+    return tally([CaseRecord.from_json(json.loads(p.read_text()), where=str(p)) for p in paths])
+
+
 def paper_suite(reference: Path) -> list[str]:
     """The overview: one row per paper case.
 
@@ -189,12 +209,12 @@ def paper_suite(reference: Path) -> list[str]:
         The section's lines: heading, intro, table and the total cost of the solves.
     """
     o = pd.read_csv(reference / "report" / "overview.csv")
+    counted = stored_tally(reference)
     o = o.iloc[[i for i, _ in natural_sorted(enumerate(o["case"]), lambda ic: str(ic[1]))]]
-    passed = int((o["status"] == "pass").sum())
     out = [
         "## The paper suite",
         "",
-        f"{passed} of {len(o)} cases pass (`reference/report/overview.csv`). Ratios FE / model; "
+        f"{counted.sentence()} (`reference/report/cases/*/case.json`). Ratios FE / model; "
         "the loads at w_max and the loop energies FE / clamped / simply supported; the last "
         "columns the solve's Newton iterations (median per step) and seconds.",
         "",
@@ -502,7 +522,7 @@ def headline(reference: Path) -> list[str]:
         return f"{percent(lo)} to {percent(hi)}" if signed else f"{g(lo)} to {g(hi)}"
 
     rows = [
-        ("cases passing", f"{int((o.status == 'pass').sum())} of {len(o)}", "the paper suite"),
+        ("cases", stored_tally(reference).sentence(), "the paper suite"),
         ("pre-slip stiffness FE / 48 E_bar I / L^3", span(o["pre_slip_K_ratio"]), "all"),
         ("first slip load FE / 2 F0 (Eq. 8)", span(slipping["first_slip_F_ratio"]), "slipping"),
         (

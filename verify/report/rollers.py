@@ -231,15 +231,15 @@ def _excess(x: np.ndarray, ratio: np.ndarray, face: np.ndarray, where: np.ndarra
 HEADER = (
     "n",
     "R [mm]",
-    "mu_r",
+    "mu_r [-]",
     "w [mm]",
     "F roller [N]",
     "F point [N]",
     "F clamped [N]",
-    "excess point",
-    "excess roller",
-    "share of the excess removed",
-    "max |F_r/F_p - 1| on the curve",
+    "excess point [%]",
+    "excess roller [%]",
+    "share of the excess removed [-]",
+    "max |F_r/F_p - 1| on the curve [%]",
     "contact [mm]",
     "centre inward [mm]",
     "run",
@@ -247,12 +247,12 @@ HEADER = (
 PROFILE_HEADER = (
     "n",
     "support",
-    "p_int/p mid-span (mean)",
-    "p_int/p mid-span, j = n/2",
-    "p_int/p peak near the support",
+    "p_int/p mid-span (mean) [-]",
+    "p_int/p mid-span, j = n/2 [-]",
+    "p_int/p peak near the support [-]",
     "int (p_int/p - 1) dx mid-span [mm]",
     "int (p_int/p - 1) dx near the support [mm]",
-    "capstan estimate 1 + mu (l - x) kappa (mean)",
+    "capstan estimate 1 + mu (l - x) kappa (mean) [-]",
 )
 
 

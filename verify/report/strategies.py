@@ -37,13 +37,13 @@ ANCHOR = "solution-strategies"
 TITLE = "Solution strategies"
 HEADER = (
     "case",
-    "max |dF|/F_max loading",
-    "unloading",
-    "F(w_max) diff. / F_max",
-    "loop energy diff. (rel.)",
-    "iterations ref / cand.",
-    "median ref / cand.",
-    "seconds ref / cand.",
+    "max |dF|/F_max loading [-]",
+    "unloading [-]",
+    "F(w_max) diff. / F_max [-]",
+    "loop energy diff. (rel.) [-]",
+    "Newton iterations ref / cand. [-]",
+    "median per step ref / cand. [-]",
+    "time ref / cand. [s]",
 )
 
 
@@ -211,7 +211,7 @@ def markdown_strategies(found: Found[Strategies]) -> list[str]:
     out = [f'<a id="{ANCHOR}"></a>', "", f"## {TITLE}", ""]
     if isinstance(found, Damaged):
         return out + [_damaged(found), ""]
-    out += [intro(found), "", "| " + " | ".join(_md(h) for h in HEADER) + " |"]
+    out += [todays_solver(), "", intro(found), "", "| " + " | ".join(_md(h) for h in HEADER) + " |"]
     out += ["|" + "---|" * len(HEADER)]
     out += ["| " + " | ".join(_md(c) for c in _cells(r)) + " |" for r in found.rows]
     return out + ["", summary(found), ""]
@@ -236,11 +236,39 @@ def html_strategies(found: Found[Strategies]) -> list[str]:
     parts = [f"<h2 id='{ANCHOR}'>{TITLE}</h2>"]
     if isinstance(found, Damaged):
         return parts + [f"<p class='FAIL'>{e(_damaged(found))}</p>"]
-    parts += [f"<p>{e(intro(found))}</p>"]
+    parts += [f"<p>{e(todays_solver())}</p>", f"<p>{e(intro(found))}</p>"]
     parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in HEADER) + "</tr>")
     parts += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in _cells(r)) + "</tr>" for r in found.rows]
     ok = all(r.within(found.tolerance) for r in found.rows)
     return parts + ["</table>", f"<p class='{'pass' if ok else 'FAIL'}'>{e(summary(found))}</p>"]
+
+
+def todays_solver() -> str:
+    """The solver of this checkout, from its defaults (``fem.settings``), in one paragraph; what
+    changed, and when, is in docs/changelog.md.
+
+    Returns
+    -------
+    str
+        The paragraph.
+    """
+    from fem.settings import ContactSettings, NewtonSettings, PathSettings
+
+    c, n, p = ContactSettings(), NewtonSettings(), PathSettings()
+    return (
+        f"The solver (the defaults of fem.settings): Newton on the {c.law} Coulomb law "
+        f"(k_N = {c.k_normal:g} N/mm^3, k_T = {c.k_tangent:g} N/mm^3), each interface pair's "
+        "stick/slip/open branch chosen by an Alart-Curnier test on its traction iterates "
+        f"(complementarity_ratio = {c.complementarity_ratio:g}); converged at rtol = "
+        f"{n.rtol:g}, or once a correction changes F by at most {n.load_change:g} of it, with "
+        f"{'a' if n.line_search else 'no'} line search and at most {n.max_iterations} "
+        f"iterations per attempt. Each step starts from the {p.predictor} predictor; the "
+        f"deflection increment ({p.initial_increment:g} mm first, {p.min_increment:g} to "
+        f"{p.max_increment:g} mm) grows x{p.grow_factor:g} after a step of at most "
+        f"{p.easy_iterations} iterations and is cut after one of more than {p.hard_iterations}; "
+        "a step whose chord leaves the curve by more than curve_tolerance = "
+        f"{p.curve_tolerance:g} of F_max is re-taken shorter. Its history: docs/changelog.md."
+    )
 
 
 def intro(s: Strategies) -> str:

@@ -25,7 +25,7 @@ import numpy as np
 
 from analytic.specimen import Specimen, SpecimenError
 from layerjam.order import natural_sorted
-from verify.store.format import number
+from verify.store.format import number, number_range
 from verify.store.integrity import Damaged, Found, StoredStudy
 from verify.studies.vacuum_files import (
     CSV_NAME,
@@ -219,10 +219,10 @@ HEADER = (
     "p [kPa]",
     "model",
     "w0 [mm]",
-    f"F/F_fol before slip (w <= {W_PRE:g} w0)",
+    f"F/F_fol before slip (w <= {W_PRE:g} w0) [-]",
     "w_last [mm]",
-    "F/F_fol at w_last",
-    "tangential-load estimate",
+    "F/F_fol at w_last [-]",
+    "tangential-load estimate [-]",
     "run",
 )
 
@@ -360,10 +360,7 @@ def html_vacuum(found: Found[StoredStudy[Point]], figure: str = "") -> list[str]
 
 
 def _range(x: tuple[float, float] | None) -> str:
-    if x is None:
-        return "-"
-    lo, hi = (f"{v:.5g}" for v in x)
-    return lo if lo == hi else f"{lo} - {hi}"
+    return "-" if x is None else number_range(x)
 
 
 def _damaged(d: Damaged) -> str:
