@@ -266,7 +266,7 @@ def test_verify_runs_the_suites_comparisons(tmp_path, monkeypatch, capsys):
     summary = (out / "summary.md").read_text()
     assert "## Measured curves" in summary and "### model-made" in summary
     assert "FE: reference/fig4b-n20" in summary
-    assert "1 measured-curve comparison)" in capsys.readouterr().out
+    assert "1 measured-curve comparison, 0 failed" in capsys.readouterr().out
     # --report-only (after --case-index jobs) runs the comparisons with the report
     record = out / "measured" / "model-made" / "comparison.json"
     record.unlink()

@@ -175,3 +175,13 @@ def test_the_stored_cases_table_lists_cases_in_natural_order(report):
     assert order[:4] == ["fig4b-n8", "fig4b-n12", "fig4b-n16", "fig4b-n20"]
     assert order[-5:] == ["fig5a-Lh0", "fig5a-Lh5", "fig5a-Lh10", "fig5a-Lh20", "fig5a-Lh40"]
     assert Path(report[0] / FIGURE).is_file() and markdown(report[1], report[0])
+
+
+def test_a_report_with_a_missing_case_states_it_and_its_findings(stored, tmp_path):
+    records, _, rows = stored
+    from verify.store.records import CaseRecord
+
+    with_missing = [*records, CaseRecord.missing("not-run")]
+    assert len(upper_bound_findings(with_missing, rows)) == 2
+    content = ReportContent(with_missing, "t", overview=rows, stamp=STAMP, revisions=SAME)
+    assert "1 failed" in markdown(content, tmp_path)

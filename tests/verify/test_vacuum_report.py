@@ -177,10 +177,10 @@ def test_the_report_shows_the_section_after_the_strategies(tmp_path):
     assert "data:image/png;base64," in section
     assert "[Vacuum load models](#vacuum-load-models)" in md
     assert md.index("## Vacuum load models") < md.index("## Cases")
-    assert "| 20 | 68 | dead_end_tension | 1.79 | 1.004 | 3 | 1.09 |" in md
+    assert "| 20 | 68 | dead_end_tension | 1.79 | 1 | 3 | 1.09 |" in md  # 3 digits
     assert "<a href='#vacuum-load-models'>Vacuum load models</a>" in page
     assert page.index("<h2 id='vacuum-load-models'>") < page.index("<h2 id='cases'>")
-    assert "<td>dead_end_tension</td><td>1.79</td><td>1.004</td>" in page
+    assert "<td>dead_end_tension</td><td>1.79</td><td>1</td>" in page
 
 
 def test_the_stored_study_is_whole_and_states_the_finding():

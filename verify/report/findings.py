@@ -134,7 +134,9 @@ def upper_bound_findings(
         r = by_name.get(row["case"])
         fe, clamped = row["fe_load_N"], row["clamped_load_N"]
         slipped = math.isfinite(row["first_slip_F_ratio"])
-        if r is None or r.is_cantilever or not slipped or not (clamped > 0 and math.isfinite(fe)):
+        if r is None or not r.has_fe or r.is_cantilever:
+            continue
+        if not slipped or not (clamped > 0 and math.isfinite(fe)):
             continue
         groups.setdefault(r.w_max, []).append((r.name, fe / clamped - 1))
     lines = []
