@@ -18,6 +18,8 @@ from test_cases_schema import BAD, GOOD
 
 from verify.cli import main
 
+REPO = Path(__file__).resolve().parents[2]
+
 
 def run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
     code = main(argv)
@@ -538,6 +540,120 @@ def test_a_bad_seed_in_a_comparison_file_is_named(tmp_path, capsys):
     assert_one_line(code, err, "[comparison] seed")
 
 
+# --- compare: implausible curves, options that would be unused, another specimen's FE ---------
+MEASURED_ROWS = ["0,0", "1,1", "2,2", "3,2.5", "2,1.5"]
+
+
+def compare_inputs(tmp: Path) -> dict[str, str]:
+    """Measured curves a reader of old took as something else, and FE references."""
+    files = {
+        "OK": ["w_mm,F_N", *MEASURED_ROWS],
+        "NEGATIVE": ["w_mm,F_N", "0,0", "1,-1", "2,-2", "3,-2.5", "2,-1.5"],
+        "UNITS_ROW": ["Extension [mm],Load [N]", "(mm),(kN)", *MEASURED_ROWS],
+        "HUGE": ["w_mm,F_N", "0,0", "1,1", "2,1e300", "3,2.5", "2,1.5"],
+        "OVERFLOW": ["w_mm,F_kN", "0,0", "1,1", "2,1e306", "3,2.5", "2,1.5"],
+        "W_OVERFLOW": ["w_m,F_N", "0,0", "1,1", "1e306,2", "2e306,2.5", "1e306,1.5"],
+        "SPIKE": ["w_mm,F_N", "0,0", "1,1", "2,500", "3,2.5", "2,1.5"],
+        "FLIPPED": ["w_mm,F_N", "0,0", "1,1", "2,2", "3,2.5", "2,-40"],
+        "PAST_FE": ["w_mm,F_N", "0,0", "5,1", "10,2", "15,2.5", "10,1.5"],
+    }
+    paths = {}
+    for key, lines in files.items():
+        path = tmp / f"{key.lower()}.csv"
+        path.write_text("\n".join(lines) + "\n")
+        paths[key] = str(path)
+    return paths | {
+        "REF8": str(REPO / "reference" / "fig4b-n8"),
+        "REF20": str(REPO / "reference" / "fig4b-n20"),
+        "CANTILEVER": str(_cantilever_reference(tmp)),
+    }
+
+
+def _cantilever_reference(tmp: Path) -> Path:
+    """A copy of the n = 20 reference whose record says it is a cantilever's."""
+    import json
+    import shutil
+
+    folder = tmp / "cantilever-ref"
+    shutil.copytree(REPO / "reference" / "fig4b-n20", folder)
+    record = json.loads((folder / "fe_record.json").read_text())
+    record["provenance"]["configuration"] = {"type": "cantilever-tip", "length": 50.0}
+    (folder / "fe_record.json").write_text(json.dumps(record))
+    return folder
+
+
+COMPARE = [
+    # implausible curves: the file and the line
+    (["--measured", "NEGATIVE"], ["NEGATIVE", "not positive"]),
+    (["--measured", "UNITS_ROW"], ["UNITS_ROW", "'Load [N]' states N", "(kN)"]),
+    (["--measured", "HUGE"], ["HUGE", "line 4", "beyond the bound"]),
+    (["--measured", "OVERFLOW"], ["OVERFLOW", "line 4", "overflows to infinity"]),
+    (["--measured", "W_OVERFLOW"], ["W_OVERFLOW", "line 4", "overflows to infinity"]),
+    (["--measured", "SPIKE"], ["SPIKE", "line 4", "spike"]),
+    (["--measured", "FLIPPED"], ["FLIPPED", "line 6", "on unloading"]),
+    (["--measured", "OK", "--at-w", "5"], ["--at-w", "outside the measured loading branch"]),
+    (["--measured", "OK", "--fit", "mu", "--fit-w-max", "0.5"], ["--fit-w-max", "needs 3"]),
+    # options that nothing would use
+    (["--measured", "OK", "--fit-w-max", "2"], ["--fit-w-max", "only with --fit"]),
+    (["--measured", "OK", "--bootstrap", "10"], ["--bootstrap", "only with --fit"]),
+    (["--measured", "OK", "--samples", "10"], ["--samples", "only with --scatter"]),
+    (["--measured", "OK", "--hypothesis", "clamped"], ["--hypothesis", "only with --fit"]),
+    (["--measured", "OK", "--seed", "3"], ["--seed", "only with --scatter"]),
+    (["--measured", "OK", "--fit", "mu", "--bootstrap", "0", "--seed", "3"], ["--seed"]),
+    (["--measured", "OK", "--seed", "-1"], ["--seed", "[0, 2**63)"]),
+    (["--measured", "OK", "--fit", ""], ["--fit", "no parameter"]),
+    (["--measured", "OK", "--fit", ","], ["--fit", "no parameter"]),
+    (["--measured", "OK", "--fit", "nu"], ["--fit", "cannot fit 'nu'"]),
+    (["--measured", "OK", "--scatter", "mu=gauss:1"], ["--scatter", "normal:WIDTH"]),
+    # another specimen's or configuration's FE result, or one that stops short
+    (
+        ["--measured", "OK", "--fe-reference", "REF8"],
+        ["--fe-reference", "n_layers 8 in the reference, 20 in the compared"],
+    ),
+    (
+        ["--measured", "OK", "--preset", "paper-n8", "--fe-reference", "REF20"],
+        ["n_layers 20 in the reference, 8"],
+    ),
+    (
+        ["--measured", "OK", "--pressure", "0.05", "--fe-reference", "REF20"],
+        ["pressure 0.068 in the reference, 0.05"],
+    ),
+    (["--measured", "OK", "--fe-reference", "CANTILEVER"], ["--fe-reference", "cantilever-tip"]),
+    (["--measured", "PAST_FE", "--fe-reference", "REF20"], ["--fe-reference", "stops at 8 mm"]),
+]
+
+
+@pytest.mark.parametrize(("args", "says"), COMPARE)
+def test_compare_refuses_before_writing(args, says, tmp_path, capsys):
+    """Exit 2, one line naming the file (and line) or the option, nothing written."""
+    p = compare_inputs(tmp_path)
+    out = tmp_path / "o"
+    argv = ["compare", *[p.get(a, a) for a in args], "--out", str(out), "--no-plot"]
+    code, err = run(argv, capsys)
+    assert_one_line(code, err, p.get(says[0], says[0]))
+    assert all(p.get(s, s) in err for s in says) and not out.exists(), err
+
+
+COMPARISON_FILES = [
+    ('f_unit = "N"', 'f_unit = "N"\nfe_reference = "fig4b-n8"', "[measured] fe_reference"),
+    ('suites = ["quick"]', 'suites = ["quick"]\nseed = 3', "[comparison] seed: only with"),
+    ('suites = ["quick"]', 'suites = ["quick"]\nhypothesis = "both"', "[comparison] hypothesis"),
+    ('preset = "paper-n20"', 'preset = "paper-n20"\n\n[scatter]\nsamples = 10', "[scatter] samp"),
+    ('preset = "paper-n20"', 'preset = "paper-n20"\n\n[fit]\nparameters = []', "[fit] param"),
+    ('f_unit = "N"', 'f_unit = "N"\nat_w = [5.0]', "[measured] at_w: 5 mm is outside"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "says"), COMPARISON_FILES)
+def test_compare_refuses_a_comparison_file_before_writing(old, new, says, tmp_path, capsys):
+    measured = Path(compare_inputs(tmp_path)["OK"])
+    path = comparison_file(tmp_path, measured, **{old: new})
+    out = tmp_path / "o"
+    code, err = run(["compare", "--case", str(path), "--out", str(out), "--no-plot"], capsys)
+    assert_one_line(code, err, str(path))
+    assert says in err and not out.exists(), err
+
+
 STORED = {
     "truncated": '{"name": "x", "status": "pa',
     "deep": "[" * 100_000 + "]" * 100_000,
@@ -610,7 +726,6 @@ def test_a_fault_during_a_write_leaves_no_temporary(fault, tmp_path, capsys, mon
 
 
 # --- the OS's faults in a real process: file-size limit, /dev/full, closed stdout, SIGINT -------
-REPO = Path(__file__).resolve().parents[2]
 
 
 def _env(**extra: str) -> dict[str, str]:

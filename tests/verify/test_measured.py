@@ -200,3 +200,63 @@ def test_compare_on_the_shipped_file(tmp_path, capsys):
     assert float(fit["clamped"]["friction_hi"]) < mu * 1.01
     assert (out / "compare.png").stat().st_size > 10_000
     assert (out / "bands.csv").is_file() and "| metric |" in (out / "metrics.md").read_text()
+
+
+# --- plausibility: what a reader of old read as something else ---------------------------------
+def test_noise_below_zero_and_a_matching_units_row_are_read(tmp_path):
+    """Loads a little below zero near w = 0 (noise, a seating offset) and a units row that
+    agrees with the header are a plausible curve."""
+    header = ["Extension [mm],Load [N]", "(mm),(N)"]
+    rows = ["0,-0.2", "1,1", "2,2", "3,2.5", "2,1.5", "1,-0.5"]
+    m = read_measured(_write(tmp_path / "m.csv", header, rows))
+    assert m.units == ("mm", "N") and m.force.min() == pytest.approx(-0.5)
+
+
+@pytest.mark.parametrize(
+    "header, rows, message",
+    [
+        (["w_mm,F_N"], ["0,0", "1,-1", "2,-2", "1,-1"], "loads of the loading branch are not pos"),
+        (["w_mm,F_N"], ["0,0", "1,-0.5", "2,2", "3,3"], "line 3: F = -0.5 N on loading, below"),
+        (["w_mm,F_N"], ["0,0", "1,1", "2,2", "1,2.5"], "line 5: F = 2.5 N on unloading"),
+        (["w_mm,F_N"], ["0,0", "1,1", "2,1e7", "3,3"], "line 4: F = 1e+07 N is beyond"),
+        (["w_mm,F_N"], ["0,0", "1,1", "1e4,2", "2e4,3"], "line 4: w = 10000 mm is beyond"),
+        (["w_mm,F_N"], ["-2,0", "-1,1", "-0.5,2", "0,3"], "does not deflect"),
+        (["w_mm,F_kN"], ["0,0", "1,1", "2,1e306", "3,3"], "line 4: F = 1e+306 kN overflows"),
+        (["w_mm,F_N"], ["0,0", "1,1", "2,90", "3,3", "4,4"], "line 4: F = 90 N is an isolated"),
+        (["Load [N],w [mm]", "(kN),(mm)"], ["0,0", "1,1", "2,2"], "'Load [N]' states N in the h"),
+        (["Load (lbf),w (mm)", "[N],[in]"], ["0,0", "1,1", "2,2"], "'Load (lbf)' states lbf"),
+    ],
+)
+def test_an_implausible_curve_is_refused_naming_the_line(tmp_path, header, rows, message):
+    import re
+
+    with pytest.raises(MeasuredError, match=re.escape(message)):
+        read_measured(_write(tmp_path / "bad.csv", header, rows))
+
+
+def test_a_curve_of_too_many_rows_is_refused_before_it_is_parsed(tmp_path, monkeypatch):
+    import verify.measured.curve as curve
+
+    monkeypatch.setattr(curve, "MAX_ROWS", 10)
+    monkeypatch.setattr(curve, "MAX_HEADER_LINES", 2)
+    path = _write(tmp_path / "long.csv", ["w_mm,F_N"], [f"{k},{k}" for k in range(12)])
+    with pytest.raises(MeasuredError, match="13 lines: a measured curve has at most 10 rows"):
+        read_measured(path)
+    path = _write(tmp_path / "rows.csv", ["w_mm,F_N"], [f"{k},{k}" for k in range(11)])
+    with pytest.raises(MeasuredError, match="11 rows: at most 10"):
+        read_measured(path)
+
+
+def test_an_fe_reference_without_its_specimen_or_of_another_is_refused(tmp_path):
+    """A stored result whose record does not state its specimen cannot be checked: refused;
+    the shipped n = 20 reference passes for its own specimen only."""
+    from verify.measured.comparison_file import check_fe_reference
+    from verify.store.fe_store import save_fe
+
+    reference = ROOT / "reference" / "fig4b-n20"
+    check_fe_reference(reference, SPEC, "--fe-reference")
+    with pytest.raises(ValueError, match=r"--fe-reference: .* another specimen: friction 0\.55"):
+        check_fe_reference(reference, SPEC.with_(friction=0.5), "--fe-reference")
+    save_fe(load_fe(reference), tmp_path, provenance={"who": "test"})
+    with pytest.raises(ValueError, match="states no specimen"):
+        check_fe_reference(tmp_path, SPEC, "--fe-reference")

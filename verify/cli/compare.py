@@ -13,14 +13,15 @@ from pathlib import Path
 
 from analytic import HYPOTHESES
 from analytic.files import check_output_dir
-from analytic.identify import parse_parameters
+from analytic.identify import IdentificationError, parse_parameters
 from analytic.specimen_options import OPTIONS, add_specimen_arguments, specimen_from_args
-from analytic.uncertainty import parse_scatter
+from analytic.uncertainty import ScatterError, parse_scatter
 from verify.cases.case_file import REFERENCE_DIR
 from verify.measured.comparison_file import (
     OPTION_NAMES,
     Comparison,
     check_comparison,
+    check_used,
     load_comparison,
 )
 from verify.measured.curve import F_UNITS, W_UNITS
@@ -44,7 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--fe-reference",
         type=Path,
         metavar="FOLDER",
-        help="a stored FE result of the same specimen (reference/<case>/) to overlay",
+        help="a stored FE result of the same specimen (reference/<case>/) to overlay; its "
+        "record's specimen must be the compared one",
     )
     parser.add_argument(
         "--at-w",
@@ -60,13 +62,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--fit-w-max",
         type=float,
         metavar="MM",
-        help="fit only the loading branch up to this deflection [mm] (no unloading)",
+        help="fit only the loading branch up to this deflection [mm] (no unloading; with --fit)",
     )
     parser.add_argument(
         "--bootstrap",
         type=int,
         metavar="B",
-        help="residual-bootstrap refits for the fit's second interval (default 200; 0: none)",
+        help="residual-bootstrap refits for the fit's second interval (default 200; 0: none; "
+        "with --fit)",
     )
     parser.add_argument(
         "--refine-fe",
@@ -88,12 +91,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="Monte Carlo bands: e.g. mu=normal:0.05 p=uniform:0.1 E=normal:100:abs "
         "(relative unless :abs; P one of mu, E, p, h)",
     )
-    parser.add_argument("--samples", type=int, help="Monte Carlo samples (default 10000)")
-    parser.add_argument("--seed", type=int, help="random seed (bootstrap, bands; default 0)")
+    parser.add_argument(
+        "--samples", type=int, help="Monte Carlo samples (default 10000; with --scatter)"
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        help="random seed (default 0; with --scatter or a --fit with a bootstrap)",
+    )
     parser.add_argument(
         "--hypothesis",
         choices=(*HYPOTHESES, "both"),
-        help="model(s) for the fit and the bands (default both)",
+        help="model(s) for the fit and the bands (default both; with --fit or --scatter)",
     )
     parser.add_argument(
         "--reference-dir",
@@ -127,6 +136,16 @@ FILE_OPTIONS = (
 )
 
 
+# Comparison field -> the option that sets it, for the options that need a fit or scatter
+GIVEN = {
+    "fit_w_max": "fit_w_max",
+    "bootstrap": "bootstrap",
+    "samples": "samples",
+    "seed": "seed",
+    "hypotheses": "hypothesis",
+}
+
+
 def _at_w(text: str | None) -> tuple[float, ...] | None:
     if text is None:
         return None
@@ -151,6 +170,19 @@ def comparison_from_args(args: argparse.Namespace) -> Comparison:
         raise ValueError("--fe-element-length: only with --refine-fe (it would be unused)")
     default = lambda value, fallback: fallback if value is None else value  # noqa: E731
     hypothesis = default(args.hypothesis, "both")
+    fit: tuple[str, ...] = ()
+    if args.fit is not None:
+        names = [n for n in args.fit.split(",") if n.strip()]
+        if not names:
+            raise ValueError("--fit: no parameter given (mu, or mu,E)")
+        try:
+            fit = parse_parameters(names)
+        except IdentificationError as err:
+            raise ValueError(f"--fit: {err}") from None
+    try:
+        scatter = parse_scatter(args.scatter) if args.scatter else ()
+    except ScatterError as err:
+        raise ValueError(f"--scatter: {err}") from None
     comparison = Comparison(
         measured=args.measured,
         specimen=specimen_from_args(args),
@@ -158,10 +190,10 @@ def comparison_from_args(args: argparse.Namespace) -> Comparison:
         f_unit=args.f_unit,
         fe_reference=args.fe_reference,
         at_w=_at_w(args.at_w),
-        fit=parse_parameters(args.fit.split(",")) if args.fit else (),
+        fit=fit,
         fit_w_max=args.fit_w_max,
         bootstrap=default(args.bootstrap, 200),
-        scatter=parse_scatter(args.scatter) if args.scatter else (),
+        scatter=scatter,
         samples=default(args.samples, 10_000),
         seed=default(args.seed, 0),
         hypotheses=HYPOTHESES if hypothesis == "both" else (hypothesis,),
@@ -169,6 +201,8 @@ def comparison_from_args(args: argparse.Namespace) -> Comparison:
         fe_element_length=default(args.fe_element_length, DEFAULT_ELEMENT_LENGTH),
     )
     check_comparison(comparison, OPTION_NAMES)
+    used = {field for field, option in GIVEN.items() if getattr(args, option, None) is not None}
+    check_used(comparison, used, OPTION_NAMES)
     return comparison
 
 

@@ -11,10 +11,12 @@ file, the table and the key. The format, with an example: docs/case-files.md.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from analytic import HYPOTHESES, Specimen
 from analytic.identify import FIT_ALIASES, IdentificationError, parse_parameters
@@ -36,8 +38,11 @@ from verify.cases.case_file import (
     read_toml,
 )
 
-from .curve import F_UNITS, W_UNITS
+from .curve import F_UNITS, W_UNITS, MeasuredCurve
 from .fe_refine import DEFAULT_ELEMENT_LENGTH
+
+if TYPE_CHECKING:
+    from verify.compare.metrics import FECurve
 
 COMPARISONS_DIR = CASES_DIR / "measured"
 TABLES = ("comparison", "measured", "specimen", "fit", "scatter", "truth")
@@ -89,6 +94,9 @@ OPTION_NAMES = {
     "specimen": "the specimen",
     "refine_fe": "--refine-fe",
     "fe_element_length": "--fe-element-length",
+    "fit": "--fit",
+    "scatter": "--scatter",
+    "hypotheses": "--hypothesis",
 }
 FILE_NAMES = {
     "at_w": "[measured] at_w",
@@ -100,7 +108,42 @@ FILE_NAMES = {
     "specimen": "[specimen]",
     "refine_fe": "[fit] refine_fe",
     "fe_element_length": "[fit] fe_element_length",
+    "fit": "[fit] parameters",
+    "scatter": "[scatter] (a parameter's distribution)",
+    "hypotheses": "[comparison] hypothesis",
 }
+
+
+def check_used(c: Comparison, given: Collection[str], names: Mapping[str, str]) -> None:
+    """``ValueError`` naming the first value in ``given`` (Comparison fields the user set)
+    that nothing would use, and what it needs: the fit's window and bootstrap without a fit,
+    the samples without scatter, the hypothesis without a fit or scatter, the seed without
+    scatter or a bootstrap (its only random draws).
+
+    Parameters
+    ----------
+    c
+        The comparison.
+    given
+        The fields given by the user (not defaults): ``fit_w_max``, ``bootstrap``,
+        ``samples``, ``seed``, ``hypotheses``.
+    names
+        The option or key of each field, for the message (``OPTION_NAMES``, ``FILE_NAMES``).
+    """
+    fit, scatter = names["fit"], names["scatter"]
+    needs = {
+        "fit_w_max": (bool(c.fit), fit),
+        "bootstrap": (bool(c.fit), fit),
+        "samples": (bool(c.scatter), scatter),
+        "hypotheses": (bool(c.fit or c.scatter), f"{fit} or {scatter}"),
+        "seed": (
+            bool(c.scatter or (c.fit and c.bootstrap > 0)),
+            f"{scatter} or {fit} with a bootstrap > 0",
+        ),
+    }
+    for key, (used, what) in needs.items():
+        if key in given and not used:
+            raise ValueError(f"{names[key]}: only with {what} (it would be unused)")
 
 
 def check_comparison(c: Comparison, names: Mapping[str, str]) -> None:
@@ -140,8 +183,129 @@ def check_comparison(c: Comparison, names: Mapping[str, str]) -> None:
             check_mesh_size(spec, resolution)
         except MeshError as err:
             raise ValueError(f"{names['fe_element_length']}: {err}") from None
-    if c.fe_reference is not None and not c.fe_reference.is_dir():
-        raise ValueError(f"{names['fe_reference']}: {c.fe_reference}: no such folder")
+    if c.fe_reference is not None:
+        check_fe_reference(c.fe_reference, spec, names["fe_reference"])
+
+
+def check_fe_reference(folder: Path, spec: Specimen, name: str) -> None:
+    """``ValueError`` naming ``name`` (the option or key) unless ``folder`` holds an FE result
+    of ``spec`` in three-point bending: its record (``fe_record.json``, read by
+    ``verify.store.fe_store.read_record``) states the specimen it was solved for
+    (``provenance.specimen``), and each of its fields equals the compared specimen's (to a
+    relative 1e-9); the configuration, if the record names one, is three-point bending.
+
+    Parameters
+    ----------
+    folder
+        The stored FE result (``reference/<case>/`` or a cache entry).
+    spec
+        The compared specimen.
+    name
+        The option or key that gave ``folder``, for the message.
+    """
+    from verify.store.fe_store import RECORD, DamagedResult, read_record
+
+    if not folder.is_dir():
+        raise ValueError(f"{name}: {folder}: no such folder")
+    try:
+        record = read_record(folder)
+    except DamagedResult as err:
+        raise ValueError(f"{name}: {err}") from None
+    provenance = record["provenance"]
+    stated = provenance.get("specimen")
+    if not isinstance(stated, dict):
+        raise ValueError(
+            f"{name}: {folder / RECORD} states no specimen (provenance.specimen): it cannot be "
+            "checked against the compared one"
+        )
+    mine = spec.as_dict()
+    wrong = [
+        f"{key} {stated.get(key)!r} in the reference, {value!r} in the compared specimen"
+        for key, value in mine.items()
+        if not _same(stated.get(key), value)
+    ]
+    if wrong:
+        raise ValueError(
+            f"{name}: {folder} is an FE result of another specimen: {'; '.join(wrong)}"
+        )
+    configuration = provenance.get("configuration") or {}
+    kind = configuration.get("type", "three-point") if isinstance(configuration, dict) else None
+    if kind != "three-point":
+        raise ValueError(
+            f"{name}: {folder} is an FE result of the configuration {kind!r}: compare is for "
+            "three-point bending"
+        )
+
+
+def _same(stated: Any, value: float) -> bool:
+    """Whether a record's specimen field equals the compared specimen's (relative 1e-9)."""
+    if isinstance(stated, bool) or not isinstance(stated, int | float):
+        return False
+    return math.isclose(float(stated), float(value), rel_tol=1e-9, abs_tol=0.0)
+
+
+def value_names(c: Comparison) -> dict[str, str]:
+    """The name of each checked value of ``c`` as its user gave it.
+
+    Parameters
+    ----------
+    c
+        The comparison.
+
+    Returns
+    -------
+    dict[str, str]
+        Field -> the option (``OPTION_NAMES``) or, for a comparison file, the file and its
+        table and key (``FILE_NAMES``).
+    """
+    if c.source is None:
+        return dict(OPTION_NAMES)
+    return {k: f"{c.source}: {v}" for k, v in FILE_NAMES.items()}
+
+
+def check_against_curve(c: Comparison, meas: MeasuredCurve, fe: FECurve | None) -> None:
+    """``ValueError`` naming the file, option or key of what the measured curve (read) and the
+    FE curve (loaded) cannot serve: a peak deflection past the span, an "F at w" deflection
+    outside the loading branch, a fit window with too few points, an FE curve that stops
+    before the measured peak (its load there would be extrapolated). Nothing is written yet.
+
+    Parameters
+    ----------
+    c
+        The comparison.
+    meas
+        Its measured curve [mm, N].
+    fe
+        Its stored FE curve, or None.
+    """
+    names = value_names(c)
+    wl, _ = meas.loading
+    peak = meas.w_max
+    if peak > c.specimen.span:
+        raise ValueError(
+            f"{meas.source}: the measured peak deflection {peak:g} mm exceeds the span "
+            f"{c.specimen.span:g} mm of {names['specimen']}"
+        )
+    for w in c.at_w or ():
+        if not wl.min() <= w <= peak * (1 + 1e-9):
+            raise ValueError(
+                f"{names['at_w']}: {w:g} mm is outside the measured loading branch "
+                f"[{wl.min():g}, {peak:g}] mm of {meas.source}"
+            )
+    if c.fit and c.fit_w_max is not None:
+        inside = int(np.count_nonzero(wl <= c.fit_w_max))
+        if inside < len(c.fit) + 2:
+            raise ValueError(
+                f"{names['fit_w_max']}: {inside} loading point(s) of {meas.source} up to "
+                f"{c.fit_w_max:g} mm: the fit of {', '.join(c.fit)} needs {len(c.fit) + 2}"
+            )
+    if fe is not None:
+        reach = float(fe.loading[0].max())
+        if reach < peak * (1 - 1e-6):
+            raise ValueError(
+                f"{names['fe_reference']}: {c.fe_reference}: the FE curve stops at {reach:g} mm, "
+                f"before the measured peak {peak:g} mm of {meas.source}"
+            )
 
 
 def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
@@ -192,8 +356,21 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
         truth=truth,
         source=path,
     )
+    tables: dict[str, dict[str, Any]] = {
+        t: data[t] if isinstance(data.get(t), dict) else {} for t in TABLES
+    }
+    keys = {
+        "fit_w_max": ("fit", "w_max"),
+        "bootstrap": ("fit", "bootstrap"),
+        "samples": ("scatter", "samples"),
+        "seed": ("comparison", "seed"),
+        "hypotheses": ("comparison", "hypothesis"),
+    }
+    given = {field for field, (t, key) in keys.items() if key in tables[t]}
     try:
-        check_comparison(comparison, {k: f"{where}: {v}" for k, v in FILE_NAMES.items()})
+        names = {k: f"{where}: {v}" for k, v in FILE_NAMES.items()}
+        check_comparison(comparison, names)
+        check_used(comparison, given, names)
     except ValueError as err:
         raise CaseError(str(err)) from None
     if not comparison.measured.is_file():

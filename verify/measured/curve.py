@@ -11,9 +11,28 @@ units row. Columns, by name (case-insensitive): the deflection ``w``, ``deflecti
 columns (time, strain) are ignored; a file of two or three unnamed columns is w, F (, flag).
 Units from the name (``w_mm``, ``Extension (mm)``, ``Load [kN]``) or the units row; w in mm, m
 or in, F in N, kN or lbf; ``w_unit``/``f_unit`` give a unit the file does not state (and must
-agree with one it does). Without a flag the loading branch runs to the largest deflection and
-the unloading branch follows. Bad input raises ``MeasuredError`` naming the problem (and the
-line): no numeric rows, a missing or unknown unit, NaN, w not increasing on loading, ...
+agree with one it does; a header's unit and the units row's must agree too). Without a flag the
+loading branch runs to the largest deflection and the unloading branch follows. Bad input raises
+``MeasuredError`` naming the file and the problem (and the line): no numeric rows, a missing,
+unknown or contradicting unit, NaN, w not increasing on loading, ...
+
+What a measured curve must be (``check_plausible``; in mm and N, after the units; the same
+bounds in docs/case-files.md), else it is refused naming the line, never read as something else:
+
+* every value finite (also after the units: 1e306 kN overflows) and at most ``MAX_ROWS`` rows;
+* |w| <= ``MAX_DEFLECTION`` and |F| <= ``MAX_LOAD`` (beyond any bending test of a stack);
+* one cycle: w never decreasing on the loading branch, never increasing on the unloading
+  branch, the loading branch over a deflection range > 0 and to a peak w > 0;
+* loads positive in compression: the loading branch's largest load > 0, no load on it below
+  -``NEGATIVE_LOAD_FRACTION`` x that peak (noise and a seating offset stay above it), and no
+  load on the unloading branch beyond +-(1 + ``NEGATIVE_LOAD_FRACTION``) x the peak (Masing's
+  branch lies within +-the peak);
+* no isolated spike: the largest load is not a single row above both its neighbours by more
+  than the whole load range of the other rows (a spike moves the knee).
+
+A comparison checks more against its specimen and options once the curve is read
+(``verify.measured.comparison_file.check_against_curve``): the peak deflection within the span,
+"F at w" deflections and a stored FE curve reaching the measured peak.
 
 Metrics (noise handled by documented fits, so that a noisy curve gives stable numbers; the same
 estimators are applied to the model's and the FE's curves, so like is compared with like):
@@ -73,6 +92,12 @@ LOCAL_WINDOW = 0.03
 SMOOTH_POINTS = 5
 MAX_BYTES = 200_000_000
 MAX_NOTE = 500  # characters of a header or comment line kept in ``MeasuredCurve.notes``
+# plausibility bounds of a measured curve (the module doc)
+MAX_ROWS = 1_000_000  # a 1 kHz record of a 15-minute cycle
+MAX_DEFLECTION = 1000.0  # [mm]
+MAX_LOAD = 1e6  # [N]
+NEGATIVE_LOAD_FRACTION = 0.1  # of the loading branch's peak load
+MAX_HEADER_LINES = 10_000  # lines besides the rows: header, comments, blank lines
 
 
 class MeasuredError(ValueError):
@@ -213,6 +238,11 @@ def read_measured(
         text = read_input_bytes(path, MAX_BYTES).decode("utf-8-sig", errors="replace")
     except InputFileError as err:
         raise MeasuredError(str(err)) from None
+    lines = text.count("\n")
+    if lines > MAX_ROWS + MAX_HEADER_LINES:  # before the parse: a bound on the work
+        raise MeasuredError(
+            f"{path}: {lines} lines: a measured curve has at most {MAX_ROWS} rows (thin it out)"
+        )
     try:
         return _parse(text, str(path), w_unit, f_unit)
     except MeasuredError as err:
@@ -273,8 +303,19 @@ def _parse(text: str, source: str, w_unit: str | None, f_unit: str | None) -> Me
         line_of.append(line_no)
         if flag_i is not None:
             flags.append(_flag(cells[flag_i] if flag_i < len(cells) else "", line_no, flag_loading))
-    w = np.array(w_list) * W_UNITS[w_canon]
-    force = np.array(f_list) * F_UNITS[f_canon]
+    if len(w_list) > MAX_ROWS:
+        raise MeasuredError(f"{len(w_list)} rows: at most {MAX_ROWS} (thin the curve out)")
+    with np.errstate(over="ignore"):
+        w = np.array(w_list) * W_UNITS[w_canon]
+        force = np.array(f_list) * F_UNITS[f_canon]
+    for values, read, unit, what in ((w, w_list, w_canon, "w"), (force, f_list, f_canon, "F")):
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            k = int(bad[0])
+            raise MeasuredError(
+                f"line {line_of[k]}: {what} = {read[k]:g} {unit} overflows to infinity in "
+                f"{'mm' if what == 'w' else 'N'}"
+            )
     if w.size < 3:
         raise MeasuredError(f"{w.size} numeric row(s): at least 3 needed")
     if flag_i is not None:
@@ -287,6 +328,7 @@ def _parse(text: str, source: str, w_unit: str | None, f_unit: str | None) -> Me
         peak = int(np.argmax(w))
         unl = np.arange(w.size) > peak
     _check_monotonic(w, unl, line_of)
+    check_plausible(w, force, unl, line_of)
     return MeasuredCurve(
         w=w,
         force=force,
@@ -304,6 +346,11 @@ def _clip(note: str, limit: int = MAX_NOTE) -> str:
 
 
 _OTHER_UNITS = ("s", "sec", "min", "ms", "%", "-", "mpa", "kpa", "pa", "mm/mm", "c", "degc")
+
+
+def _canonical(unit: str) -> str:
+    """A unit as spelt in ``_UNIT_SPELLINGS`` ('kn' -> 'kN'), else as written, lower case."""
+    return _UNIT_SPELLINGS.get(unit.strip().lower(), unit.strip().lower())
 
 
 def _is_unit_cell(cell: str) -> bool:
@@ -327,7 +374,13 @@ def _columns(names: list[str] | None, units: list[str] | None, width: int) -> di
             found[kind] = j
             found[f"{kind}_name"] = name.strip()
             if units is not None and units[j].strip().strip("()[]").strip():
-                unit = units[j].strip().strip("()[]").strip()
+                row_unit = units[j].strip().strip("()[]").strip()
+                if unit is not None and _canonical(unit) != _canonical(row_unit):
+                    raise MeasuredError(
+                        f"the column {name.strip()!r} states {unit} in the header and "
+                        f"{units[j].strip()} in the units row below it: which is it?"
+                    )
+                unit = row_unit
             found[f"{kind}_unit"] = unit
     if "w" not in found or "f" not in found:
         if names is not None and width > 3:
@@ -378,6 +431,77 @@ def _check_monotonic(w: np.ndarray, unl: np.ndarray, line_of: Sequence[int]) -> 
             k = int(idx[fwd[0]])
             raise MeasuredError(
                 f"line {line_of[k]}: w increases on the unloading branch (one cycle only)"
+            )
+
+
+def check_plausible(
+    w: np.ndarray, force: np.ndarray, unloading: np.ndarray, line_of: Sequence[int]
+) -> None:
+    """Raise ``MeasuredError`` naming the line unless a cycle is physically plausible.
+
+    The bounds of the module doc: |w| <= ``MAX_DEFLECTION``, |F| <= ``MAX_LOAD``, the loading
+    branch over a deflection range > 0 to a peak w > 0, loads positive in compression (the
+    loading peak > 0, none on loading below -``NEGATIVE_LOAD_FRACTION`` x the peak, none on
+    unloading beyond +-(1 + ``NEGATIVE_LOAD_FRACTION``) x the peak), no isolated spike at the
+    largest load. (Finite values and the branches' monotone deflection are checked before.)
+
+    Parameters
+    ----------
+    w
+        Deflection [mm], in the file's order.
+    force
+        Load [N], as ``w``.
+    unloading
+        True on the unloading branch, as ``w``.
+    line_of
+        The file's line number of each row.
+    """
+    for values, bound, unit, what in ((w, MAX_DEFLECTION, "mm", "w"), (force, MAX_LOAD, "N", "F")):
+        far = np.flatnonzero(np.abs(values) > bound)
+        if far.size:
+            k = int(far[0])
+            raise MeasuredError(
+                f"line {line_of[k]}: {what} = {values[k]:g} {unit} is beyond the bound "
+                f"+-{bound:g} {unit} of a measured curve"
+            )
+    load = np.flatnonzero(~unloading)
+    wl, fl = w[load], force[load]
+    if not wl.max() > max(wl.min(), 0.0):
+        raise MeasuredError(
+            f"the loading branch does not deflect (w from {wl.min():g} to {wl.max():g} mm): "
+            "w is positive downwards, increasing on loading"
+        )
+    peak = float(fl.max())
+    if not peak > 0:
+        raise MeasuredError(
+            f"the loads of the loading branch are not positive (largest {peak:g} N): F is "
+            "positive in compression (negate the column)"
+        )
+    floor = -NEGATIVE_LOAD_FRACTION * peak
+    low = np.flatnonzero(fl < floor)
+    if low.size:
+        k = int(load[low[0]])
+        raise MeasuredError(
+            f"line {line_of[k]}: F = {force[k]:g} N on loading, below -{NEGATIVE_LOAD_FRACTION:g}"
+            f" x the peak load {peak:g} N (F is positive in compression)"
+        )
+    back = np.flatnonzero(unloading & (np.abs(force) > (1 + NEGATIVE_LOAD_FRACTION) * peak))
+    if back.size:
+        k = int(back[0])
+        raise MeasuredError(
+            f"line {line_of[k]}: F = {force[k]:g} N on unloading, beyond "
+            f"+-{1 + NEGATIVE_LOAD_FRACTION:g} x the loading peak {peak:g} N"
+        )
+    top = int(load[np.argmax(fl)])
+    if 0 < top < force.size - 1:
+        rest = np.delete(force, top)
+        spread = float(rest.max() - rest.min())
+        jumps = force[top] - force[[top - 1, top + 1]]
+        if jumps.min() > spread:
+            raise MeasuredError(
+                f"line {line_of[top]}: F = {force[top]:g} N is an isolated spike (its "
+                f"neighbours {force[top - 1]:g} and {force[top + 1]:g} N, the other rows within "
+                f"{spread:g} N)"
             )
 
 

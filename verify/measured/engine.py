@@ -31,7 +31,7 @@ from verify.store.format import number
 from verify.store.io import write_csv, write_json
 from verify.store.plots import finish_load_axes, pyplot, save_figure
 
-from .comparison_file import Comparison, shown
+from .comparison_file import Comparison, check_against_curve, shown
 from .curve import (
     LOCAL_WINDOW,
     PRE_SLIP_FRACTION,
@@ -78,8 +78,9 @@ def compare_measured(
     Raises
     ------
     ValueError
-        If the measured peak deflection exceeds the span (and ``MeasuredError`` for a file
-        that cannot be read).
+        If the curve cannot serve the comparison (``check_against_curve``: a peak past the
+        span, ...), before anything is written; ``MeasuredError`` for a file that cannot be
+        read or is not a plausible curve.
     """
     spec = c.specimen
     fe = None
@@ -88,8 +89,7 @@ def compare_measured(
 
         fe = load_fe(c.fe_reference)
     meas = read_measured(c.measured, c.w_unit, c.f_unit)
-    if meas.w_max > spec.span:
-        raise ValueError(f"the measured peak deflection {meas.w_max:g} mm exceeds the span")
+    check_against_curve(c, meas, fe)  # before anything is written
     at_w = list(c.at_w) if c.at_w is not None else [0.5 * meas.w_max, meas.w_max]
     out.mkdir(parents=True, exist_ok=True)
     for stale in (RECORD, "fit.csv", "bands.csv", "compare.png"):
