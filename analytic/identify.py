@@ -27,7 +27,7 @@ deflection where the model holds (and drops the unloading branch, which depends 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -165,6 +165,7 @@ def identify(
     level: float = 0.95,
     bootstrap: int = 0,
     seed: int = 0,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Identification:
     """Least-squares estimate of mu and/or E from a measured load-deflection curve.
 
@@ -194,6 +195,8 @@ def identify(
         Number of residual-bootstrap refits (0: none).
     seed
         Seed of the bootstrap's random draws.
+    progress
+        Called with (refits done, ``bootstrap``) after each bootstrap refit; None: not told.
 
     Returns
     -------
@@ -272,9 +275,12 @@ def identify(
     if bootstrap > 0:
         rng = np.random.default_rng(seed)
         centred = resid - resid.mean()
-        draws = np.array(
-            [fit(fitted + rng.choice(centred, centred.size), theta) for _ in range(bootstrap)]
-        )
+        refits = []
+        for done in range(1, bootstrap + 1):
+            refits.append(fit(fitted + rng.choice(centred, centred.size), theta))
+            if progress is not None:
+                progress(done, bootstrap)
+        draws = np.array(refits)
         a = 50.0 * (1.0 - level)
         for j, p in enumerate(params):
             lo, hi = np.percentile(draws[:, j], [a, 100.0 - a])

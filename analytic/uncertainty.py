@@ -13,11 +13,14 @@ Normal draws are truncated at zero (redrawn: a parameter must stay > 0). Vectori
 own F_s = mu p b h and w_s = mu p L^3 / (E_bar h^2); 10^4 samples of a 400-point loop take well
 under a second. The bands are the 5%, 50% and 95% quantiles (``quantiles``) pointwise in w of
 the loading branch, of Masing's unloading branch from ``w_max`` and of the hysteresis energy.
+The quantiles are taken over blocks of deflections of at most ``BLOCK`` values (samples x
+deflections), so that the memory stays bounded at ``MAX_SAMPLES`` (a whole 10^6 x 401 array is
+3.2 GB); ``progress`` is told of each block.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +41,7 @@ SCATTER_ALIASES: dict[str, str] = {
 }
 DISTRIBUTIONS = ("normal", "uniform")
 MAX_SAMPLES = 10**6
+BLOCK = 4_000_000  # samples x deflections of one block of the bands (32 MB of float64)
 
 
 class ScatterError(ValueError):
@@ -201,6 +205,7 @@ def bands(
     points: int = 401,
     quantiles: Sequence[float] = (0.05, 0.5, 0.95),
     seed: int = 0,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Bands:
     """Monte Carlo bands of the load-unload loop to ``w_max`` and of its hysteresis energy.
 
@@ -222,6 +227,9 @@ def bands(
         The quantiles of the bands, in [0, 1].
     seed
         Seed of the random draws.
+    progress
+        Called with (deflections done, deflections in all) after each block of both
+        branches; None: not told.
 
     Returns
     -------
@@ -246,8 +254,17 @@ def bands(
     w = np.linspace(0.0, w_max, points)
     w_un = w[::-1]
     q = np.asarray(quantiles, dtype=float)
-    loading = np.quantile(curve.load(w[None, :], f_s, w_s), q, axis=0)
-    unloading = np.quantile(curve.unload(w_un[None, :], w_max, f_s, w_s), q, axis=0)
+    loading = np.empty((q.size, points))
+    unloading = np.empty((q.size, points))
+    step = max(1, BLOCK // samples)
+    for start in range(0, points, step):
+        block = slice(start, min(start + step, points))
+        loading[:, block] = np.quantile(curve.load(w[None, block], f_s, w_s), q, axis=0)
+        unloading[:, block] = np.quantile(
+            curve.unload(w_un[None, block], w_max, f_s, w_s), q, axis=0
+        )
+        if progress is not None:
+            progress(block.stop, points)
     energy = np.quantile(curve.energy(w_max, f_s[:, 0], w_s[:, 0]), q)
     nominal = {f: np.array([float(getattr(spec, f))]) for f in values}
     nf, nw = scaled_samples(spec, nominal)

@@ -78,6 +78,7 @@ VERIFY_MODULES = (
     "verify.measured.engine",
     "verify.measured.fe_refine",
     "verify.measured.runs",
+    "verify.measured.work",
     "verify.store.fe_store",
     "verify.store.records",
     "verify.store.provenance",

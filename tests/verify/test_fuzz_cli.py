@@ -620,6 +620,9 @@ COMPARE = [
     ),
     (["--measured", "OK", "--fe-reference", "CANTILEVER"], ["--fe-reference", "cantilever-tip"]),
     (["--measured", "PAST_FE", "--fe-reference", "REF20"], ["--fe-reference", "stops at 8 mm"]),
+    # work beyond the limit: the figure and the option
+    (["--measured", "OK", "--scatter", "mu=normal:0.05", "--samples", "1000000"], ["--samples"]),
+    (["--measured", "OK", "--scatter", "p=uniform:0.1", "--samples", "700000"], ["1.1e9"]),
 ]
 
 
@@ -641,6 +644,11 @@ COMPARISON_FILES = [
     ('preset = "paper-n20"', 'preset = "paper-n20"\n\n[scatter]\nsamples = 10', "[scatter] samp"),
     ('preset = "paper-n20"', 'preset = "paper-n20"\n\n[fit]\nparameters = []', "[fit] param"),
     ('f_unit = "N"', 'f_unit = "N"\nat_w = [5.0]', "[measured] at_w: 5 mm is outside"),
+    (
+        'preset = "paper-n20"',
+        'preset = "paper-n20"\n\n[scatter]\nmu = "normal:0.05"\nsamples = 1000000',
+        "[scatter] samples: the bands would take about 1.6e9 model evaluations",
+    ),
 ]
 
 

@@ -260,3 +260,101 @@ def test_an_fe_reference_without_its_specimen_or_of_another_is_refused(tmp_path)
     save_fe(load_fe(reference), tmp_path, provenance={"who": "test"})
     with pytest.raises(ValueError, match="states no specimen"):
         check_fe_reference(tmp_path, SPEC, "--fe-reference")
+
+
+# --- bounded work: estimated before it starts, refused beyond the limit, progress -------------
+def test_a_fit_beyond_the_work_limit_is_refused_with_the_figure(tmp_path, capsys, monkeypatch):
+    """1e6 rows with --fit mu and 200 refits would take 4.2e9 evaluations: refused before
+    anything is written; here the limit is lowered to the figure of 300 rows instead."""
+    import verify.measured.work as work
+
+    w, f, unl = _cycle(points=240)  # 240 loading + 79 unloading rows
+    rows = [f"{a!r},{b!r}" for a, b in zip(w, f, strict=True)]
+    path = _write(tmp_path / "c.csv", ["w_mm,F_N"], rows)
+    need = 2 * w.size * (work.FIT_EVALUATIONS + 200 * work.REFIT_EVALUATIONS)
+    monkeypatch.setattr(work, "MAX_EVALUATIONS", need - 1)
+    out = tmp_path / "out"
+    argv = ["compare", "--measured", str(path), "--fit", "mu", "--out", str(out), "--no-plot"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("layerjam compare: error: --fit: the fit"), err
+    assert f"({w.size} rows x 1 parameter(s) x (121 + 200 bootstrap refits x 10) x 2" in err
+    assert not out.exists()
+    monkeypatch.setattr(work, "MAX_EVALUATIONS", need)
+    assert main([*argv, "--hypothesis", "clamped"]) == 0  # half of it
+
+
+def test_the_estimate_counts_rows_parameters_refits_samples_and_hypotheses():
+    from analytic.uncertainty import parse_scatter
+    from verify.measured.comparison_file import Comparison
+    from verify.measured.curve import MeasuredCurve
+    from verify.measured.work import estimate
+
+    w, f, unl = _cycle(points=300)
+    meas = MeasuredCurve(w, f, unl)
+    c = Comparison(Path("x"), SPEC, fit=("friction",), bootstrap=20, samples=1000)
+    assert estimate(c, meas).fit == 2 * w.size * (121 + 20 * 10) and estimate(c, meas).bands == 0
+    windowed = Comparison(Path("x"), SPEC, fit=("friction", "youngs_modulus"), fit_w_max=4.0)
+    rows = int((w[~unl] <= 4.0).sum())
+    assert estimate(windowed, meas).fit == 2 * rows * 2 * (121 + 200 * 10)
+    bands = Comparison(Path("x"), SPEC, scatter=parse_scatter(["mu=normal:0.1"]), samples=1000)
+    assert estimate(bands, meas).bands == 2 * 1000 * 401 * 2
+
+
+class _Stream:
+    def __init__(self, tty=False, broken=False):
+        self.text, self.tty, self.broken = "", tty, broken
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, text):
+        if self.broken:
+            raise OSError(28, "No space left on device")
+        self.text += text
+
+    def flush(self):
+        pass
+
+
+def test_progress_is_silent_first_then_throttled_and_cleared():
+    from verify.measured.work import Progress
+
+    now = [0.0]
+    log = _Stream()
+    progress = Progress("refits", stream=lambda: log, clock=lambda: now[0])
+    for k in range(1, 101):  # one a second
+        now[0] = float(k)
+        progress(k, 100)
+    lines = log.text.splitlines()
+    assert lines[0] == "layerjam compare: refits: 2/100 (2 s, about 98 s left)"
+    assert len(lines) == 10 and lines[-1].startswith("layerjam compare: refits: 92/100")
+    tty = _Stream(tty=True)
+    progress = Progress("bands", stream=lambda: tty, clock=lambda: now[0])
+    now[0] += 5
+    progress(1, 2)
+    progress.close()
+    assert tty.text == "\rlayerjam compare: bands: 1/2 (5 s, about 5 s left)\x1b[K\r\x1b[K"
+    full = _Stream(broken=True)
+    progress = Progress("x", delay=0, stream=lambda: full, clock=lambda: now[0])
+    progress(1, 2)  # a full disk under the standard error does not stop the work
+    Progress("x", delay=0, stream=lambda: None)(1, 2)  # nor a closed one
+
+
+def test_the_fit_and_the_bands_tell_their_progress_with_the_same_numbers(monkeypatch):
+    import analytic.uncertainty as uncertainty
+    from analytic import identify
+    from analytic.uncertainty import bands, parse_scatter
+
+    w, f, unl = _cycle(points=200, noise=0.05)
+    told = []
+    fit = identify(SPEC, w, f, unl, bootstrap=5, progress=lambda d, t: told.append((d, t)))
+    assert told == [(k, 5) for k in range(1, 6)] and fit.bootstrap_samples == 5
+    scatter = parse_scatter(["mu=normal:0.05", "p=uniform:0.1"])
+    whole = bands(SPEC, scatter, 8.0, samples=500, seed=1)
+    monkeypatch.setattr(uncertainty, "BLOCK", 500 * 7)  # blocks of 7 deflections
+    told.clear()
+    blocks = bands(SPEC, scatter, 8.0, samples=500, seed=1, progress=lambda d, t: told.append(d))
+    assert told[:2] == [7, 14] and told[-1] == 401 and len(told) == 58
+    assert np.array_equal(blocks.loading, whole.loading)
+    assert np.array_equal(blocks.unloading, whole.unloading)

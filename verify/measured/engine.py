@@ -31,7 +31,7 @@ from verify.store.format import number
 from verify.store.io import write_csv, write_json
 from verify.store.plots import finish_load_axes, pyplot, save_figure
 
-from .comparison_file import Comparison, check_against_curve, shown
+from .comparison_file import Comparison, check_against_curve, shown, value_names
 from .curve import (
     LOCAL_WINDOW,
     PRE_SLIP_FRACTION,
@@ -43,6 +43,7 @@ from .curve import (
     read_measured,
 )
 from .fe_refine import FERefinement, refine_friction
+from .work import BAND_POINTS, Progress, check_work
 
 RECORD = "comparison.json"  # written last: a folder with it holds a whole comparison
 SCHEMA = 2  # the form of comparison.json and error.json (``analytic.schema``)
@@ -79,8 +80,9 @@ def compare_measured(
     ------
     ValueError
         If the curve cannot serve the comparison (``check_against_curve``: a peak past the
-        span, ...), before anything is written; ``MeasuredError`` for a file that cannot be
-        read or is not a plausible curve.
+        span, ...) or the fit and bands would exceed the work's limit
+        (``verify.measured.work.check_work``), before anything is written;
+        ``MeasuredError`` for a file that cannot be read or is not a plausible curve.
     """
     spec = c.specimen
     fe = None
@@ -90,6 +92,7 @@ def compare_measured(
         fe = load_fe(c.fe_reference)
     meas = read_measured(c.measured, c.w_unit, c.f_unit)
     check_against_curve(c, meas, fe)  # before anything is written
+    check_work(c, meas, value_names(c))
     at_w = list(c.at_w) if c.at_w is not None else [0.5 * meas.w_max, meas.w_max]
     out.mkdir(parents=True, exist_ok=True)
     for stale in (RECORD, "fit.csv", "bands.csv", "compare.png"):
@@ -112,6 +115,7 @@ def compare_measured(
         say(f"\nidentification of {', '.join(c.fit)} (least squares on the analytic model):")
         start = time.perf_counter()
         for hyp in c.hypotheses:
+            progress = Progress(f"bootstrap of the {hyp} fit")
             fits[hyp] = identify(
                 spec,
                 meas.w,
@@ -122,7 +126,9 @@ def compare_measured(
                 w_fit_max=c.fit_w_max,
                 bootstrap=c.bootstrap,
                 seed=c.seed,
+                progress=progress,
             )
+            progress.close()
             say(f"  {hyp}:\n    " + fits[hyp].summary().replace("\n", "\n    "))
         say(f"  ({time.perf_counter() - start:.2f} s)")
     fit_rows = [_fit_row(h, r, c.truth) for h, r in fits.items()]
@@ -156,14 +162,18 @@ def compare_measured(
     if c.scatter:
         start = time.perf_counter()
         for hyp in c.hypotheses:
+            progress = Progress(f"{hyp} bands, deflections")
             band[hyp] = bands(
                 spec,
                 c.scatter,
                 meas.w_max,
                 hypothesis=hyp,
                 samples=c.samples,
+                points=BAND_POINTS,
                 seed=c.seed,
+                progress=progress,
             )
+            progress.close()
         took = time.perf_counter() - start
         given = ", ".join(s.text() for s in c.scatter)
         say(f"\nbands ({c.samples} samples, {given}; {took:.2f} s):")
