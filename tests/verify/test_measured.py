@@ -200,3 +200,161 @@ def test_compare_on_the_shipped_file(tmp_path, capsys):
     assert float(fit["clamped"]["friction_hi"]) < mu * 1.01
     assert (out / "compare.png").stat().st_size > 10_000
     assert (out / "bands.csv").is_file() and "| metric |" in (out / "metrics.md").read_text()
+
+
+# --- plausibility: what a reader of old read as something else ---------------------------------
+def test_noise_below_zero_and_a_matching_units_row_are_read(tmp_path):
+    """Loads a little below zero near w = 0 (noise, a seating offset) and a units row that
+    agrees with the header are a plausible curve."""
+    header = ["Extension [mm],Load [N]", "(mm),(N)"]
+    rows = ["0,-0.2", "1,1", "2,2", "3,2.5", "2,1.5", "1,-0.5"]
+    m = read_measured(_write(tmp_path / "m.csv", header, rows))
+    assert m.units == ("mm", "N") and m.force.min() == pytest.approx(-0.5)
+
+
+@pytest.mark.parametrize(
+    "header, rows, message",
+    [
+        (["w_mm,F_N"], ["0,0", "1,-1", "2,-2", "1,-1"], "loads of the loading branch are not pos"),
+        (["w_mm,F_N"], ["0,0", "1,-0.5", "2,2", "3,3"], "line 3: F = -0.5 N on loading, below"),
+        (["w_mm,F_N"], ["0,0", "1,1", "2,2", "1,2.5"], "line 5: F = 2.5 N on unloading"),
+        (["w_mm,F_N"], ["0,0", "1,1", "2,1e7", "3,3"], "line 4: F = 1e+07 N is beyond"),
+        (["w_mm,F_N"], ["0,0", "1,1", "1e4,2", "2e4,3"], "line 4: w = 10000 mm is beyond"),
+        (["w_mm,F_N"], ["-2,0", "-1,1", "-0.5,2", "0,3"], "does not deflect"),
+        (["w_mm,F_kN"], ["0,0", "1,1", "2,1e306", "3,3"], "line 4: F = 1e+306 kN overflows"),
+        (["w_mm,F_N"], ["0,0", "1,1", "2,90", "3,3", "4,4"], "line 4: F = 90 N is an isolated"),
+        (["Load [N],w [mm]", "(kN),(mm)"], ["0,0", "1,1", "2,2"], "'Load [N]' states N in the h"),
+        (["Load (lbf),w (mm)", "[N],[in]"], ["0,0", "1,1", "2,2"], "'Load (lbf)' states lbf"),
+    ],
+)
+def test_an_implausible_curve_is_refused_naming_the_line(tmp_path, header, rows, message):
+    import re
+
+    with pytest.raises(MeasuredError, match=re.escape(message)):
+        read_measured(_write(tmp_path / "bad.csv", header, rows))
+
+
+def test_a_curve_of_too_many_rows_is_refused_before_it_is_parsed(tmp_path, monkeypatch):
+    import verify.measured.curve as curve
+
+    monkeypatch.setattr(curve, "MAX_ROWS", 10)
+    monkeypatch.setattr(curve, "MAX_HEADER_LINES", 2)
+    path = _write(tmp_path / "long.csv", ["w_mm,F_N"], [f"{k},{k}" for k in range(12)])
+    with pytest.raises(MeasuredError, match="13 lines: a measured curve has at most 10 rows"):
+        read_measured(path)
+    path = _write(tmp_path / "rows.csv", ["w_mm,F_N"], [f"{k},{k}" for k in range(11)])
+    with pytest.raises(MeasuredError, match="11 rows: at most 10"):
+        read_measured(path)
+
+
+def test_an_fe_reference_without_its_specimen_or_of_another_is_refused(tmp_path):
+    """A stored result whose record does not state its specimen cannot be checked: refused;
+    the shipped n = 20 reference passes for its own specimen only."""
+    from verify.measured.comparison_file import check_fe_reference
+    from verify.store.fe_store import save_fe
+
+    reference = ROOT / "reference" / "fig4b-n20"
+    check_fe_reference(reference, SPEC, "--fe-reference")
+    with pytest.raises(ValueError, match=r"--fe-reference: .* another specimen: friction 0\.55"):
+        check_fe_reference(reference, SPEC.with_(friction=0.5), "--fe-reference")
+    save_fe(load_fe(reference), tmp_path, provenance={"who": "test"})
+    with pytest.raises(ValueError, match="states no specimen"):
+        check_fe_reference(tmp_path, SPEC, "--fe-reference")
+
+
+# --- bounded work: estimated before it starts, refused beyond the limit, progress -------------
+def test_a_fit_beyond_the_work_limit_is_refused_with_the_figure(tmp_path, capsys, monkeypatch):
+    """1e6 rows with --fit mu and 200 refits would take 4.2e9 evaluations: refused before
+    anything is written; here the limit is lowered to the figure of 300 rows instead."""
+    import verify.measured.work as work
+
+    w, f, unl = _cycle(points=240)  # 240 loading + 79 unloading rows
+    rows = [f"{a!r},{b!r}" for a, b in zip(w, f, strict=True)]
+    path = _write(tmp_path / "c.csv", ["w_mm,F_N"], rows)
+    need = 2 * w.size * (work.FIT_EVALUATIONS + 200 * work.REFIT_EVALUATIONS)
+    monkeypatch.setattr(work, "MAX_EVALUATIONS", need - 1)
+    out = tmp_path / "out"
+    argv = ["compare", "--measured", str(path), "--fit", "mu", "--out", str(out), "--no-plot"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("layerjam compare: error: --fit: the fit"), err
+    assert f"({w.size} rows x 1 parameter(s) x (121 + 200 bootstrap refits x 10) x 2" in err
+    assert not out.exists()
+    monkeypatch.setattr(work, "MAX_EVALUATIONS", need)
+    assert main([*argv, "--hypothesis", "clamped"]) == 0  # half of it
+
+
+def test_the_estimate_counts_rows_parameters_refits_samples_and_hypotheses():
+    from analytic.uncertainty import parse_scatter
+    from verify.measured.comparison_file import Comparison
+    from verify.measured.curve import MeasuredCurve
+    from verify.measured.work import estimate
+
+    w, f, unl = _cycle(points=300)
+    meas = MeasuredCurve(w, f, unl)
+    c = Comparison(Path("x"), SPEC, fit=("friction",), bootstrap=20, samples=1000)
+    assert estimate(c, meas).fit == 2 * w.size * (121 + 20 * 10) and estimate(c, meas).bands == 0
+    windowed = Comparison(Path("x"), SPEC, fit=("friction", "youngs_modulus"), fit_w_max=4.0)
+    rows = int((w[~unl] <= 4.0).sum())
+    assert estimate(windowed, meas).fit == 2 * rows * 2 * (121 + 200 * 10)
+    bands = Comparison(Path("x"), SPEC, scatter=parse_scatter(["mu=normal:0.1"]), samples=1000)
+    assert estimate(bands, meas).bands == 2 * 1000 * 401 * 2
+
+
+class _Stream:
+    def __init__(self, tty=False, broken=False):
+        self.text, self.tty, self.broken = "", tty, broken
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, text):
+        if self.broken:
+            raise OSError(28, "No space left on device")
+        self.text += text
+
+    def flush(self):
+        pass
+
+
+def test_progress_is_silent_first_then_throttled_and_cleared():
+    from verify.measured.work import Progress
+
+    now = [0.0]
+    log = _Stream()
+    progress = Progress("refits", stream=lambda: log, clock=lambda: now[0])
+    for k in range(1, 101):  # one a second
+        now[0] = float(k)
+        progress(k, 100)
+    lines = log.text.splitlines()
+    assert lines[0] == "layerjam compare: refits: 2/100 (2 s, about 98 s left)"
+    assert len(lines) == 10 and lines[-1].startswith("layerjam compare: refits: 92/100")
+    tty = _Stream(tty=True)
+    progress = Progress("bands", stream=lambda: tty, clock=lambda: now[0])
+    now[0] += 5
+    progress(1, 2)
+    progress.close()
+    assert tty.text == "\rlayerjam compare: bands: 1/2 (5 s, about 5 s left)\x1b[K\r\x1b[K"
+    full = _Stream(broken=True)
+    progress = Progress("x", delay=0, stream=lambda: full, clock=lambda: now[0])
+    progress(1, 2)  # a full disk under the standard error does not stop the work
+    Progress("x", delay=0, stream=lambda: None)(1, 2)  # nor a closed one
+
+
+def test_the_fit_and_the_bands_tell_their_progress_with_the_same_numbers(monkeypatch):
+    import analytic.uncertainty as uncertainty
+    from analytic import identify
+    from analytic.uncertainty import bands, parse_scatter
+
+    w, f, unl = _cycle(points=200, noise=0.05)
+    told = []
+    fit = identify(SPEC, w, f, unl, bootstrap=5, progress=lambda d, t: told.append((d, t)))
+    assert told == [(k, 5) for k in range(1, 6)] and fit.bootstrap_samples == 5
+    scatter = parse_scatter(["mu=normal:0.05", "p=uniform:0.1"])
+    whole = bands(SPEC, scatter, 8.0, samples=500, seed=1)
+    monkeypatch.setattr(uncertainty, "BLOCK", 500 * 7)  # blocks of 7 deflections
+    told.clear()
+    blocks = bands(SPEC, scatter, 8.0, samples=500, seed=1, progress=lambda d, t: told.append(d))
+    assert told[:2] == [7, 14] and told[-1] == 401 and len(told) == 58
+    assert np.array_equal(blocks.loading, whole.loading)
+    assert np.array_equal(blocks.unloading, whole.unloading)
