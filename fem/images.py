@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -15,9 +16,30 @@ from fem.paraview import interface_segments, stack_geometry
 from fem.result import FEResult
 
 SLIP_CMAP = "viridis"
+# the thickness is drawn x EXAGGERATION in every slip image (x, the length, at scale): stacks of
+# different n, and a run's images and the report's, compare by eye
+EXAGGERATION = 20.0
+# slip shown as "no slip" (|s| below the noise floor, ``noise_floor``); pairs slipping (status 1)
+# and open (status 2) in the rows' opaque status strip, which no band underneath tints
+NO_SLIP_COLOUR = "#9e9e9e"
+SLIPPING_COLOUR = "#d62828"
+OPEN_COLOUR = "#111111"
+OVERHANG_COLOUR, OVERHANG_ALPHA = "#a8c5e6", 0.25
+STRIP = 0.16  # the status strip's share of a row's height, at its bottom
+ROW_INCHES = 0.42  # the height of a row of the slip-along-x panel
 
 
-def _pyplot() -> Any:
+@dataclass(frozen=True)
+class SlipScale:
+    """The scale a slip image is drawn on: |slip| 0 .. ``vmax`` [mm] (colour and rows),
+    below ``floor`` [mm] "no slip", and ``note``, what the scale spans (on the colourbar)."""
+
+    vmax: float
+    floor: float = 0.0
+    note: str = "scale of this image"
+
+
+def pyplot() -> Any:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -32,25 +54,74 @@ def slip_scale(tables: Sequence[Mapping[str, np.ndarray]]) -> float:
     return max(max(peaks, default=0.0), 1e-12)
 
 
+def noise_floor(table: Mapping[str, np.ndarray], friction: float, k_tangent: float) -> float:
+    """mu p_max / k_T [mm]: a sticking pair of the penalty law carries |t_T| <= mu p_N with
+    g_T = t_T / k_T, so a tangential gap below this (p_max the fields' largest contact
+    pressure [MPa], k_T [N/mm^3]) is the penalty spring's elastic stretch, not slip."""
+    p = np.asarray(table["pressure_MPa"], dtype=float)
+    return float(friction * p.max(initial=0.0) / k_tangent)
+
+
+def shown_slip(table: Mapping[str, np.ndarray], floor: float) -> np.ma.MaskedArray:
+    """|slip| [mm] per pair, masked ("no slip") where it is below ``floor``."""
+    s = np.abs(np.asarray(table["slip_mm"], dtype=float))
+    return np.ma.masked_less(s, floor) if floor > 0 else np.ma.masked_array(s)
+
+
+def slip_colours() -> Any:
+    """The colour map of |slip|, grey for the masked pairs ("no slip", ``shown_slip``)."""
+    import matplotlib
+
+    return matplotlib.colormaps[SLIP_CMAP].with_extremes(bad=NO_SLIP_COLOUR, under=NO_SLIP_COLOUR)
+
+
+def nice_tick(v: float) -> float:
+    """The largest 1, 2 or 5 x 10^k not above ``v`` (> 0): the rows' labelled tick."""
+    k = 10.0 ** np.floor(np.log10(v))
+    return float(max(m * k for m in (1.0, 2.0, 5.0) if m * k <= v * (1 + 1e-9)))
+
+
+def colourbar_label(scale: SlipScale) -> str:
+    """The colourbar's label: the quantity, its unit, what the scale spans (wrapped), and the
+    floor (its grey extension, ``slip_norm``)."""
+    import textwrap
+
+    lines = ["|slip| at the interfaces [mm]", *textwrap.wrap(f"({scale.note})", 38)]
+    if scale.floor > 0:
+        lines.append(f"grey: no slip, < {scale.floor:.2g} mm")
+    return "\n".join(lines)
+
+
+def slip_norm(scale: SlipScale) -> Any:
+    """|slip| floor .. vmax onto the colours (below the floor: the map's grey "under")."""
+    from matplotlib.colors import Normalize
+
+    return Normalize(min(scale.floor, 0.5 * scale.vmax), scale.vmax)
+
+
 def draw_profiles(
     fig: Any,
     region: Any,
     table: Mapping[str, np.ndarray],
-    vmax: float,
+    scale: SlipScale,
     span: float,
     overhang: float,
     xlim: tuple[float, float] | None = None,
     cantilever: bool = False,
 ) -> list[Any]:
-    """Slip along x, one row per interface j (from the top, top row j = 1), rows on one
-    scale +-``vmax`` [mm]; slipping pairs shaded orange, open ones grey; the load point
-    (x = 0), the support (x = L/2) and the overhang marked (``cantilever``: the clamp x = 0
-    and the tip x = L/2 + L_h)."""
+    """Slip along x, one row per interface j (from the top, top row j = 1), every row on the
+    scale +-``scale.vmax`` [mm] with its value axis; the band |s| < ``scale.floor`` grey (no
+    slip); an opaque strip at each row's bottom marks the pairs slipping (red) and open
+    (black); the load point (x = 0), the support (x = L/2) and the overhang marked
+    (``cantilever``: the clamp x = 0 and the tip x = L/2 + L_h)."""
     j_all = np.asarray(table["interface_from_top"])
     js = sorted(set(j_all.tolist()))
-    grid = region.subgridspec(max(len(js), 1), 1, hspace=0.0)
+    grid = region.subgridspec(max(len(js), 1), 1, hspace=0.12)
     axes: list[Any] = []
     x_end = span / 2 + overhang
+    vmax = scale.vmax
+    lim = 1.3 * vmax
+    tick = nice_tick(vmax)
     for row, j in enumerate(js):
         ax = fig.add_subplot(grid[row, 0], sharex=axes[0] if axes else None)
         m = j_all == j
@@ -58,62 +129,53 @@ def draw_profiles(
         x = table["x_mm"][m][order]
         s = table["slip_mm"][m][order]
         status = table["status"][m][order] if "status" in table else np.zeros_like(x)
-        lim = 1.15 * vmax
-        ax.fill_between(
-            x,
-            -lim,
-            lim,
-            where=status == 1,
-            color="#f4a261",
-            alpha=0.45,
-            lw=0,
-            step="mid",
-            label="slipping (status 1)",
-        )
-        ax.fill_between(
-            x,
-            -lim,
-            lim,
-            where=status == 2,
-            color="0.6",
-            alpha=0.5,
-            lw=0,
-            step="mid",
-            label="open (status 2)",
-        )
-        if not cantilever:
-            ax.axvspan(span / 2, x_end, color="#a8c5e6", alpha=0.25, lw=0)
+        if not cantilever and overhang > 0:
+            ax.axvspan(span / 2, x_end, color=OVERHANG_COLOUR, alpha=OVERHANG_ALPHA, lw=0)
+        if scale.floor > 0:
+            ax.fill_between([0.0, x_end], -scale.floor, scale.floor, color=NO_SLIP_COLOUR, lw=0)
+        strip = ax.get_xaxis_transform()  # x in data, y in the row's height
+        for code, colour, label in (
+            (1, SLIPPING_COLOUR, "slipping (status 1)"),
+            (2, OPEN_COLOUR, "open (status 2)"),
+        ):
+            ax.fill_between(
+                x,
+                0.0,
+                STRIP,
+                where=status == code,
+                color=colour,
+                lw=0,
+                step="mid",
+                transform=strip,
+                label=label,
+            )
         ax.axhline(0.0, color="0.7", lw=0.5)
         ax.axvline(x_end if cantilever else span / 2, color="#1d3557", lw=0.8, ls="--")
         ax.plot(x, s, "k-", lw=0.9)
         ax.set_ylim(-lim, lim)
         ax.set_xlim(*(xlim if xlim is not None else (0.0, x_end)))
-        ax.set_yticks([])
-        ax.set_ylabel(f"{j}", rotation=0, ha="right", va="center", fontsize=7, labelpad=4)
+        ax.set_yticks([-tick, 0.0, tick])
+        ax.set_yticklabels(["", "0", f"{tick:g} mm"])
+        ax.tick_params(axis="y", labelsize=6, length=2, pad=1)
+        ax.set_ylabel(f"j={j}", rotation=0, ha="right", va="center", fontsize=7, labelpad=2)
         if row < len(js) - 1:
             ax.tick_params(axis="x", labelbottom=False, length=0)
         axes.append(ax)
     if axes:
         top, bottom = axes[0], axes[-1]
+        floor = f"; grey band: |s| < {scale.floor:.2g} mm, no slip" if scale.floor > 0 else ""
         top.set_title(
             f"slip s_j(x) [mm] along each interface j (from the top), every row on one scale "
-            f"-{vmax:.3g} .. +{vmax:.3g} mm; orange: slipping (status 1), grey: open (status 2)",
+            f"+-{vmax:.3g} mm ({scale.note})\nstrip at the rows' bottom: red slipping "
+            f"(status 1), black open (status 2){floor}",
             fontsize=8,
             loc="left",
         )
         bottom.set_xlabel(
             f"x [mm] (reference; 0: the clamp); dashed: the tip x = L_c = {x_end:g} mm"
             if cantilever
-            else "x [mm] (reference; 0: load point, half model); dashed: support x = L/2; "
-            f"blue: overhang L_h = {overhang:g} mm",
-            fontsize=8,
-        )
-        fig.text(
-            0.012,
-            0.5 * (region.get_position(fig).y0 + region.get_position(fig).y1),
-            "interface j",
-            rotation=90,
-            va="center",
+            else "x [mm] (reference; 0: load point, half model); dashed: support x = L/2"
+            + (f"; blue: overhang L_h = {overhang:g} mm" if overhang > 0 else ""),
             fontsize=8,
         )
     return axes
@@ -124,78 +186,85 @@ def plot_slip_profiles(
     path: str | os.PathLike[str],
     span: float,
     overhang: float,
-    vmax: float | None = None,
+    scale: SlipScale | None = None,
     title: str = "",
-    scale_note: str = "",
 ) -> Path:
     """The stacked slip-along-x plot alone, from per-pair fields (``read_fields_csv``), e.g. of
-    a stored ``slip_fields_wmax.csv.gz``; ``vmax`` [mm] the shared scale (default its own)."""
-    plt = _pyplot()
-    vmax = slip_scale([table]) if vmax is None else vmax
+    a stored ``slip_fields_wmax.csv.gz``; ``scale`` the shared one (default: its own, no floor)."""
+    plt = pyplot()
+    scale = SlipScale(slip_scale([table])) if scale is None else scale
     n_int = len(set(np.asarray(table["interface_from_top"]).tolist()))
-    fig = plt.figure(figsize=(10.0, 1.4 + 0.26 * n_int), dpi=110)
+    height = 1.3 + ROW_INCHES * n_int
+    fig = plt.figure(figsize=(10.0, height), dpi=110)
     region = fig.add_gridspec(
-        1,
-        1,
-        left=0.06,
-        right=0.98,
-        top=1 - 0.75 / (1.4 + 0.26 * n_int),
-        bottom=0.55 / (1.4 + 0.26 * n_int),
+        1, 1, left=0.1, right=0.98, top=1 - 0.75 / height, bottom=0.55 / height
     )[0, 0]
-    draw_profiles(fig, region, table, vmax, span, overhang)
-    heading = title + (f"\n{scale_note}" if scale_note else "")
-    if heading:
-        fig.suptitle(heading, fontsize=9, x=0.06, ha="left", y=0.995, va="top")
-    return _save_figure(fig, path)
+    draw_profiles(fig, region, table, scale, span, overhang)
+    if title:
+        fig.suptitle(title, fontsize=9, x=0.1, ha="left", y=0.995, va="top")
+    return save_figure(fig, path)
 
 
-def _save_figure(fig: Any, path: str | os.PathLike[str]) -> Path:
-    plt = _pyplot()
+def save_figure(fig: Any, path: str | os.PathLike[str]) -> Path:
+    """Write ``fig`` as a PNG atomically and close it."""
+    plt = pyplot()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
     plt.close(fig)
     return Path(path)
 
 
+def run_noise_floor(result: FEResult, table: Mapping[str, np.ndarray]) -> float:
+    """``noise_floor`` of a run's fields with its friction and k_T (metadata
+    ``k_tangent_N_mm3``); 0 (no floor) if the run does not record k_T."""
+    k_t = result.metadata.get("k_tangent_N_mm3")
+    if not k_t:
+        return 0.0
+    return noise_floor(table, result.stack.specimen.friction, float(k_t))
+
+
 def plot_slip(
     result: FEResult,
     step: int,
     path: str | os.PathLike[str],
-    exaggeration: float | None = None,
+    exaggeration: float = EXAGGERATION,
     window: tuple[float, float] | None = None,
-    vmax: float | None = None,
-    scale_note: str = "scale of this image",
+    scale: SlipScale | None = None,
     geometry: Mapping[str, np.ndarray] | None = None,
 ) -> Path:
-    """The deformed stack, thickness x ``exaggeration`` (default 2 n), each interface coloured
-    by |slip| on the scale 0 .. ``vmax`` [mm] (default: this step's largest), and below it the
-    slip along x per interface (``draw_profiles``)."""
+    """The deformed stack, thickness x ``exaggeration``, each interface coloured by |slip| on
+    ``scale`` (default: this step's largest, its noise floor), and below it the slip along x
+    per interface (``draw_profiles``)."""
     from matplotlib.collections import LineCollection, PolyCollection
 
-    plt = _pyplot()
+    plt = pyplot()
     spec = result.stack.specimen
     n = spec.n_layers
-    e = 2.0 * n if exaggeration is None else exaggeration
+    e = exaggeration
     geometry = stack_geometry(result) if geometry is None else geometry
     n_int = n_interfaces(result)
     fields = result.fields.get(step)
     table = fields_table(fields, n_int) if fields is not None else None
-    vmax = (slip_scale([table]) if table is not None else 1e-12) if vmax is None else vmax
+    if scale is None:
+        scale = SlipScale(
+            slip_scale([table]) if table is not None else 1e-12,
+            run_noise_floor(result, table) if table is not None else 0.0,
+        )
     ref = geometry["points"]
     u = np.asarray(result.displacements[step]).reshape(-1, 2)
     shown = np.column_stack([ref[:, 0] + u[:, 0], e * ref[:, 1] + u[:, 1]])
 
     # heights in inches: title, the stack, the gap, the rows of the profiles, the x label
     top_in, stack_in, gap_in, bottom_in = 0.45, 3.8, 0.75, 0.55
-    rows_in = max(1.2, 0.3 * n_int)
+    rows_in = max(1.2, ROW_INCHES * n_int)
     total = top_in + stack_in + gap_in + rows_in + bottom_in
     fig = plt.figure(figsize=(11.0, total), dpi=110)
     upper = fig.add_gridspec(
         1,
         2,
         width_ratios=[1.0, 0.018],
-        left=0.06,
-        right=0.92,
+        left=0.08,
+        right=0.9,
         top=1 - top_in / total,
         bottom=1 - (top_in + stack_in) / total,
         wspace=0.02,
@@ -204,8 +273,8 @@ def plot_slip(
         1,
         2,
         width_ratios=[1.0, 0.018],
-        left=0.06,
-        right=0.92,
+        left=0.08,
+        right=0.9,
         top=(rows_in + bottom_in) / total,
         bottom=bottom_in / total,
         wspace=0.02,
@@ -217,15 +286,17 @@ def plot_slip(
     ax.add_collection(
         PolyCollection(shown[quads], facecolors=shade, edgecolors=shade, linewidths=0.3)
     )
-    if fields is not None and geometry["lower"].size:
+    cmap = slip_colours()
+    if fields is not None and table is not None and geometry["lower"].size:
         j = interface_from_top(np.asarray(fields["interface"]), n_int)
         a, b, seg_j = interface_segments(geometry, j, np.asarray(fields["x"]))
         lower = geometry["lower"]
         segs = np.stack([shown[lower[a]], shown[lower[b]]], axis=1)
         s = np.abs(np.asarray(fields["slip"]))
-        lc = LineCollection(list(segs), cmap=SLIP_CMAP, linewidths=max(0.8, 3.0 - 0.1 * n))
-        lc.set_array(0.5 * (s[a] + s[b]))
-        lc.set_clim(0.0, vmax)
+        lc = LineCollection(list(segs), cmap=cmap, linewidths=max(0.8, 3.0 - 0.1 * n))
+        mean = 0.5 * (s[a] + s[b])
+        lc.set_array(np.ma.masked_less(mean, scale.floor) if scale.floor > 0 else mean)
+        lc.set_norm(slip_norm(scale))
         ax.add_collection(lc)
         for value in np.unique(seg_j):  # interface labels at the free end
             last = lower[b[seg_j == value]][np.argmax(ref[lower[b[seg_j == value]], 0])]
@@ -238,13 +309,12 @@ def plot_slip(
                 ha="left",
                 color="#333",
             )
-        cb = fig.colorbar(lc, cax=cax)
+        cb = fig.colorbar(lc, cax=cax, extend="min" if scale.floor > 0 else "neither")
     else:
         from matplotlib.cm import ScalarMappable
-        from matplotlib.colors import Normalize
 
-        cb = fig.colorbar(ScalarMappable(Normalize(0.0, vmax), SLIP_CMAP), cax=cax)
-    cb.set_label(f"|slip| at the interfaces [mm]\n({scale_note})", fontsize=8)
+        cb = fig.colorbar(ScalarMappable(slip_norm(scale), cmap), cax=cax)
+    cb.set_label(colourbar_label(scale), fontsize=8)
     cb.ax.tick_params(labelsize=7)
     # the load point, the support and the overhang (a cantilever: the clamp and the tip)
     cantilever = is_cantilever(result)
@@ -254,7 +324,7 @@ def plot_slip(
     if cantilever:
         _mark_cantilever(ax, result, shown, ref, y_hi, pad)
     else:
-        _mark_three_point(ax, spec, top_y, y_lo, y_hi, pad)
+        _mark_three_point(ax, spec, top_y, y_lo, y_hi, pad, float(shown[:, 0].max()))
     x_end = spec.span / 2 + spec.overhang
     xlim = window if window is not None else (-0.5, 1.08 * x_end + 1.0)
     ax.set_xlim(*xlim)
@@ -263,17 +333,18 @@ def plot_slip(
     ax.set_ylabel(f"thickness x {e:g} + u_y [mm]", fontsize=8)
     ax.tick_params(labelsize=7)
     fig.suptitle(
-        f"{n} layers, step {step} ({result.phase[step]}), w = {result.w[step]:.4g} mm, "
-        f"F = {result.F[step]:.4g} N: |slip| at the interfaces (j = 1 .. {n_int} from the top)",
+        f"n = {n}, p = {spec.pressure * 1e3:g} kPa, mu = {spec.friction:g}: step {step} "
+        f"({result.phase[step]}), w = {result.w[step]:.4g} mm, F = {result.F[step]:.4g} N; "
+        f"|slip| at the interfaces (j = 1 .. {n_int} from the top)",
         fontsize=9,
-        x=0.06,
+        x=0.08,
         ha="left",
         y=0.985,
         va="top",
     )
     if table is not None:
-        draw_profiles(fig, lower_region, table, vmax, spec.span, spec.overhang, xlim, cantilever)
-    return _save_figure(fig, path)
+        draw_profiles(fig, lower_region, table, scale, spec.span, spec.overhang, xlim, cantilever)
+    return save_figure(fig, path)
 
 
 def is_cantilever(result: FEResult) -> bool:
@@ -282,9 +353,10 @@ def is_cantilever(result: FEResult) -> bool:
 
 
 def _mark_three_point(
-    ax: Any, spec: Any, top_y: float, y_lo: float, y_hi: float, pad: float
+    ax: Any, spec: Any, top_y: float, y_lo: float, y_hi: float, pad: float, x_end: float
 ) -> None:
-    """The load point, the support and the overhang on the deformed stack."""
+    """The load point, the support and the overhang (to the stack's end ``x_end``, deformed)
+    on the deformed stack."""
     ax.annotate(
         "load point (x = 0,\nsymmetry plane)",
         xy=(0.0, top_y),
@@ -311,9 +383,8 @@ def _mark_three_point(
         ha="center",
         color="#1d3557",
     )
-    x_end = spec.span / 2 + spec.overhang
     if spec.overhang > 0:
-        ax.axvspan(spec.span / 2, x_end + 0.5, color="#a8c5e6", alpha=0.25, lw=0)
+        ax.axvspan(spec.span / 2, x_end, color=OVERHANG_COLOUR, alpha=OVERHANG_ALPHA, lw=0)
         ax.text(
             0.5 * (spec.span / 2 + x_end),
             y_hi + pad,

@@ -301,6 +301,8 @@ class PressurePath:
         meta.setdefault("timings", self.solver.timings.as_dict())
         meta.setdefault("dofs", self.problem.n_dofs)
         meta.setdefault("pairs", self.problem.pairs.size)
+        # the penalty k_T: the slip images' noise floor (``fem.images.noise_floor``)
+        meta.setdefault("k_tangent_N_mm3", self.all_settings.contact.k_tangent)
         meta.setdefault("loaded_length", self.loaded_length)
         meta.setdefault("control", "load")
         return FEResult(

@@ -27,7 +27,7 @@ from fem.fields import (
     write_fields_csv,
     write_support_csv,
 )
-from fem.images import plot_slip, slip_scale
+from fem.images import SlipScale, plot_slip, run_noise_floor, slip_scale
 from fem.paraview import stack_geometry, write_series, write_xdmf
 from fem.result import FEResult
 from fem.versions import software_versions
@@ -165,15 +165,18 @@ def write_result(result: FEResult, folder: str | os.PathLike[str], images: bool 
         if images:
             geometry = stack_geometry(result)
             steps = [s for s in sorted(result.displacements) if s in result.fields]
-            vmax = slip_scale([fields_table(result.fields[s], n_int) for s in steps])
-            note = f"one scale for the {len(steps)} images of this run"
+            tables = [fields_table(result.fields[s], n_int) for s in steps]
+            scale = SlipScale(
+                slip_scale(tables),
+                max((run_noise_floor(result, t) for t in tables), default=0.0),
+                f"one scale for the {len(steps)} slip_step*.png of this run",
+            )
             for step in steps:
                 plot_slip(
                     result,
                     step,
                     folder / f"slip_step{step:04d}.png",
-                    vmax=vmax,
-                    scale_note=note,
+                    scale=scale,
                     geometry=geometry,
                 )
     # written last: a folder with run.json holds a whole run

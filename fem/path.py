@@ -496,6 +496,8 @@ class LoadPath:
         meta.setdefault("timings", self.solver.timings.as_dict())
         meta.setdefault("dofs", self.problem.n_dofs)
         meta.setdefault("pairs", self.problem.pairs.size)
+        # the penalty k_T: the slip images' noise floor (``fem.images.noise_floor``)
+        meta.setdefault("k_tangent_N_mm3", self.all_settings.contact.k_tangent)
         meta.setdefault("onset_refinements", self.onset_refinements)
         meta.setdefault("lu_ranks", self.solver.linear.comm.size)
         return FEResult(

@@ -7,7 +7,7 @@ Run from the checkout: MPLBACKEND=Agg .venv/bin/python scripts/regenerate-refere
 from pathlib import Path
 
 from fem.fields import read_fields_csv
-from fem.images import plot_slip_profiles, slip_scale
+from fem.images import SlipScale, plot_slip_profiles, slip_scale
 from verify.store.fe_store import read_record
 
 ref = Path("reference")
@@ -23,13 +23,15 @@ for name, table in tables.items():
         ref / name / "slip_wmax.png",
         spec["span"],
         spec["overhang"],
-        vmax=vmax,
+        scale=SlipScale(
+            vmax,
+            note=f"rows on one scale shared by all {len(tables)} stored paper cases "
+            f"(max |slip| {vmax:.3g} mm, in {top}); this case's own max "
+            f"{slip_scale([table]):.3g} mm",
+        ),
         title=f"{name}: n = {spec['n_layers']}, p = {spec['pressure'] * 1e3:g} kPa, "
         f"mu = {spec['friction']:g}, "
         f"L_h = {spec['overhang']:g} mm: interface slip at w_max = {w:g} mm (stored FE fields)",
-        scale_note=f"rows on one scale shared by all {len(tables)} stored paper cases "
-        f"(max |slip| {vmax:.3g} mm, in {top}); this case's own max "
-        f"{slip_scale([table]):.3g} mm",
     )
     print(name, f"{slip_scale([table]):.3g}")
 print("vmax", vmax)

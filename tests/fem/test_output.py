@@ -306,13 +306,15 @@ def test_profiles_from_stored_fields(tmp_path):
     import matplotlib.image
 
     from fem.fields import read_fields_csv
-    from fem.images import plot_slip_profiles
+    from fem.images import SlipScale, plot_slip_profiles
 
     ref = (
         Path(__file__).resolve().parents[2] / "reference" / "fig4b-n12" / "slip_fields_wmax.csv.gz"
     )
     table = read_fields_csv(ref)
-    png = plot_slip_profiles(table, tmp_path / "p.png", span=100.0, overhang=40.0, vmax=0.02)
+    png = plot_slip_profiles(
+        table, tmp_path / "p.png", span=100.0, overhang=40.0, scale=SlipScale(0.02)
+    )
     img = matplotlib.image.imread(png)
     assert img.shape[1] == 1100 and img.shape[0] > 300
 
