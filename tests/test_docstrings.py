@@ -94,6 +94,7 @@ VERIFY_MODULES = (
     "verify.report.measured",
     "verify.report.tables",
     "verify.report.results_page",
+    "verify.report.slip_images",
     "verify.studies.sweeps",
     "verify.studies.roller_study",
     "verify.studies.roller_files",

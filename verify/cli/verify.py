@@ -24,6 +24,7 @@ from verify.measured.runs import read_comparisons, run_comparisons
 from verify.report.findings import analytic_findings
 from verify.report.overview import overview_rows, write_overview
 from verify.report.page import ReportContent, read_records, write_report
+from verify.report.slip_images import write_slip_images
 from verify.store.fe_store import (
     DamagedResult,
     has_fe,
@@ -217,6 +218,7 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
         reference_dir=reference_dir,
         comparisons=compared,
     )
+    write_slip_images(args.out, cases, fe_dirs(cases, args))  # one scale per study
     ok = write_report(args.out, content)
     known = sum(c.status == "known-disagreement" for r in records for c in r.checks)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")

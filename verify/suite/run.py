@@ -155,8 +155,7 @@ def run_case(
     seconds = time.perf_counter() - t0
     outcome = CaseOutcome(case, status, results, "", seconds, cached, source, str(folder))
     _write_record(outcome, out, fe, "")
-    plot_case(case, fe, case_dir(out, case) / "curve.png")
-    copy_images(reference / case.name if reference is not None else work, case_dir(out, case))
+    plot_case(case, fe, case_dir(out, case) / "curve.png")  # its slip images: at report time
     progress(console_line(outcome, source))
     return outcome
 
@@ -339,14 +338,6 @@ def plot_case(case: Case, fe: FECurve, png: Path) -> Path:
         f"{case.name}: n = {spec.n_layers}, p = {spec.pressure * 1e3:g} kPa, mu = {spec.friction:g}"
     )
     return plot_curves(png, series, title)
-
-
-def copy_images(work: Path, dest: Path) -> None:
-    """Bring the FE run's images (slip fields on the deformed stack) next to the case record."""
-    import shutil
-
-    for png in sorted(work.glob("**/*.png")):
-        shutil.copyfile(png, dest / f"fe-{png.stem}.png")
 
 
 def assigned(cases: list[Case], rank: int, size: int) -> list[Case]:
