@@ -150,7 +150,7 @@ def predicted_slipped(case: Case, w: float) -> dict[str, tuple[int, ...]]:
         for hyp in ("simply_supported", "clamped"):
             tip = analytic.tip_slip_sequence(model, hyp)  # type: ignore[arg-type]
             slipped = _union(e.interfaces for e in tip.events if e.deflection <= w)
-            out[f"model ({HYPOTHESIS_LABELS[hyp]})"] = slipped
+            out[f"model: {HYPOTHESIS_LABELS[hyp]}"] = slipped
         return out
     for hyp, label in (("clamped", "clamped"), ("simply_supported", "simply supported")):
         seq = analytic.slip_sequence(model, hyp)  # type: ignore[arg-type]
