@@ -100,6 +100,7 @@ VERIFY_MODULES = (
     "verify.report.first_screen",
     "verify.report.legend",
     "verify.report.overview_figure",
+    "verify.report.slip_images",
     "verify.studies.sweeps",
     "verify.studies.roller_study",
     "verify.studies.roller_files",

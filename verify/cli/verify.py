@@ -27,6 +27,7 @@ from verify.report.overview_figure import FIGURE as OVERVIEW_FIGURE
 from verify.report.overview_figure import write_overview_figure
 from verify.report.page import ReportContent, read_records, write_report
 from verify.report.verdict import tally
+from verify.report.slip_images import write_slip_images
 from verify.store.fe_store import (
     DamagedResult,
     has_fe,
@@ -224,6 +225,7 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
         comparisons=compared,
         suite=args.suite,
     )
+    write_slip_images(args.out, cases, fe_dirs(cases, args))  # one scale per study
     ok = write_report(args.out, content)
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
