@@ -26,8 +26,8 @@ from verify.report.overview import overview_rows, write_overview
 from verify.report.overview_figure import FIGURE as OVERVIEW_FIGURE
 from verify.report.overview_figure import write_overview_figure
 from verify.report.page import ReportContent, read_records, write_report
-from verify.report.verdict import tally
 from verify.report.slip_images import write_slip_images
+from verify.report.verdict import tally
 from verify.store.fe_store import (
     DamagedResult,
     has_fe,
