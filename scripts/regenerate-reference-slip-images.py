@@ -1,7 +1,8 @@
 """Regenerate reference/*/slip_wmax.png from the stored slip_fields_wmax.csv.gz alone (no solve):
 the slip along x per interface, every case on one scale shared by all stored cases.
 
-Run from the checkout: MPLBACKEND=Agg .venv/bin/python scripts/regenerate-reference-slip-images.py
+Run from the checkout: MPLBACKEND=Agg .venv/bin/python scripts/regenerate-reference-slip-images.py,
+then scripts/write-reference-manifests.py (the entries' manifests hold the images' sha256).
 """
 
 from pathlib import Path

@@ -79,6 +79,7 @@ VERIFY_MODULES = (
     "verify.measured.fe_refine",
     "verify.measured.runs",
     "verify.store.fe_store",
+    "verify.store.manifest",
     "verify.store.records",
     "verify.store.provenance",
     "verify.store.io",

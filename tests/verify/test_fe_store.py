@@ -36,6 +36,11 @@ from verify.suite.run import fe_dir, run_case
 REFERENCE = Path(__file__).resolve().parents[2] / "reference"
 
 
+def of(case):
+    """A provenance naming ``case`` and its inputs (what the entry's manifest is of)."""
+    return {"case": case.name, **case.inputs(), "revision": "test"}
+
+
 def curve(n: int = 41) -> FECurve:
     w = np.r_[np.linspace(0, 2, n), np.linspace(2, 0.5, 10)[1:]]
     f = 3.0 * w
@@ -203,7 +208,7 @@ def test_a_damaged_cache_entry_is_solved_again(tmp_path, case, how):
 @pytest.mark.parametrize("how", CURVE_DAMAGE)
 def test_a_damaged_reference_entry_is_an_error_naming_the_file(tmp_path, case, how):
     reference = tmp_path / "reference"
-    save_fe(model_fe(case), reference / case.name)
+    save_fe(model_fe(case), reference / case.name, of(case))
     target = reference / case.name / CURVE
     target.write_text(CURVE_DAMAGE[how](target.read_text()))
     outcome = run_case(case, tmp_path / "out", tmp_path / "c", None, lambda m: None, reference)  # type: ignore[arg-type]
@@ -215,7 +220,7 @@ def test_a_reference_of_another_schema_fails_the_case_naming_the_file(tmp_path, 
     """A stored reference of another schema version, or of none (one written before records
     carried it), is not used: the case is an error naming the file and both versions."""
     reference = tmp_path / "reference"
-    save_fe(model_fe(case), reference / case.name)
+    save_fe(model_fe(case), reference / case.name, of(case))
     target = reference / case.name / RECORD
     record = {k: v for k, v in json.loads(target.read_text()).items() if k != "schema"}
     target.write_text(json.dumps(record if found is None else {"schema": found, **record}))

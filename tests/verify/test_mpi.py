@@ -82,6 +82,7 @@ def test_a_failure_on_rank_1_ends_the_job(tmp_path, mpi_env):
 
     import numpy as np
 
+    from verify.cases.case_file import load_case
     from verify.compare.metrics import FECurve
     from verify.store.fe_store import save_fe
 
@@ -90,7 +91,9 @@ def test_a_failure_on_rank_1_ends_the_job(tmp_path, mpi_env):
     w = np.linspace(0.0, 0.4, 21)
     for i, p in enumerate((0.0272, 0.0544)):
         (cases / f"c{i}.toml").write_text(TINY.format(name=f"tiny-{i}", p=p))
-        save_fe(FECurve(w, 10.0 * w, np.zeros(w.size, bool)), reference / f"tiny-{i}")
+        c = load_case(cases / f"c{i}.toml")
+        prov = {"case": c.name, **c.inputs()}  # the entry's manifest: of this case and inputs
+        save_fe(FECurve(w, 10.0 * w, np.zeros(w.size, bool)), reference / c.name, prov)
     (out / "cases").mkdir(parents=True)
     (out / "cases" / "tiny-1").write_text("in the way")  # rank 1's case folder
     cmd = [

@@ -130,13 +130,14 @@ def test_a_record_of_a_run_reads_back_equal(tmp_path):
     from verify.compare.metrics import compare_case
     from verify.report.page import read_records
     from verify.store.fe_store import load_fe
-    from verify.suite.run import CaseOutcome, _write_record, case_record
+    from verify.suite.run import CaseOutcome, _write_record, case_record, seal_case_dir
 
     case = load_case(ROOT / "cases" / "fig4b-n20.toml")
     fe = load_fe(ROOT / "reference" / "fig4b-n20")
     results = tuple(compare_case(case, fe))
     outcome = CaseOutcome(case, "pass", results, "", 1.5, True)
     _write_record(outcome, tmp_path, fe, "")
+    seal_case_dir(case, tmp_path)
     (back,) = read_records(tmp_path)
     assert back == case_record(outcome, fe)
     assert back.inputs == CaseInputs.of(case) and back.w_max == 8.0

@@ -11,10 +11,12 @@ from verify.report.page import ReportContent, write_report
 from verify.report.strategies import (
     CSV_NAME,
     JSON_NAME,
+    MANIFEST_NAME,
     Strategies,
     html_strategies,
     markdown_strategies,
     read_strategies,
+    seal_strategies,
 )
 from verify.store.integrity import Damaged
 from verify.store.io import write_csv
@@ -57,6 +59,9 @@ def store(folder, table, sidecar=LABELS):
     write_csv(folder / CSV_NAME, rows=table)
     if sidecar is not None:
         (folder / JSON_NAME).write_text(json.dumps(sidecar))
+    else:
+        (folder / JSON_NAME).unlink(missing_ok=True)
+    seal_strategies(folder, "test")
     return folder
 
 
@@ -103,8 +108,10 @@ def test_the_sidecars_tolerances_are_used_and_generic_labels_without_it(tmp_path
     assert "all 3 cases within the tolerances (F 0.005, loop energy 0.02)" in "\n".join(
         markdown_strategies(found)
     )
-    (tmp_path / JSON_NAME).unlink()
+    (tmp_path / JSON_NAME).unlink()  # deleted: its manifest lists it
     found = read_strategies(tmp_path)
+    assert isinstance(found, Damaged) and found.name == JSON_NAME and "missing" in found.reason
+    found = read_strategies(store(tmp_path, rows(loading=0.004), sidecar=None))
     assert isinstance(found, Strategies) and found.tolerance.force == 0.003
     md = "\n".join(markdown_strategies(found))
     assert "the strategy of the stored references" in md and "1 of 3 cases outside" in md
@@ -185,3 +192,68 @@ def test_the_report_shows_the_section_after_the_studies(tmp_path):
     assert "<a href='#solution-strategies'>Solution strategies</a>" in page
     assert page.index("<h2 id='solution-strategies'>") < page.index("<h2 id='cases'>")
     assert "<td>fig4f-mu0.2</td><td>0.00025</td>" in page
+
+
+# --- the manifest: an edited, deleted or unlisted file, another set of references ---------------
+
+
+def _edit_csv(folder):
+    path = folder / CSV_NAME
+    path.write_text(path.read_text().replace("0.000123", "0.000124"))  # well-formed
+    return CSV_NAME
+
+
+def _edit_json(folder):
+    (folder / JSON_NAME).write_text(json.dumps({**LABELS, "candidate": "another"}))
+    return JSON_NAME
+
+
+def _delete_json(folder):
+    (folder / JSON_NAME).unlink()
+    return JSON_NAME
+
+
+def _delete_csv(folder):
+    (folder / CSV_NAME).unlink()
+    return CSV_NAME
+
+
+def _no_manifest(folder):
+    (folder / MANIFEST_NAME).unlink()
+    return MANIFEST_NAME
+
+
+def _another_reference(folder):
+    from verify.store.manifest import Identity, write_manifest
+
+    # the entry of a compared case re-stored (other inputs) after the comparison was made
+    write_manifest(folder / "fig4b-n20", Identity("fig4b-n20", "sha256:" + "0" * 64, "r"))
+    return MANIFEST_NAME
+
+
+@pytest.mark.parametrize(
+    "tamper", [_edit_csv, _edit_json, _delete_json, _delete_csv, _no_manifest, _another_reference]
+)
+def test_a_file_the_manifest_does_not_vouch_for_is_damaged_and_not_shown(tmp_path, tamper):
+    (tmp_path / "fig4b-n20").mkdir()
+    store(tmp_path, rows())
+    assert isinstance(read_strategies(tmp_path), Strategies)
+    name = tamper(tmp_path)
+    found = read_strategies(tmp_path)
+    assert isinstance(found, Damaged) and found.name == name, found
+    assert "0.000124" not in "\n".join(markdown_strategies(found))
+
+
+def test_a_sidecar_written_after_the_manifest_is_not_used(tmp_path):
+    store(tmp_path, rows(), sidecar=None)
+    (tmp_path / JSON_NAME).write_text(json.dumps(LABELS))
+    found = read_strategies(tmp_path)
+    assert isinstance(found, Damaged) and found.name == JSON_NAME
+    assert "not in strategy_agreement.manifest.json" in found.reason
+
+
+def test_the_stored_comparison_is_vouched_for_by_its_manifest():
+    from pathlib import Path
+
+    reference = Path(__file__).resolve().parents[2] / "reference"
+    assert isinstance(read_strategies(reference), Strategies)

@@ -253,6 +253,9 @@ def test_verify_command_end_to_end(tmp_path, cases_dir, monkeypatch, capsys):
     row |= dict(loop_energy_rel=3e-5, ref_steps=9, cand_steps=12, ref_iterations=40)
     row |= dict(cand_iterations=70, ref_median=4, cand_median=5, ref_seconds=1.0, cand_seconds=2.0)
     write_csv(tmp_path / "reference" / "strategy_agreement.csv", rows=[row])
+    from verify.report.strategies import seal_strategies
+
+    seal_strategies(tmp_path / "reference", "test")
     assert main(["verify", *common, "--use-reference", "--out", str(tmp_path / "o3")]) == 0
     assert "## Solution strategies" in (tmp_path / "o3" / "summary.md").read_text()
     assert main(["verify", *common, "--case-index", "7"]) == 2

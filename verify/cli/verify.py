@@ -32,6 +32,7 @@ from verify.store.fe_store import (
     save_fe,
     save_slip_fields,
 )
+from verify.store.manifest import specimen_hash
 from verify.studies.sweeps import fe_curves, write_studies
 from verify.suite.run import fe_dir, run_cases
 
@@ -199,7 +200,8 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
             )
     if single or rank != 0:
         return 0
-    records = read_records(args.out, names)
+    inputs = {c.name: specimen_hash(c.inputs()) for c in cases}  # the records must be of them
+    records = read_records(args.out, names, inputs)
     if comparisons:  # seconds (analytic): run with the report, also from --report-only
         run_comparisons(comparisons, args.out)
     compared = read_comparisons(args.out, [c.name for c in comparisons])
@@ -253,7 +255,7 @@ def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
     work = fe_dir(cache, case)
     if not has_fe(work):
         return None
-    fe = load_fe(work)  # DamagedResult if the cache entry is not whole
+    fe = load_fe(work, case.name, specimen_hash(case.inputs()))  # DamagedResult if not whole
     prov = read_record(work)["provenance"]  # the solve's (revision, versions at solve time)
     folder = reference / case.name
     if (work / "fe" / "run.json").is_file():

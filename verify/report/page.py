@@ -22,6 +22,7 @@ from verify.measured.runs import ComparisonRecord
 from verify.store.format import number
 from verify.store.integrity import DamagedFile, why
 from verify.store.io import read_json
+from verify.store.manifest import check_manifest
 from verify.store.records import CaseRecord, CheckRecord
 from verify.studies import roller_files, vacuum_files
 from verify.studies.sweeps import AXIS, SweepStudy
@@ -203,8 +204,14 @@ def unit_of(c: CheckRecord) -> str:
     return metric.unit if metric is not None else ""
 
 
-def read_records(out: Path, names: list[str] | None = None) -> list[CaseRecord]:
+def read_records(
+    out: Path, names: list[str] | None = None, specimens: Mapping[str, str] | None = None
+) -> list[CaseRecord]:
     """Records of the named cases (all found, if None); a missing one is reported as such.
+
+    A record is used only with its folder's manifest (``verify.suite.run.seal_case_dir``):
+    of its case (and of ``specimens[name]``, the inputs hash, if given), every file with its
+    bytes and none unlisted; otherwise ``DamagedFile`` naming the file.
 
     Parameters
     ----------
@@ -212,6 +219,9 @@ def read_records(out: Path, names: list[str] | None = None) -> list[CaseRecord]:
         The run's output folder (its ``cases/<name>/case.json``).
     names
         The cases, in this order; None for every record found, by name.
+    specimens
+        Case name -> the hash of its inputs (``verify.store.manifest.specimen_hash``) the
+        record must be of; None (or a name it lacks): not checked.
 
     Returns
     -------
@@ -220,22 +230,28 @@ def read_records(out: Path, names: list[str] | None = None) -> list[CaseRecord]:
         ``CaseError`` naming a damaged one.
     """
     folder = out / "cases"
+    specimens = specimens or {}
     if names is None:
-        return [_read(p) for p in sorted(folder.glob("*/case.json"))]
+        return [_read(p, specimens) for p in sorted(folder.glob("*/case.json"))]
     records = []
     for name in names:
         p = folder / name / "case.json"
-        records.append(_read(p) if p.is_file() else CaseRecord.missing(name))
+        records.append(_read(p, specimens) if p.is_file() else CaseRecord.missing(name))
     return records
 
 
-def _read(path: Path) -> CaseRecord:
+def _read(path: Path, specimens: Mapping[str, str]) -> CaseRecord:
     data = read_json(path)  # DamagedFile naming the file when it is not JSON
     try:
-        return CaseRecord.from_json(data, where=str(path))
+        record = CaseRecord.from_json(data, where=str(path))
     # JSON but not a record (a bad value is a CaseError, which names the file itself)
     except (AttributeError, KeyError, TypeError) as err:
         raise DamagedFile(f"{path}: damaged: not a case record ({why(err)})") from None
+    name = path.parent.name
+    check_manifest(path.parent, name, specimens.get(name))  # DamagedFile naming the file
+    if record.name != name:
+        raise DamagedFile(f"{path}: damaged, not used: the record of case {record.name!r}")
+    return record
 
 
 def verdict(records: Sequence[CaseRecord], comparisons: Sequence[ComparisonRecord] = ()) -> bool:

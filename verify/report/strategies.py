@@ -8,6 +8,12 @@ Reads ``strategy_agreement.csv`` of the reference folder (written by
 Markdown lines and as HTML. "reference" is the strategy that solved the stored references,
 "candidate" the other one. A damaged file (unreadable, a column missing, a deviation not a finite
 number) is never used: the section then says in one line which file is damaged and why.
+
+Both files are vouched for by ``strategy_agreement.manifest.json`` (``seal_strategies``,
+``verify.store.manifest``): their sha256, the revision that wrote them and, as its inputs hash,
+a hash of the stored references it compares (``compared_references``: each row's case and the
+inputs hash of its entry's manifest). An edited or deleted file, a file without the manifest or
+a comparison of other references than those stored is damaged, and not shown.
 """
 
 from __future__ import annotations
@@ -23,9 +29,18 @@ from typing import Any
 
 from verify.store.format import number
 from verify.store.integrity import Damaged, DamagedFile, Found, read_table, why
+from verify.store.manifest import (
+    MANIFEST,
+    DamagedEntry,
+    Identity,
+    check_manifest,
+    write_manifest,
+)
 
 CSV_NAME = "strategy_agreement.csv"
 JSON_NAME = "strategy_agreement.json"
+MANIFEST_NAME = "strategy_agreement.manifest.json"
+CASE = "strategy_agreement"  # the manifest's case: the comparison of the stored references
 DEVIATIONS = ("loading_dev", "unloading_dev", "F_wmax_rel")  # finite numbers
 COSTS = ("steps", "iterations", "median", "seconds")  # ref_* and cand_*: a number or empty
 COLUMNS = ("case", *DEVIATIONS, "loop_energy_rel") + tuple(
@@ -111,7 +126,8 @@ class Strategies:
 
 
 def read_strategies(folder: Path) -> Found[Strategies]:
-    """The comparison in ``folder``; None without a CSV, ``Damaged`` if a file is unusable.
+    """The comparison in ``folder``, checked by its manifest; None without a CSV and a
+    manifest, ``Damaged`` if a file is unusable (of the wrong form, or not vouched for).
 
     Parameters
     ----------
@@ -123,20 +139,81 @@ def read_strategies(folder: Path) -> Found[Strategies]:
     Found[Strategies]
         The comparison, ``Damaged`` naming the unusable file and why, or None.
     """
-    path = Path(folder) / CSV_NAME
-    if not path.is_file():
-        return None
+    folder = Path(folder)
+    path, sidecar = folder / CSV_NAME, folder / JSON_NAME
+    if not path.is_file() and not (folder / MANIFEST_NAME).exists():
+        return None  # nothing stored (a sidecar alone is not a section)
     try:
         rows = read_rows(path)
     except (OSError, UnicodeDecodeError, csv.Error, DamagedFile) as err:
         return Damaged(CSV_NAME, why(err))
-    sidecar = Path(folder) / JSON_NAME
+    try:
+        listed = check_manifest(
+            folder, CASE, compared_references(folder, (r.case for r in rows)), MANIFEST_NAME
+        )
+        for file in (path, sidecar):
+            if file.exists() and file.name not in listed.files:
+                raise DamagedEntry(file, f"not in {MANIFEST_NAME}")
+    except DamagedFile as err:
+        return Damaged(getattr(err, "path", folder / MANIFEST_NAME).name, why(err))
     if not sidecar.is_file():
         return Strategies(rows)
     try:
         return read_sidecar(sidecar, rows)
     except (OSError, UnicodeDecodeError, ValueError, RecursionError) as err:
         return Damaged(JSON_NAME, why(err))
+
+
+def compared_references(folder: Path, rows: Iterable[str]) -> str:
+    """The comparison's inputs hash: a sha256 of each row's case and the inputs hash its entry's
+    manifest in ``folder`` names ("" for a case without one), so that a re-stored reference makes
+    a stored comparison of the old one damaged.
+
+    Parameters
+    ----------
+    folder
+        The reference folder (its ``<case>/manifest.json``).
+    rows
+        The comparison's cases.
+
+    Returns
+    -------
+    str
+        ``sha256:<hex>``.
+    """
+    import hashlib
+
+    lines = []
+    for case in sorted(rows):
+        try:
+            found = json.loads((folder / case / MANIFEST).read_text()).get("specimen", "")
+        except (OSError, ValueError, AttributeError, RecursionError):
+            found = ""
+        lines.append(f"{case} {found if isinstance(found, str) else ''}\n")
+    return "sha256:" + hashlib.sha256("".join(lines).encode()).hexdigest()
+
+
+def seal_strategies(folder: Path, revision: str) -> Path:
+    """Write the manifest of the comparison in ``folder`` (its CSV and, if there, its sidecar),
+    of the stored references its rows name.
+
+    Parameters
+    ----------
+    folder
+        The reference folder.
+    revision
+        The code revision that wrote the comparison.
+
+    Returns
+    -------
+    Path
+        The manifest written.
+    """
+    folder = Path(folder)
+    cases = [r["case"] for r in read_table(folder / CSV_NAME, ("case",))]  # DamagedFile if none
+    names = [n for n in (CSV_NAME, JSON_NAME) if (folder / n).is_file()]
+    identity = Identity(CASE, compared_references(folder, cases), revision)
+    return write_manifest(folder, identity, names, MANIFEST_NAME)
 
 
 def read_rows(path: Path) -> tuple[Agreement, ...]:

@@ -3,11 +3,15 @@
 Used for the run cache (``.cache/fe/<case key>/``) and for the reference data committed under
 ``reference/<case name>/``. Writes are atomic: a killed run leaves either a whole result or none.
 
-A result is trusted only when it is whole: the record (``fe_record.json``, written last) holds
-the sha256 of each data file (``checksums``); ``load_fe`` checks them and the record's form and
+A result is trusted only when it is whole: the entry's manifest (``manifest.json``, written
+last: ``verify.store.manifest``) names its case, the hash of its inputs and the code revision
+that solved it, and holds the sha256 of every file of the folder, the record ``fe_record.json``
+included; the record holds the sha256 of each data file again (``checksums``). ``load_fe``
+checks the record's form, then the manifest (of the case and inputs asked for, if given), and
 raises ``DamagedResult`` naming the file otherwise (a CSV cut mid-row or at a row, header-only,
-with changed values; a garbled record; a record without checksums; a record of another schema
-version than ``SCHEMA``, or of none). ``save_fe`` refuses a curve
+with changed values; a garbled or edited record; a record without checksums; a record of
+another schema version than ``SCHEMA``, or of none; no manifest; another case's or another
+input's entry; a file the manifest does not list). ``save_fe`` refuses a curve
 that is not a whole result (``IncompleteResult``: NaN values, nothing past the vacuum step, or
 short of ``w_max``), so a failed solve never leaves an entry that reads as complete.
 """
@@ -17,7 +21,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,8 +30,9 @@ from analytic import schema
 from analytic.files import atomic_write_bytes
 from verify.compare.metrics import FECurve
 
-from .integrity import sha256_of
+from .integrity import DamagedFile, sha256_of
 from .io import write_csv, write_json
+from .manifest import MANIFEST, Identity, check_manifest, specimen_hash, write_manifest
 
 CURVE = "fe_curve.csv"
 RECORD = "fe_record.json"
@@ -70,8 +74,9 @@ def save_fe(
     provenance: dict[str, Any] | None = None,
     w_max: float | None = None,
 ) -> Path:
-    """Store ``curve`` (checked whole: ``check_complete``) and, last, the record with the
-    checksums of the data files in ``folder`` (the curve and any slip fields / image).
+    """Store ``curve`` (checked whole: ``check_complete``), then the record with the checksums
+    of the data files in ``folder`` (the curve and any slip fields), and last the manifest of
+    every file in ``folder`` (``identity_of`` the provenance: its case, inputs and revision).
 
     Parameters
     ----------
@@ -87,11 +92,12 @@ def save_fe(
     Returns
     -------
     Path
-        ``folder``, now holding the curve and, last, its record.
+        ``folder``, now holding the curve, its record and, last, the manifest.
     """
     check_complete(curve, w_max)
     folder = Path(folder)
-    (folder / RECORD).unlink(missing_ok=True)  # until the new record: not a complete entry
+    (folder / MANIFEST).unlink(missing_ok=True)  # until the new manifest: not a whole entry
+    (folder / RECORD).unlink(missing_ok=True)
     write_csv(
         folder / CURVE,
         columns={"w_mm": curve.w, "F_N": curve.force, "unloading": curve.unloading.astype(int)},
@@ -103,8 +109,64 @@ def save_fe(
         "provenance": provenance or {},
         CHECKSUMS: _checksums(folder),
     }
-    write_json(folder / RECORD, record)  # written last: its presence marks a complete result
+    write_json(folder / RECORD, record)
+    write_manifest(folder, identity_of(provenance or {}))  # last: it marks a whole entry
     return folder
+
+
+def identity_of(provenance: dict[str, Any]) -> Identity:
+    """The identity a stored FE result's manifest gives it, from the record's provenance: the
+    case's name, the hash of the inputs it repeats (``specimen_hash``) and the revision.
+
+    Parameters
+    ----------
+    provenance
+        The record's provenance (``verify.store.provenance.provenance``; {} for none).
+
+    Returns
+    -------
+    Identity
+        Case ("" if none), inputs hash and revision ("unknown" if none).
+    """
+    case, revision = provenance.get("case", ""), provenance.get("revision", "unknown")
+    return Identity(str(case), specimen_hash(provenance), str(revision))
+
+
+def seal_fe(folder: str | Path, case: str, specimen: str) -> Path:
+    """Write the manifest of a stored result from its present bytes, without solving: for an
+    entry stored before manifests, or whose image was redrawn from its stored fields. Refused
+    (``DamagedResult``) unless its record is of this schema, the record's checksums hold and
+    its provenance names ``case`` and inputs of hash ``specimen``.
+
+    Parameters
+    ----------
+    folder
+        The entry's folder.
+    case
+        The case it must belong to.
+    specimen
+        The hash of the case's inputs (``specimen_hash`` of ``Case.inputs``).
+
+    Returns
+    -------
+    Path
+        The manifest written.
+    """
+    folder = Path(folder)
+    record = read_record(folder)
+    for name, expected in record[CHECKSUMS].items():
+        if name in DATA_FILES and sha256_of(folder / name) != expected:
+            raise DamagedResult(f"{folder / name}: damaged: its sha256 differs from the record's")
+    if CURVE not in record[CHECKSUMS]:
+        raise DamagedResult(f"{folder / RECORD}: damaged: no checksum of {CURVE}")
+    _parse(folder, record)  # a whole curve, finite onsets
+    identity = identity_of(record["provenance"])
+    if (identity.case, identity.specimen) != (case, specimen):
+        raise DamagedResult(
+            f"{folder / RECORD}: not sealed: the record of case {identity.case!r} and inputs "
+            f"{identity.specimen[:19]}..., not {case!r} and {specimen[:19]}..."
+        )
+    return write_manifest(folder, identity)
 
 
 def _checksums(folder: Path) -> dict[str, str]:
@@ -128,15 +190,17 @@ def has_fe(folder: str | Path) -> bool:
     return (folder / RECORD).is_file() and (folder / CURVE).is_file()
 
 
-def damage(folder: str | Path, names: Sequence[str] = DATA_FILES) -> str | None:
+def damage(folder: str | Path, case: str | None = None, specimen: str | None = None) -> str | None:
     """What is wrong with a stored result (the file and why), or None if it is whole.
 
     Parameters
     ----------
     folder
         The entry's folder.
-    names
-        The data files whose checksums are checked.
+    case
+        The case it must belong to (None: any).
+    specimen
+        The inputs hash it must have been solved for (``specimen_hash``; None: any).
 
     Returns
     -------
@@ -144,22 +208,26 @@ def damage(folder: str | Path, names: Sequence[str] = DATA_FILES) -> str | None:
         The file and why it is damaged; None if the result is whole.
     """
     try:
-        load_fe(folder, names)
+        load_fe(folder, case, specimen)
     except DamagedResult as err:
         return str(err)
     return None
 
 
-def load_fe(folder: str | Path, names: Sequence[str] = DATA_FILES) -> FECurve:
-    """The stored curve, after checking the record's checksums of the data files in ``names``
-    (and the record's form); ``DamagedResult`` naming the file if they fail.
+def load_fe(folder: str | Path, case: str | None = None, specimen: str | None = None) -> FECurve:
+    """The stored curve, after checking the record's form, the entry's manifest (every file's
+    sha256; of ``case`` and ``specimen`` if given) and the record's checksums of the data
+    files; ``DamagedResult`` naming the file if one fails.
 
     Parameters
     ----------
     folder
         The entry's folder.
-    names
-        The data files whose checksums are checked (those the record vouches for).
+    case
+        The case it must belong to (None: any).
+    specimen
+        The inputs hash it must have been solved for (``specimen_hash`` of ``Case.inputs``;
+        None: any).
 
     Returns
     -------
@@ -168,12 +236,18 @@ def load_fe(folder: str | Path, names: Sequence[str] = DATA_FILES) -> FECurve:
     """
     folder = Path(folder)
     record = read_record(folder)
+    try:
+        listed = check_manifest(folder, case, specimen).files
+    except DamagedFile as err:
+        raise DamagedResult(str(err)) from None
+    if RECORD not in listed or CURVE not in listed:
+        raise DamagedResult(f"{folder / MANIFEST}: damaged, not used: no record or curve listed")
     sums = record[CHECKSUMS]
     if CURVE not in sums:
         raise DamagedResult(f"{folder / RECORD}: damaged: no checksum of {CURVE}")
     for name, expected in sums.items():
         path = folder / name
-        if name not in names or name not in DATA_FILES:
+        if name not in DATA_FILES:
             continue
         if not path.is_file():
             raise DamagedResult(f"{path}: damaged: missing (the record has its checksum)")

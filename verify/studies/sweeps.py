@@ -186,7 +186,7 @@ def fe_curves(records: Sequence[CaseRecord], fe_dirs: Mapping[str, Path]) -> dic
     for r in records:
         folder = fe_dirs.get(r.name)
         if r.has_fe and folder is not None and has_fe(folder):
-            curves[r.name] = load_fe(folder)
+            curves[r.name] = load_fe(folder, r.name)  # DamagedResult naming a damaged file
     return curves
 
 

@@ -18,11 +18,13 @@ from pathlib import Path
 
 import analytic
 from analytic.cantilever import HYPOTHESIS_LABELS
+from layerjam.revision import code_revision
 from verify.cases.case_file import Case
 from verify.compare.metrics import CheckResult, FECurve, compare_case
-from verify.store.fe_store import CURVE, DamagedResult, has_fe, load_fe, save_fe
 from verify.store.fe_store import RECORD as FE_RECORD
+from verify.store.fe_store import DamagedResult, has_fe, load_fe, save_fe
 from verify.store.io import write_json
+from verify.store.manifest import MANIFEST, Identity, specimen_hash, write_manifest
 from verify.store.plots import Series, plot_curves
 from verify.store.provenance import fe_code_fingerprint, provenance, provenance_time
 from verify.store.records import CaseInputs, CaseRecord, CheckRecord
@@ -131,7 +133,7 @@ def run_case(
         if reference is not None:
             if not has_fe(reference / case.name):
                 raise FileNotFoundError(f"no reference data for {case.name} in {reference}")
-            fe = load_fe(reference / case.name)
+            fe = load_fe(reference / case.name, case.name, specimen_hash(case.inputs()))
         else:
             with entry_lock(work, lambda msg: progress(f"[{case.name}] {msg}")):
                 fe_or_none = _cached(case, work, progress)
@@ -148,6 +150,7 @@ def run_case(
         progress(f"[{case.name}] error ({time.perf_counter() - t0:.1f} s): {msg}")
         outcome = CaseOutcome(case, "error", (), msg, time.perf_counter() - t0, False)
         _write_record(outcome, out, None, traceback.format_exc())
+        seal_case_dir(case, out)
         return outcome
     results = tuple(compare_case(case, fe))
     status = "FAIL" if any(r.failed for r in results) else "pass"
@@ -157,8 +160,29 @@ def run_case(
     _write_record(outcome, out, fe, "")
     plot_case(case, fe, case_dir(out, case) / "curve.png")
     copy_images(reference / case.name if reference is not None else work, case_dir(out, case))
+    seal_case_dir(case, out)
     progress(console_line(outcome, source))
     return outcome
+
+
+def seal_case_dir(case: Case, out: Path) -> Path:
+    """The manifest of the case's report folder (``case.json`` and its images), written last:
+    ``--report-only`` and the report read nothing of the folder that it does not vouch for.
+
+    Parameters
+    ----------
+    case
+        The case (its name and inputs hash name the folder's entry).
+    out
+        The report folder.
+
+    Returns
+    -------
+    Path
+        The manifest written.
+    """
+    identity = Identity(case.name, specimen_hash(case.inputs()), code_revision())
+    return write_manifest(case_dir(out, case), identity)
 
 
 def _cached(case: Case, work: Path, progress: Callable[[str], None]) -> FECurve | None:
@@ -166,9 +190,10 @@ def _cached(case: Case, work: Path, progress: Callable[[str], None]) -> FECurve 
     if not has_fe(work):
         return None
     try:
-        return load_fe(work, names=(CURVE,))
+        return load_fe(work, case.name, specimen_hash(case.inputs()))
     except DamagedResult as err:
         progress(f"[{case.name}] damaged cache entry, solving again: {err}")
+        (work / MANIFEST).unlink(missing_ok=True)
         (work / FE_RECORD).unlink(missing_ok=True)
         return None
 

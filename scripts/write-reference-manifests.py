@@ -1,0 +1,41 @@
+"""Write the manifests of the stored references from their present bytes (no solve): every
+paper case's ``reference/<case>/manifest.json`` (``verify.store.fe_store.seal_fe``: its record's
+checksums and its case's inputs checked first) and the strategy comparison's
+``reference/strategy_agreement.manifest.json`` (``verify.report.strategies.seal_strategies``,
+with the revision of the commit that last wrote its CSV).
+
+Run from the checkout after storing or redrawing a stored file by hand (``--store-reference``
+writes the FE entries' manifests itself):
+
+    .venv/bin/python scripts/write-reference-manifests.py
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+from verify.cases.case_file import load_suite
+from verify.report.strategies import CSV_NAME, seal_strategies
+from verify.store.fe_store import RECORD, DamagedResult, seal_fe
+from verify.store.manifest import specimen_hash
+
+ref = Path("reference")
+failed = 0
+for case in load_suite("paper"):
+    folder = ref / case.name
+    if not (folder / RECORD).is_file():
+        continue
+    try:
+        print(seal_fe(folder, case.name, specimen_hash(case.inputs())))
+    except DamagedResult as err:
+        print(f"not sealed: {err}", file=sys.stderr)
+        failed += 1
+if (ref / CSV_NAME).is_file():
+    last = subprocess.run(
+        ["git", "log", "-1", "--format=%H", "--", str(ref / CSV_NAME)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    print(seal_strategies(ref, last or "unknown"))
+sys.exit(1 if failed else 0)
