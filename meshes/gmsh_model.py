@@ -14,6 +14,7 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import gmsh
 
@@ -33,6 +34,7 @@ def gmsh_context(model_name: str = "layerjam") -> Iterator[None]:
     owned = not (hasattr(gmsh, "isInitialized") and gmsh.isInitialized())
     if owned:
         with _fltk_home(), _sigint_kept():
+            _fltk_preferences_unread()
             gmsh.initialize([], False)  # False: no ~/.gmshrc, ~/.gmsh-options read or written
     try:
         gmsh.option.setNumber("General.Terminal", 0)
@@ -64,9 +66,58 @@ def _sigint_kept() -> Iterator[None]:
             signal.signal(signal.SIGINT, handler)
 
 
+# FLTK 1.3's ``Fl::option`` state (libfltk.so.1.3, Debian's gmsh links it): the flag "read the
+# preferences already" and the options, with the values FLTK gives them without preferences
+FLTK_LIBRARY = "libfltk.so.1.3"
+FLTK_OPTIONS_READ = "_ZN2Fl13options_read_E"  # static unsigned char Fl::options_read_
+FLTK_OPTIONS = "_ZN2Fl8options_E"  # static unsigned char Fl::options_[OPTION_LAST]
+# ArrowFocus 0, VisibleFocus 1, DNDText 1, ShowTooltips 1, FNFCUsesGTK 1 (Fl.cxx's defaults)
+FLTK_DEFAULTS = (0, 1, 1, 1, 1)
+
+
+def _fltk_preferences_unread() -> bool:
+    """Tell FLTK its options are read, so that it neither reads nor rewrites its preferences.
+
+    gmsh's initialisation sets General.Tooltips through ``Fl::option``, whose first call opens
+    the system and the user preferences (``/etc/fltk/fltk.org/fltk.prefs``,
+    ``$HOME/.fltk/fltk.org/fltk.prefs``) and, as opening the "options" group marks them changed,
+    writes both back: /etc/fltk whenever the process may (as root), at a path fixed in FLTK's
+    code. Setting FLTK's ``Fl::options_read_`` (and ``Fl::options_`` to FLTK's own defaults)
+    before gmsh starts skips that read and its write; the options are FLTK's defaults, as with
+    no preferences, which a mesher without a window never uses. Done only in the FLTK this
+    process has loaded (``/proc/self/maps``) and if its symbols are exported (a gmsh built with
+    FLTK inside: nothing is done, ``_fltk_home`` keeps the user's file).
+
+    Returns
+    -------
+    bool
+        Whether FLTK's flag was set.
+    """
+    import ctypes
+
+    try:
+        maps = Path("/proc/self/maps").read_text()
+    except OSError:
+        return False
+    loaded = {line.split()[-1] for line in maps.splitlines() if line.endswith(FLTK_LIBRARY)}
+    if len(loaded) != 1:
+        return False
+    try:
+        fltk = ctypes.CDLL(loaded.pop())  # the loaded copy (same file: same handle)
+        read = ctypes.c_ubyte.in_dll(fltk, FLTK_OPTIONS_READ)
+        options = (ctypes.c_ubyte * len(FLTK_DEFAULTS)).in_dll(fltk, FLTK_OPTIONS)
+    except (OSError, ValueError):
+        return False
+    if not read.value:
+        options[:] = list(FLTK_DEFAULTS)
+        read.value = 1
+    return True
+
+
 @contextmanager
 def _fltk_home() -> Iterator[None]:
-    """HOME pointed at a throw-away folder while gmsh initialises.
+    """HOME pointed at a throw-away folder while gmsh initialises (for an FLTK whose
+    preferences ``_fltk_preferences_unread`` cannot skip).
 
     gmsh's ``InitOptions`` sets General.Tooltips through FLTK's ``Fl::option``, which reads
     and rewrites FLTK's preferences, ``$HOME/.fltk/fltk.org/fltk.prefs`` (and
@@ -74,7 +125,7 @@ def _fltk_home() -> Iterator[None]:
     gmsh's options say (``readConfigFiles=False``, General.SaveOptions and
     General.ConfigFiles concern gmsh's own files only). FLTK reads HOME when it is called, so
     the user's file goes to a folder removed right after; the system one under /etc has a fixed
-    path that no option or variable moves.
+    path that no option or variable moves (``_fltk_preferences_unread`` skips its write).
     """
     saved = os.environ.get("HOME")
     with tempfile.TemporaryDirectory(prefix="layerjam-gmsh-home-") as home:

@@ -1,5 +1,6 @@
 """What a run writes outside its output folder: nothing but the FEniCSx JIT cache, also when
-HOME cannot hold it (``verify.cli.guards.usable_home``, ``meshes.gmsh_model._fltk_home``)."""
+HOME cannot hold it (``verify.cli.guards.usable_home``, ``meshes.gmsh_model._fltk_home``), and
+never FLTK's system preferences (``meshes.gmsh_model._fltk_preferences_unread``)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,14 @@ from pathlib import Path
 from test_fuzz_cli import _env, _layerjam
 
 JIT_CACHE = Path(tempfile.gettempdir()) / "layerjam-test-jit-cache"
+FLTK_SYSTEM = Path("/etc/fltk")  # FLTK's system preferences (rewritten by gmsh as root)
+
+
+def tree(folder: Path) -> dict[str, tuple[int, int]]:
+    """Every file and folder below ``folder``: path -> (mtime [ns], size)."""
+    if not folder.is_dir():
+        return {}
+    return {str(p): (p.stat().st_mtime_ns, p.stat().st_size) for p in folder.rglob("*")}
 
 
 def test_home_unusable_gets_a_private_cache(tmp_path):
@@ -25,8 +34,10 @@ def test_home_unusable_gets_a_private_cache(tmp_path):
 
 
 def test_mesh_and_solve_write_only_their_output_and_the_jit_cache(tmp_path):
-    """gmsh (through FLTK) rewrote ~/.fltk/fltk.org/fltk.prefs on every run: with a HOME and
-    an XDG_CACHE_HOME of their own, a mesh and a tiny solve leave HOME empty."""
+    """gmsh (through FLTK) rewrote ~/.fltk/fltk.org/fltk.prefs and, as root,
+    /etc/fltk/fltk.org/fltk.prefs on every run: with a HOME and an XDG_CACHE_HOME of their own,
+    a mesh and a tiny solve leave HOME empty and /etc/fltk as it was (its files' times)."""
+    system = tree(FLTK_SYSTEM)
     home = tmp_path / "home"
     home.mkdir()
     cache = JIT_CACHE  # its own, kept between runs: a cold JIT cache costs 20 s
@@ -40,3 +51,4 @@ def test_mesh_and_solve_write_only_their_output_and_the_jit_cache(tmp_path):
     assert solve.returncode == 0, solve.stderr
     assert list(home.rglob("*")) == []
     assert sorted(p.name for p in tmp_path.iterdir()) == ["home", "m", "s"]
+    assert tree(FLTK_SYSTEM) == system
