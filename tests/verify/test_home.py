@@ -34,10 +34,8 @@ def test_home_unusable_gets_a_private_cache(tmp_path):
 
 
 def test_mesh_and_solve_write_only_their_output_and_the_jit_cache(tmp_path):
-    """gmsh (through FLTK) rewrote ~/.fltk/fltk.org/fltk.prefs and, as root,
-    /etc/fltk/fltk.org/fltk.prefs on every run: with a HOME and an XDG_CACHE_HOME of their own,
-    a mesh and a tiny solve leave HOME empty and /etc/fltk as it was (its files' times)."""
-    system = tree(FLTK_SYSTEM)
+    """gmsh (through FLTK) rewrote ~/.fltk/fltk.org/fltk.prefs on every run: with a HOME and
+    an XDG_CACHE_HOME of their own, a mesh and a tiny solve leave HOME empty."""
     home = tmp_path / "home"
     home.mkdir()
     cache = JIT_CACHE  # its own, kept between runs: a cold JIT cache costs 20 s
@@ -51,4 +49,30 @@ def test_mesh_and_solve_write_only_their_output_and_the_jit_cache(tmp_path):
     assert solve.returncode == 0, solve.stderr
     assert list(home.rglob("*")) == []
     assert sorted(p.name for p in tmp_path.iterdir()) == ["home", "m", "s"]
-    assert tree(FLTK_SYSTEM) == system
+
+
+def test_a_mesh_leaves_fltks_system_preferences_alone(tmp_path):
+    """As root, FLTK rewrote /etc/fltk/fltk.org/fltk.prefs when gmsh started. With strace: no
+    file under /etc/fltk is opened for writing by the mesh's process (other processes of the
+    machine may rewrite it meanwhile); without it: its files' times are unchanged."""
+    import shutil
+    import subprocess
+    import sys
+
+    home = tmp_path / "home"
+    home.mkdir()
+    env = _env(HOME=str(home), XDG_CACHE_HOME=str(JIT_CACHE))
+    argv = [sys.executable, "-m", "verify.cli", "mesh", "--n-layers", "2", "--out"]
+    argv += [str(tmp_path / "m")]
+    strace = shutil.which("strace")
+    system = tree(FLTK_SYSTEM)
+    if strace is not None:
+        log = tmp_path / "strace.log"
+        argv = [strace, "-f", "-e", "trace=open,openat,creat", "-o", str(log), *argv]
+    done = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    if strace is not None:
+        opened = [x for x in log.read_text().splitlines() if str(FLTK_SYSTEM) in x]
+        assert not [x for x in opened if "O_WRONLY" in x or "O_RDWR" in x or "creat" in x]
+    else:
+        assert tree(FLTK_SYSTEM) == system
