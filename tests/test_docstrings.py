@@ -80,6 +80,7 @@ VERIFY_MODULES = (
     "verify.measured.runs",
     "verify.measured.work",
     "verify.store.fe_store",
+    "verify.store.manifest",
     "verify.store.records",
     "verify.store.provenance",
     "verify.store.io",

@@ -30,6 +30,7 @@ from fem.images import SlipScale, noise_floor, slip_scale
 from fem.slip_map import StackOutline, plot_slip_map, plot_slip_overlay, x_window
 from verify.cases.case_file import Case
 from verify.store.fe_store import SLIP_FIELDS, peak_step, read_record
+from verify.store.manifest import MANIFEST, check_manifest, write_manifest
 
 MAP = "fe-slip_wmax.png"
 OVERLAY = "fe-slip_wmax_along_x.png"
@@ -209,7 +210,9 @@ def write_slip_images(
     """Draw every case's slip images into ``<out>/cases/<case>/``, one scale per study.
 
     A case folder's FE images of an earlier report are removed first; a case without fields
-    (failed, or a run without them) gets none.
+    (failed, or a run without them) gets none. A sealed case folder (``verify.store.manifest``)
+    is checked before and sealed again after, with its identity, so that its manifest vouches
+    for the images too.
 
     Parameters
     ----------
@@ -228,8 +231,11 @@ def write_slip_images(
         The images written.
     """
     slips = []
+    sealed = {}
     for case in cases:
         folder = out / "cases" / case.name
+        if (folder / MANIFEST).is_file():  # DamagedFile naming the file if it is not whole
+            sealed[folder] = check_manifest(folder, case.name).identity
         for stale in folder.glob(STALE):
             stale.unlink()
         if case.name not in fe_dirs:
@@ -257,4 +263,6 @@ def write_slip_images(
         written.append(
             plot_slip_overlay(slip.table, folder / OVERLAY, stack, scale, title, predicted, xlim)
         )
+    for folder, identity in sealed.items():
+        write_manifest(folder, identity)
     return written
