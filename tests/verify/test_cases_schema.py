@@ -147,6 +147,10 @@ BAD = [
                 r"\[support\] type: 'roller' supports are three-point bending's",
             ),
             ('type = "cantilever-tip"\nlength = 2.0', r"\[solver\] w_max: must be <= the span"),
+            (
+                'type = "cantilever-tip"\nlength = 50.0\nfield_pressures = [0.001]',
+                r"\[configuration\] field_pressures: a distributed load is the cantilever's",
+            ),
         ]
     ),
     ('claim = "a claim"', "claim = 'a", "not valid TOML"),
@@ -274,3 +278,19 @@ def test_a_uniform_load_case_takes_the_first_slip_metrics_only(tmp_path):
     p.write_text(uniform.replace('metric = "energy"', 'metric = "pre_slip_stiffness"'))
     case = load_case(p)
     assert case.configuration.q_max == 0.001 and case.model.load == "distributed"
+    # load-controlled: no deflection to reach (a whole result is not cut at [solver] w_max)
+    assert case.peak_deflection is None and case.configuration.field_pressures == ()
+    good = uniform.replace('metric = "energy"', 'metric = "pre_slip_stiffness"')
+    for pressures, match in [
+        ("[0.0005, 0.001]", r"field_pressures: must each be in \(0, q_max = 0.001\) MPa"),
+        ("[0]", r"field_pressures: must each be in"),
+        ('["1"]', r"field_pressures: must be a list of pressures"),
+        ("0.0005", r"field_pressures: must be a list of pressures"),
+    ]:
+        p.write_text(good.replace("q_max = 0.001", f"q_max = 0.001\nfield_pressures = {pressures}"))
+        with pytest.raises(CaseError, match=match):
+            load_case(p)
+    p.write_text(good.replace("q_max = 0.001", "q_max = 0.001\nfield_pressures = [0.0005]"))
+    assert load_case(p).configuration.field_pressures == (0.0005,)
+    p.write_text(GOOD)
+    assert load_case(p).peak_deflection == 8.0

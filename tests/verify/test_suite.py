@@ -16,7 +16,7 @@ import analytic
 from verify.cases.case_file import CaseError, load_case, load_suite
 from verify.compare.metrics import FECurve, compare_case
 from verify.report.page import ReportContent, read_records, write_report
-from verify.store.fe_store import has_fe, load_fe, save_fe
+from verify.store.fe_store import LOADING_FIELDS, SLIP_FIELDS, has_fe, load_fe, save_fe
 from verify.store.io import write_csv
 from verify.suite.run import assigned, run_cases
 
@@ -300,7 +300,7 @@ def test_slip_fields_of_a_run_record_of_another_schema_are_not_kept(tmp_path):
 def test_slip_fields_of_the_peak_step_are_kept_rounded(tmp_path):
     import gzip
 
-    from verify.store.fe_store import SLIP_FIELDS, SLIP_IMAGE, peak_step, save_slip_fields
+    from verify.store.fe_store import SLIP_IMAGE, peak_step, save_slip_fields
 
     src, dest = tmp_path / "fe", tmp_path / "ref"
     src.mkdir()
@@ -316,6 +316,30 @@ def test_slip_fields_of_the_peak_step_are_kept_rounded(tmp_path):
     with gzip.open(dest / SLIP_FIELDS, "rt") as f:
         assert f.read() == "interface,x,slip,status\n0,0.5,0.123457,1\n"
     assert (dest / SLIP_IMAGE).read_bytes() == b"png"
+    assert not (dest / LOADING_FIELDS).exists()  # kept only when asked (field_pressures)
+
+
+def test_the_loading_steps_fields_are_kept_when_asked(tmp_path):
+    """A uniform load's fields at its field_pressures: one file, each row after its step."""
+    import gzip
+
+    from verify.store.fe_store import save_slip_fields
+
+    src, dest = tmp_path / "fe", tmp_path / "ref"
+    src.mkdir()
+    dest.mkdir()
+    steps = {
+        "phase": ["vacuum", "load", "load", "load", "unload"],
+        "w_mm": [0.0, 1.0, 1.5, 2.0, 1.5],
+        "F_N": [0.0, 0.5, 0.75, 1.0, 0.5],
+    }
+    (src / "run.json").write_text(json.dumps({"schema": 2, "steps": steps}))
+    for i in (1, 3, 4):  # a loading step, the peak, an unloading step
+        (src / f"fields_step{i:04d}.csv").write_text(f"interface,x,status\n1,0.{i}23456789,1\n")
+    written = save_slip_fields(src, dest, loading=True)
+    assert [p.name for p in written] == [SLIP_FIELDS, LOADING_FIELDS]
+    with gzip.open(dest / LOADING_FIELDS, "rt") as f:
+        assert f.read() == "step,w_mm,F_N,interface,x,status\n1,1,0.5,1,0.123457,1\n"
 
 
 def test_expected_failures_are_known_disagreements_until_they_pass(tmp_path):

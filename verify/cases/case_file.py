@@ -61,8 +61,9 @@ MODEL_KEYS = ("vacuum",)
 SUPPORT_KEYS = ("type", "radius", "friction", "nose_radius")
 # [configuration] keys (``analytic.configurations``): three-point | cantilever-tip |
 # cantilever-uniform, the cantilever's length L_c [mm] (span 2 L_c, no overhang), the uniform
-# load's peak pressure and its first and largest increment [MPa]
-CONFIGURATION_KEYS = ("type", "length", "q_max", "increment")
+# load's peak pressure, its first and largest increment and the pressures at which the
+# interface fields are kept [MPa]
+CONFIGURATION_KEYS = ("type", "length", "q_max", "increment", "field_pressures")
 
 
 class CaseError(ValueError):
@@ -162,13 +163,16 @@ def solver_settings(table: Mapping[str, Any], where: str) -> SolverSettings:
 @dataclass(frozen=True)
 class CaseConfiguration:
     """The ``[configuration]`` of a case, checked: its ``type`` (``CONFIGURATIONS``), the
-    cantilever's length L_c [mm] (None: three-point bending) and the uniform load's peak
-    pressure ``q_max`` and first increment [MPa] (None: none, or ``fem``'s default q_max / 20)."""
+    cantilever's length L_c [mm] (None: three-point bending), the uniform load's peak
+    pressure ``q_max`` and first increment [MPa] (None: none, or ``fem``'s default q_max / 20)
+    and the pressures in (0, q_max) at which its interface fields are kept [MPa] (the uniform
+    load's ``field_deflections``)."""
 
     type: str = THREE_POINT
     length: float | None = None
     q_max: float | None = None
     increment: float | None = None
+    field_pressures: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -207,6 +211,13 @@ class Case:
     @property
     def w_max(self) -> float:
         return self.load_path.w_max
+
+    @property
+    def peak_deflection(self) -> float | None:
+        """The deflection [mm] the loading must reach for a whole result: ``w_max``; None
+        under the uniform load (load-controlled to ``[configuration] q_max``, its deflection
+        is the outcome)."""
+        return None if self.configuration.q_max is not None else self.load_path.w_max
 
     @property
     def unload(self) -> bool:
@@ -416,7 +427,7 @@ def _configuration(table: dict[str, Any], where: str) -> CaseConfiguration:
         raise CaseError(f"{at} length: only for a cantilever ({', '.join(CONFIGURATIONS[1:])})")
     if cantilever and "length" not in table:
         raise CaseError(f"{at} length: a {kind} case needs its length L_c [mm]")
-    for key in ("q_max", "increment"):
+    for key in ("q_max", "increment", "field_pressures"):
         if key in table and kind != "cantilever-uniform":
             raise CaseError(
                 f"{at} {key}: a distributed load is the cantilever's (type = "
@@ -431,7 +442,25 @@ def _configuration(table: dict[str, Any], where: str) -> CaseConfiguration:
             unit = "mm" if key == "length" else "MPa"
             raise CaseError(f"{at} {key}: must be a finite number > 0 {unit}, got {value!r}")
         values[key] = None if value is None else float(value)
-    return CaseConfiguration(kind, values["length"], values["q_max"], values["increment"])
+    return CaseConfiguration(
+        kind,
+        values["length"],
+        values["q_max"],
+        values["increment"],
+        _field_pressures(table.get("field_pressures", []), values["q_max"], at),
+    )
+
+
+def _field_pressures(given: object, q_max: float | None, at: str) -> tuple[float, ...]:
+    """The uniform load's field pressures, each a number in (0, q_max) MPa."""
+    if not isinstance(given, list | tuple) or not all(map(_is_number, given)):
+        raise CaseError(f"{at} field_pressures: must be a list of pressures [MPa], got {given!r}")
+    bad = [q for q in given if not (math.isfinite(q) and 0 < q < (q_max or 0.0))]
+    if bad:
+        raise CaseError(
+            f"{at} field_pressures: must each be in (0, q_max = {q_max:g}) MPa, got {bad}"
+        )
+    return tuple(float(q) for q in given)
 
 
 def _support(table: dict[str, Any], where: str) -> Support:

@@ -34,6 +34,9 @@ CURVE = "fe_curve.csv"
 RECORD = "fe_record.json"
 SLIP_FIELDS = "slip_fields_wmax.csv.gz"  # per-interface fields at w_max (pandas reads .gz)
 SLIP_IMAGE = "slip_wmax.png"
+# per-interface fields at the loading steps before the peak that kept them (a case's
+# field_pressures), a step's rows after its step, w_mm and F_N: the slip front against the load
+LOADING_FIELDS = "slip_fields_loading.csv.gz"
 
 
 class DamagedResult(ValueError):
@@ -48,7 +51,11 @@ SCHEMA = 2  # the form of fe_record.json (``analytic.schema``; docs/output-files
 CHECKSUMS = "checksums"  # record key: data file name -> "sha256:<hex>"
 # the record's fields after ``schema``, each an object
 FIELDS = ("slip_onset_mm", "meta", "provenance", CHECKSUMS)
-DATA_FILES = (CURVE, SLIP_FIELDS)  # the data files a record vouches for (not the image)
+DATA_FILES = (
+    CURVE,
+    SLIP_FIELDS,
+    LOADING_FIELDS,
+)  # the data files a record vouches for (not the image)
 
 
 def check_complete(curve: FECurve, w_max: float | None = None) -> None:
@@ -253,7 +260,9 @@ def peak_step(run: dict[str, Any]) -> int:
     return int(loading[np.argmax(w[loading])])
 
 
-def save_slip_fields(fe_output: str | Path, folder: str | Path, digits: int = 6) -> list[Path]:
+def save_slip_fields(
+    fe_output: str | Path, folder: str | Path, digits: int = 6, loading: bool = False
+) -> list[Path]:
     """Keep the interface fields and the slip image of an FE run at w_max, for reference.
 
     ``fe_output`` is the folder ``fem.write_result`` wrote (run.json, fields_stepNNNN.csv,
@@ -268,32 +277,78 @@ def save_slip_fields(fe_output: str | Path, folder: str | Path, digits: int = 6)
         The entry's folder the copies go to.
     digits
         Significant digits the field values are rounded to.
+    loading
+        Also keep the fields of the loading steps before the peak (``LOADING_FIELDS``, if the
+        run kept any): a uniform load's ``field_pressures``.
 
     Returns
     -------
     list[Path]
-        The files written (the gzipped fields and the image, each if the run has it).
+        The files written (the gzipped fields, the image and the loading steps' fields, each
+        if the run has it).
     """
-    import gzip
-
     from fem.output import read_run
 
     src, folder = Path(fe_output), Path(folder)
-    i = peak_step(read_run(src))
+    run = read_run(src)
+    i = peak_step(run)
     fields, image = src / f"fields_step{i:04d}.csv", src / f"slip_step{i:04d}.png"
     written = []
     if fields.is_file():
         with open(fields, newline="") as f:
             rows = list(csv.reader(f))
-        text = "".join(
-            ",".join(row if k == 0 else [_round(v, digits) for v in row]) + "\n"
-            for k, row in enumerate(rows)
-        )
-        data = gzip.compress(text.encode(), compresslevel=9, mtime=0)  # reproducible bytes
-        written.append(atomic_write_bytes(folder / SLIP_FIELDS, data))
+        written.append(atomic_write_bytes(folder / SLIP_FIELDS, _gzipped_rows(rows, digits)))
     if image.is_file():
         written.append(atomic_write_bytes(folder / SLIP_IMAGE, image.read_bytes()))
+    if loading:
+        rows = loading_rows(src, run, i)
+        if rows:
+            written.append(atomic_write_bytes(folder / LOADING_FIELDS, _gzipped_rows(rows, digits)))
     return written
+
+
+def _gzipped_rows(rows: list[list[str]], digits: int) -> bytes:
+    """A CSV's rows (the first the header), values rounded to ``digits``, gzipped."""
+    import gzip
+
+    text = "".join(
+        ",".join(row if k == 0 else [_round(v, digits) for v in row]) + "\n"
+        for k, row in enumerate(rows)
+    )
+    return gzip.compress(text.encode(), compresslevel=9, mtime=0)  # reproducible bytes
+
+
+def loading_rows(src: Path, run: dict[str, Any], before: int) -> list[list[str]]:
+    """The fields of an FE run's loading steps before step ``before`` that kept them.
+
+    Parameters
+    ----------
+    src
+        The FE run's output folder (``fields_stepNNNN.csv``).
+    run
+        Its ``run.json`` (``fem.output.read_run``).
+    before
+        The first step left out (the peak's, or one past it).
+
+    Returns
+    -------
+    list of list of str
+        The header (``step``, ``w_mm``, ``F_N``, then the fields' columns) and each step's
+        rows after its step, w and F; [] if none.
+    """
+    steps = run["steps"]
+    out: list[list[str]] = []
+    for i, phase in enumerate(steps["phase"][:before]):
+        path = src / f"fields_step{i:04d}.csv"
+        if phase != "load" or not path.is_file():
+            continue
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+        if not out:
+            out.append(["step", "w_mm", "F_N", *rows[0]])
+        w, force = repr(float(steps["w_mm"][i])), repr(float(steps["F_N"][i]))
+        out.extend([str(i), w, force, *row] for row in rows[1:])
+    return out
 
 
 def _round(value: str, digits: int) -> str:

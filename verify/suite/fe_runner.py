@@ -162,7 +162,7 @@ def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) 
             w_max=case.w_max if load == "tip" else None,
             q_max=config.q_max,
             settings=settings,
-            fields_at=case.field_deflections,
+            fields_at=case.field_deflections if load == "tip" else config.field_pressures,
             unload=case.unload,
             loading=Loading.of(case.vacuum),
             increment=config.increment,

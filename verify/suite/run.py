@@ -140,7 +140,7 @@ def run_case(
                     prov = provenance(case)  # the revision that solves, read before it does
                     fe = solve(case, work, steps or (lambda msg: None))
                     prov["created"] = provenance_time()
-                    save_fe(fe, work, provenance=prov, w_max=case.w_max)
+                    save_fe(fe, work, provenance=prov, w_max=case.peak_deflection)
                 else:
                     fe = fe_or_none
     except Exception as err:  # a failed case is reported; the others go on
