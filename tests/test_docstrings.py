@@ -92,6 +92,7 @@ VERIFY_MODULES = (
     "verify.report.vacuum",
     "verify.report.rollers",
     "verify.report.measured",
+    "verify.report.cantilever",
     "verify.report.tables",
     "verify.report.results_page",
     "verify.studies.sweeps",

@@ -21,6 +21,7 @@ from analytic.files import check_output_dir
 from verify.cases.case_file import CASES_DIR, REFERENCE_DIR, SUITES, Case, load_suite, not_installed
 from verify.measured.comparison_file import load_comparisons
 from verify.measured.runs import read_comparisons, run_comparisons
+from verify.report.cantilever import read_study as cantilever_study
 from verify.report.findings import analytic_findings
 from verify.report.overview import overview_rows, write_overview
 from verify.report.page import ReportContent, read_records, write_report
@@ -216,6 +217,7 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
         overview,
         reference_dir=reference_dir,
         comparisons=compared,
+        cantilever=cantilever_study(records, fe_dirs(cases, args)),
     )
     ok = write_report(args.out, content)
     known = sum(c.status == "known-disagreement" for r in records for c in r.checks)
@@ -257,5 +259,7 @@ def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
     prov = read_record(work)["provenance"]  # the solve's (revision, versions at solve time)
     folder = reference / case.name
     if (work / "fe" / "run.json").is_file():
-        save_slip_fields(work / "fe", folder)  # before the record, which holds their checksums
-    return save_fe(fe, folder, provenance=prov, w_max=case.w_max)
+        # before the record, which holds their checksums; the uniform load's fields at its
+        # field_pressures too (the slip front against the load)
+        save_slip_fields(work / "fe", folder, loading=bool(case.configuration.field_pressures))
+    return save_fe(fe, folder, provenance=prov, w_max=case.peak_deflection)

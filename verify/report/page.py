@@ -26,6 +26,7 @@ from verify.store.records import CaseRecord, CheckRecord
 from verify.studies import roller_files, vacuum_files
 from verify.studies.sweeps import AXIS, SweepStudy
 
+from . import cantilever as cantilever_section
 from . import measured as comparison_section
 from . import rollers as roller_section
 from .overview import html_overview, markdown_overview
@@ -55,6 +56,7 @@ class ReportContent:
     reference_dir: Path = REFERENCE_DIR
     # the suite's measured-curve comparisons (``verify.measured.runs.read_comparisons``)
     comparisons: Sequence[ComparisonRecord] = ()
+    cantilever: cantilever_section.CantileverStudy | None = None  # ``read_study``
 
 
 # every status of a case or a check, in one legend
@@ -470,6 +472,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
                 (TITLE, strategies is not None),
                 (VACUUM_TITLE, vacuum is not None),
                 (roller_section.TITLE, rollers is not None),
+                (cantilever_section.TITLE, content.cantilever is not None),
                 (comparison_section.TITLE, bool(content.comparisons)),
                 ("Cases", True),
             )
@@ -484,6 +487,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         "",
     ]
     findings = _findings(records) + roller_section.findings(rollers)
+    findings += cantilever_section.findings(content.cantilever)
     findings += comparison_section.findings(content.comparisons)
     if findings or notes:
         out += ['<a id="findings"></a>', "", "## Findings", ""]
@@ -497,6 +501,8 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     out += markdown_vacuum(vacuum, VACUUM_FIGURE if (out_dir / VACUUM_FIGURE).is_file() else None)
     roller_figure = roller_section.FIGURE if (out_dir / roller_section.FIGURE).is_file() else None
     out += roller_section.markdown_rollers(rollers, roller_figure)
+    shown = cantilever_section.FIGURE if (out_dir / cantilever_section.FIGURE).is_file() else None
+    out += cantilever_section.markdown_cantilever(content.cantilever, shown)
     out += comparison_section.markdown_comparisons(content.comparisons)
     out += [
         '<a id="cases"></a>',
@@ -644,6 +650,8 @@ def html_page(content: ReportContent, out: Path) -> str:
     toc += [(ANCHOR, TITLE)] if strategies is not None else []
     toc += [(VACUUM_ANCHOR, VACUUM_TITLE)] if vacuum is not None else []
     toc += [(roller_section.ANCHOR, roller_section.TITLE)] if rollers is not None else []
+    if content.cantilever is not None:
+        toc += [(cantilever_section.ANCHOR, cantilever_section.TITLE)]
     if content.comparisons:
         toc += [(comparison_section.ANCHOR, comparison_section.TITLE)]
     toc += [("cases", "Cases")] + [(anchor(r.name), r.name) for r in records]
@@ -660,6 +668,7 @@ def html_page(content: ReportContent, out: Path) -> str:
         + "</ul>",
     ]
     findings = notes + _findings(records) + roller_section.findings(rollers)
+    findings += cantilever_section.findings(content.cantilever)
     findings += comparison_section.findings(content.comparisons)
     parts.append("<h2 id='findings'>Findings</h2><ul>")
     parts += [f"<li>{e(f.replace('**', ''))}</li>" for f in findings]
@@ -672,6 +681,8 @@ def html_page(content: ReportContent, out: Path) -> str:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
     parts += html_strategies(strategies) + html_vacuum(vacuum, inline_png(out / VACUUM_FIGURE))
     parts += roller_section.html_rollers(rollers, inline_png(out / roller_section.FIGURE))
+    image = inline_png(out / cantilever_section.FIGURE)
+    parts += cantilever_section.html_cantilever(content.cantilever, image)
     parts += comparison_section.html_comparisons(content.comparisons)
     parts.append("<h2 id='cases'>Cases</h2>")
     parts.append(
@@ -742,6 +753,7 @@ def write_report(out: Path, content: ReportContent) -> bool:
     rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
     if roller_section.write_figure(rollers, out / roller_section.FIGURE) is None:
         (out / roller_section.FIGURE).unlink(missing_ok=True)
+    cantilever_section.figure_of(out, content.cantilever)
     atomic_write_text(out / "summary.md", markdown(content, out))
     atomic_write_text(out / "index.html", html_page(content, out))
     return verdict(content.records, content.comparisons)

@@ -1,0 +1,625 @@
+"""The cantilever study: FE against ``analytic.cantilever`` for n = 2, 4, 8, 20, tip and uniform.
+
+Built from the records of the cases of ``STUDY`` and their FE results (the stored references or
+the run cache): per case the pre-slip stiffness, the first slip and the curve against the model;
+for the tip load the slip sequence (each FE interface's onset against the model's event); for
+the uniform load the slip front against the load (the FE's farthest slipping pair, at the
+case's ``field_pressures`` and the peak, against x_s = 1.5 L_c (1 - P_0/P) and the static
+estimate L_c (1 - P_0/P)); the tip-loaded n = 20 cantilever against the FE three-point half
+model of the same mesh (``THREE_POINT_TWIN``: span 2 L_c, no overhang, F = 2 P).
+"""
+
+from __future__ import annotations
+
+import csv
+import gzip
+import html
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from analytic import cantilever as model
+from analytic.configurations import CANTILEVER_LOADS, cantilever_of, is_cantilever
+from verify.compare.metrics import FECurve
+from verify.store.fe_store import LOADING_FIELDS, SLIP_FIELDS, DamagedResult, has_fe, load_fe
+from verify.store.records import CaseRecord
+
+from .tables import html_table, markdown_table
+
+STUDY = "Cantilever"  # the [case] study of the paper suite's cantilever cases
+TITLE = "Cantilever study"
+ANCHOR = "cantilever-study"
+FIGURE = "cantilever_study.png"
+# the three-point case whose FE half model is the n = 20 tip-loaded cantilever's mesh
+THREE_POINT_TWIN = {20: "fig5a-Lh0"}
+SLIP, STICK_TOL = 1, 1e-9  # fields' status of a slipping pair; the clamp's pairs (x = 0) left out
+
+
+@dataclass(frozen=True)
+class FrontPoint:
+    """The uniform load's slip front at one load: P [N], the FE's farthest slipping pair of the
+    mid-interface and of any interface [mm], the model's x_s and the static estimate [mm]
+    (``within``: P inside the model's range, ``distributed_limit_load``)."""
+
+    load: float
+    fe_mid: float
+    fe_any: float
+    kinematic: float
+    static: float
+    within: bool
+
+
+@dataclass(frozen=True)
+class StudyCase:
+    """One case of the study: its record, model (``analytic.Cantilever``), FE curve and, for
+    the uniform load, the front against the load."""
+
+    record: CaseRecord
+    cantilever: model.Cantilever
+    curve: FECurve
+    fronts: tuple[FrontPoint, ...] = ()
+
+    @property
+    def n(self) -> int:
+        return self.cantilever.specimen.n_layers
+
+    @property
+    def tip(self) -> bool:
+        return self.cantilever.load == "tip"
+
+
+@dataclass(frozen=True)
+class CantileverStudy:
+    """The study's cases, by n then load, and the three-point twins' FE curves by n."""
+
+    cases: tuple[StudyCase, ...]
+    twins: Mapping[int, FECurve]
+
+
+def read_study(
+    records: Sequence[CaseRecord], fe_dirs: Mapping[str, Path]
+) -> CantileverStudy | None:
+    """The study from the records of ``STUDY`` whose FE result can be read.
+
+    Parameters
+    ----------
+    records
+        The run's case records (those of other studies are ignored).
+    fe_dirs
+        Case name -> the folder of its FE result (stored reference or cache entry).
+
+    Returns
+    -------
+    CantileverStudy | None
+        None if no cantilever case of the study has an FE result.
+    """
+    cases = []
+    for r in records:
+        folder = fe_dirs.get(r.name)
+        if r.study != STUDY or r.inputs is None or folder is None or not has_fe(folder):
+            continue
+        kind = r.inputs.configuration_type
+        if not is_cantilever(kind):
+            continue
+        try:
+            curve = load_fe(folder)
+        except DamagedResult:
+            continue
+        cant = cantilever_of(r.inputs.specimen, kind)
+        fronts = () if CANTILEVER_LOADS[kind] == "tip" else front_points(cant, curve, folder)
+        cases.append(StudyCase(r, cant, curve, fronts))
+    if not cases:
+        return None
+    cases.sort(key=lambda c: (c.n, not c.tip))
+    twins = {}
+    for n, name in THREE_POINT_TWIN.items():
+        folder = fe_dirs.get(name)
+        if folder is not None and has_fe(folder) and any(c.n == n and c.tip for c in cases):
+            try:
+                twins[n] = load_fe(folder)
+            except DamagedResult:
+                pass
+    return CantileverStudy(tuple(cases), twins)
+
+
+# --- the uniform load's front ------------------------------------------------------------------
+def _read_rows(path: Path) -> list[dict[str, str]]:
+    opener = gzip.open if path.suffix == ".gz" else open
+    with opener(path, "rt", newline="") as f:  # type: ignore[operator]
+        return list(csv.DictReader(f))
+
+
+def farthest_slipping(rows: Sequence[Mapping[str, str]], interface: int | None) -> float:
+    """The largest x of a slipping pair (the clamp's pairs left out), 0 if none slips.
+
+    Parameters
+    ----------
+    rows
+        The interface fields of one step (columns ``interface_from_top``, ``x_mm``,
+        ``status``).
+    interface
+        Only this interface (from the top); None: any.
+
+    Returns
+    -------
+    float
+        x [mm].
+    """
+    xs = [
+        float(r["x_mm"])
+        for r in rows
+        if int(float(r["status"])) == SLIP
+        and float(r["x_mm"]) > STICK_TOL
+        and (interface is None or int(float(r["interface_from_top"])) == interface)
+    ]
+    return max(xs, default=0.0)
+
+
+def _steps_fields(folder: Path, curve: FECurve) -> list[tuple[float, list[dict[str, str]]]]:
+    """(load P [N], fields) at the kept loading steps and the peak: from the stored files
+    (``LOADING_FIELDS``, ``SLIP_FIELDS``) or a cache entry's FE run (``fe/``)."""
+    from fem.output import read_run
+    from verify.store.fe_store import loading_rows, peak_step
+
+    out: list[tuple[float, list[dict[str, str]]]] = []
+    peak_load = float(curve.loading[1].max())
+    if (folder / LOADING_FIELDS).is_file():
+        by_step: dict[str, list[dict[str, str]]] = {}
+        for row in _read_rows(folder / LOADING_FIELDS):
+            by_step.setdefault(row["step"], []).append(row)
+        out = [(float(rows[0]["F_N"]), rows) for rows in by_step.values()]
+        if (folder / SLIP_FIELDS).is_file():
+            out.append((peak_load, _read_rows(folder / SLIP_FIELDS)))
+    elif (folder / "fe" / "run.json").is_file():
+        run = read_run(folder / "fe")
+        peak = peak_step(run)
+        table = loading_rows(folder / "fe", run, peak + 1)
+        by_step = {}
+        for values in table[1:]:
+            by_step.setdefault(values[0], []).append(dict(zip(table[0], values, strict=True)))
+        out = [(float(rows[0]["F_N"]), rows) for rows in by_step.values()]
+    return sorted(out, key=lambda t: t[0])
+
+
+def front_points(cant: model.Cantilever, curve: FECurve, folder: Path) -> tuple[FrontPoint, ...]:
+    """The FE's slip front at every kept loading step past P_0, against the model's.
+
+    Parameters
+    ----------
+    cant
+        The uniformly loaded cantilever (even n).
+    curve
+        Its FE curve (the peak load).
+    folder
+        Its FE result's folder.
+
+    Returns
+    -------
+    tuple of FrontPoint
+        By increasing load.
+    """
+    p0 = model.first_slip_load(cant)
+    limit = model.distributed_limit_load(cant)
+    mid = cant.specimen.n_layers // 2
+    points = []
+    for load, rows in _steps_fields(folder, curve):
+        if load <= p0:
+            continue
+        kinematic = min(1.5 * cant.length * (1.0 - p0 / load), cant.length)
+        points.append(
+            FrontPoint(
+                load,
+                farthest_slipping(rows, mid),
+                farthest_slipping(rows, None),
+                kinematic,
+                model.composite_limit_point(cant, load),
+                load <= limit * (1 + 1e-12),
+            )
+        )
+    return tuple(points)
+
+
+# --- the numbers -------------------------------------------------------------------------------
+def _check(c: StudyCase, metric: str, against: str = "clamped") -> float:
+    """FE / model of a check of the case's record (nan if it has none)."""
+    for k in c.record.checks:
+        if k.metric == metric and k.against == against and k.fe is not None and k.model:
+            return float(k.fe / k.model)
+    return float("nan")
+
+
+def _w_ratio(c: StudyCase) -> tuple[float, float]:
+    """The uniform load's FE tip deflection / the model's at the largest load the model covers
+    (up to the FE's peak), and that load / P_0."""
+    cant, p0 = c.cantilever, model.first_slip_load(c.cantilever)
+    wl, fl = c.curve.loading
+    load = min(model.distributed_limit_load(cant), float(fl.max()))
+    w_fe = float(np.interp(load, fl, wl))
+    return w_fe / model.tip_deflection(cant, load), load / p0
+
+
+def curve_rows(study: CantileverStudy) -> list[list[str]]:
+    """One row per case: FE / model of stiffness, first slip and curve, and the largest
+    rotation w / L_c.
+
+    Parameters
+    ----------
+    study
+        The study.
+
+    Returns
+    -------
+    list of list of str
+        Cells: case, n, L_c, load, K, P_slip, w_slip, curve ratio, where, w_max / L_c.
+    """
+    rows = []
+    for c in study.cases:
+        wl, _ = c.curve.loading
+        if c.tip:
+            ratio = _check(c, "load_at", "simply_supported")
+            held = _check(c, "load_at", "clamped")
+            curve = f"F {ratio:.3f} free tip, {held:.3f} tip rotation held"
+            where = f"w = {float(wl.max()):.3g} mm"
+        else:
+            w_ratio, at = _w_ratio(c)
+            curve, where = f"w {w_ratio:.3f}", f"P = {at:.3g} P_0 (model's range)"
+        rows.append(
+            [
+                c.record.name,
+                str(c.n),
+                f"{c.cantilever.length:g}",
+                "tip" if c.tip else "uniform",
+                f"{_check(c, 'pre_slip_stiffness'):.4f}",
+                f"{_check(c, 'first_slip_load'):.3f}",
+                f"{_check(c, 'first_slip_deflection'):.3f}",
+                curve,
+                where,
+                f"{float(wl.max()) / c.cantilever.length:.3f}",
+            ]
+        )
+    return rows
+
+
+CURVE_HEADER = [
+    "case",
+    "n",
+    "L_c [mm]",
+    "load",
+    "K FE/model",
+    "P_slip FE/model",
+    "w_slip FE/model",
+    "curve FE/model",
+    "at",
+    "w_max / L_c",
+]
+
+
+def sequence_rows(study: CantileverStudy) -> list[list[str]]:
+    """The tip load's slip sequence: each model event within the FE's range, its interfaces,
+    the model's w_k and the FE's onsets of those interfaces (onset_fraction of their length).
+
+    Parameters
+    ----------
+    study
+        The study.
+
+    Returns
+    -------
+    list of list of str
+        Cells: case, event, interfaces, model w_k [mm], FE onsets [mm], FE / model.
+    """
+    rows = []
+    for c in study.cases:
+        if not c.tip:
+            continue
+        w_top = float(c.curve.loading[0].max())
+        for e in model.tip_slip_sequence(c.cantilever).events:
+            if e.deflection > w_top:
+                break
+            onsets = [c.curve.slip_onset.get(j) for j in e.interfaces]
+            found = [w for w in onsets if w is not None]
+            mean = float(np.mean(found)) if found else float("nan")
+            rows.append(
+                [
+                    c.record.name,
+                    str(e.index),
+                    ", ".join(map(str, e.interfaces)),
+                    f"{e.deflection:.4g}",
+                    ", ".join("-" if w is None else f"{w:.4g}" for w in onsets),
+                    f"{mean / e.deflection:.3f}" if found else "-",
+                ]
+            )
+    return rows
+
+
+SEQUENCE_HEADER = ["case", "event", "interfaces", "model w_k [mm]", "FE onsets [mm]", "FE/model"]
+
+
+def front_rows(study: CantileverStudy) -> list[list[str]]:
+    """The uniform load's front against the load, FE and both estimates, in mm.
+
+    Parameters
+    ----------
+    study
+        The study.
+
+    Returns
+    -------
+    list of list of str
+        Cells: case, P / P_0, FE mid-interface, FE any interface, 1.5 L_c (1 - P_0/P),
+        L_c (1 - P_0/P), whether the model covers the load.
+    """
+    rows = []
+    for c in study.cases:
+        p0 = model.first_slip_load(c.cantilever)
+        for f in c.fronts:
+            rows.append(
+                [
+                    c.record.name,
+                    f"{f.load / p0:.3f}",
+                    f"{f.fe_mid:.3g}",
+                    f"{f.fe_any:.3g}",
+                    f"{f.kinematic:.3g}",
+                    f"{f.static:.3g}",
+                    "yes" if f.within else "no: other interfaces slip at the root",
+                ]
+            )
+    return rows
+
+
+FRONT_HEADER = [
+    "case",
+    "P / P_0",
+    "FE front, mid-interface [mm]",
+    "FE front, any interface [mm]",
+    "x_s = 1.5 L_c (1 - P_0/P) [mm]",
+    "L_c (1 - P_0/P) [mm]",
+    "within the model's range",
+]
+
+
+def twin_ratios(study: CantileverStudy) -> list[tuple[int, float, float, float]]:
+    """The tip-loaded cantilever's FE load against half the three-point FE load on the same
+    mesh: (n, mean ratio before the first slip, ratio at the largest common w, that w [mm]).
+
+    Parameters
+    ----------
+    study
+        The study.
+
+    Returns
+    -------
+    list of tuple
+        One per n with a twin.
+    """
+    out = []
+    for c in study.cases:
+        twin = study.twins.get(c.n)
+        if not c.tip or twin is None:
+            continue
+        w3, f3 = twin.loading
+        wc, fc = c.curve.loading
+        w0 = model.first_slip_deflection(c.cantilever)
+        pre = (wc > 0) & (wc <= 0.9 * w0)
+        ratio_pre = float(np.mean(fc[pre] / (0.5 * np.interp(wc[pre], w3, f3))))
+        w_end = min(float(wc.max()), float(w3.max()))
+        ratio_end = float(np.interp(w_end, wc, fc) / (0.5 * np.interp(w_end, w3, f3)))
+        out.append((c.n, ratio_pre, ratio_end, w_end))
+    return out
+
+
+def findings(study: CantileverStudy | None) -> list[str]:
+    """The study's findings, one sentence each, with their numbers ([] without a study).
+
+    Parameters
+    ----------
+    study
+        The study, or None.
+
+    Returns
+    -------
+    list of str
+        Lines for the report's findings.
+    """
+    if study is None:
+        return []
+    tips = [c for c in study.cases if c.tip]
+    out = []
+    if tips:
+        free = [_check(c, "load_at", "simply_supported") for c in tips]
+        held = [_check(c, "load_at", "clamped") for c in tips]
+        out.append(
+            "Cantilever, tip load: the FE follows the free-tip model (F at w_max "
+            f"{min(free):.3f}-{max(free):.3f} of it for n = "
+            f"{', '.join(str(c.n) for c in tips)}), not the blocks' tip rotation held "
+            f"({min(held):.3f}-{max(held):.3f})."
+        )
+    for n, pre, end, w_end in twin_ratios(study):
+        out.append(
+            f"Cantilever n = {n}, tip load against the FE three-point half model of the same "
+            f"mesh (F/2): {pre:.4f} before the first slip, {end:.3f} at w = {w_end:.3g} mm."
+        )
+    fronts = [(c, f) for c in study.cases for f in c.fronts if f.within and f.fe_mid > 0]
+    if fronts:
+        kin = [f.fe_mid / f.kinematic for _, f in fronts]
+        sta = [f.fe_mid / f.static for _, f in fronts]
+        out.append(
+            "Cantilever, uniform load: within the model's range the FE's mid-interface front "
+            f"lies at {min(kin):.3f}-{max(kin):.3f} of x_s = 1.5 L_c (1 - P_0/P) and "
+            f"{min(sta):.3f}-{max(sta):.3f} of the static L_c (1 - P_0/P)."
+        )
+    return out
+
+
+# --- the figure ----------------------------------------------------------------------------------
+def write_figure(study: CantileverStudy | None, path: Path) -> Path | None:
+    """Left: P / P_0 against w / w_0 of the tip-loaded cases, FE and the free-tip model; middle:
+    the same for the uniform load, the model within its range; right: the uniform load's front
+    x / L_c against P / P_0, FE (mid-interface: filled, any interface: open) with x_s and the
+    static estimate.
+
+    Parameters
+    ----------
+    study
+        The study, or None.
+    path
+        The PNG written (its folder created).
+
+    Returns
+    -------
+    Path | None
+        ``path``, or None without a study.
+    """
+    if study is None:
+        return None
+    from analytic.files import atomic_path
+    from verify.store.plots import pyplot
+
+    plt = pyplot()
+    fig, (tip_ax, uni_ax, front_ax) = plt.subplots(1, 3, figsize=(15, 4.6), dpi=100)
+    colours = {n: f"C{i}" for i, n in enumerate(sorted({c.n for c in study.cases}))}
+    for c in study.cases:
+        cant, colour = c.cantilever, colours[c.n]
+        p0, w0 = model.first_slip_load(cant), model.first_slip_deflection(cant)
+        w, force = c.curve.w, c.curve.force
+        ax = tip_ax if c.tip else uni_ax
+        ax.plot(w / w0, force / p0, "-", color=colour, lw=1.4, label=f"FE n = {c.n}")
+        if c.tip:
+            cyc = model.tip_load_cycle(cant, float(c.curve.loading[0].max()))
+            wm, fm, _ = cyc.as_table()
+            ax.plot(wm / w0, fm / p0, "--", color=colour, lw=1.0)
+        else:
+            top = min(model.distributed_limit_load(cant), float(c.curve.loading[1].max()))
+            dc = model.distributed_loading_curve(cant, top, samples=60)
+            ax.plot(dc.tip_deflection / w0, dc.load / p0, "--", color=colour, lw=1.6)
+            fl = np.array([f.load / p0 for f in c.fronts])
+            front_ax.plot(fl, [f.fe_mid / cant.length for f in c.fronts], "o-", color=colour, ms=5)
+            front_ax.plot(
+                fl, [f.fe_any / cant.length for f in c.fronts], "o", color=colour, mfc="none"
+            )
+            front_ax.plot([], [], "o-", color=colour, label=f"FE n = {c.n}")
+    for ax, what in ((tip_ax, "tip load"), (uni_ax, "uniform load")):
+        ax.plot([], [], "k--", label="model (free tip)" if ax is tip_ax else "model, its range")
+        ax.set_xlabel("tip deflection w / w_0")
+        ax.set_ylabel("load P / P_0")
+        ax.set_title(f"{what}: FE (solid) and model (dashed)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    ratio = np.linspace(1.0, 3.2, 200)
+    front_ax.plot(ratio, np.minimum(1.5 * (1 - 1 / ratio), 1.0), "k-", label="1.5 (1 - P_0/P)")
+    front_ax.plot(ratio, 1 - 1 / ratio, "k:", label="static: 1 - P_0/P")
+    front_ax.set_xlabel("load P / P_0")
+    front_ax.set_ylabel("slip front x / L_c")
+    front_ax.set_title("uniform load: slip front (filled: mid-interface, open: any)")
+    front_ax.set_ylim(0, 1.05)
+    front_ax.grid(alpha=0.3)
+    front_ax.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    return path
+
+
+# --- the section ---------------------------------------------------------------------------------
+INTRO = (
+    "The paper's sheets at 68 kPa as cantilevers, L_c = 25 n h (analytic.cantilever presets: "
+    "the first slip at w_0 / L_c = 0.036 under the tip load, 0.013 under the uniform load), "
+    "every layer's root clamped (fem.cantilever). Ratios are FE / model (the model: "
+    "analytic.cantilever, free tip for the tip load's curve). The uniform load's model covers "
+    "the mid-interface only, up to the load at which the next interfaces slip at the root "
+    "(1.25, 1.08, 1.03 P_0 for n = 4, 8, 20; n = 2: any load): beyond, the fronts of the other "
+    "interfaces and their effect on the stiffness are not modelled, and the FE's fronts there "
+    "are shown against the formula's extrapolation."
+)
+
+
+def _twin_lines(study: CantileverStudy) -> list[str]:
+    return [
+        f"n = {n}: the tip-loaded cantilever's FE load is {pre:.4f} of half the three-point "
+        f"FE load ({THREE_POINT_TWIN[n]}, the same mesh: span 2 L_c, no overhang) before the "
+        f"first slip and {end:.3f} at w = {w_end:.3g} mm; they differ in the clamp (every node "
+        "of x = 0 held, where the half model's symmetry edge lets them slide vertically) and "
+        "the load's introduction."
+        for n, pre, end, w_end in twin_ratios(study)
+    ]
+
+
+def markdown_cantilever(study: CantileverStudy | None, figure: str | None) -> list[str]:
+    """The section as Markdown lines ([] without a study).
+
+    Parameters
+    ----------
+    study
+        The study, or None.
+    figure
+        The figure's path relative to the report ("" or None: no figure).
+
+    Returns
+    -------
+    list of str
+        The lines.
+    """
+    if study is None:
+        return []
+    out = [f'<a id="{ANCHOR}"></a>', "", f"## {TITLE}", "", INTRO, ""]
+    if figure:
+        out += [f"![cantilever study]({figure})", ""]
+    out += markdown_table(CURVE_HEADER, curve_rows(study)) + [""]
+    out += ["Tip load, slip sequence:", ""]
+    out += markdown_table(SEQUENCE_HEADER, sequence_rows(study)) + [""]
+    out += ["Uniform load, slip front against the load:", ""]
+    out += markdown_table(FRONT_HEADER, front_rows(study)) + [""]
+    out += [f"- {line}" for line in _twin_lines(study)]
+    return out + [""]
+
+
+def html_cantilever(study: CantileverStudy | None, image: str) -> list[str]:
+    """The section as HTML elements ([] without a study).
+
+    Parameters
+    ----------
+    study
+        The study, or None.
+    image
+        The figure's ``<img>`` element ("" for none; ``tables.inline_png``).
+
+    Returns
+    -------
+    list of str
+        The elements.
+    """
+    if study is None:
+        return []
+    e = html.escape
+    out = [f"<h2 id='{ANCHOR}'>{TITLE}</h2>", f"<p>{e(INTRO)}</p>", image]
+    out += html_table(CURVE_HEADER, curve_rows(study))
+    out += ["<p>Tip load, slip sequence:</p>"] + html_table(SEQUENCE_HEADER, sequence_rows(study))
+    out += ["<p>Uniform load, slip front against the load:</p>"]
+    out += html_table(FRONT_HEADER, front_rows(study))
+    out += [f"<p>{e(line)}</p>" for line in _twin_lines(study)]
+    return out
+
+
+def figure_of(out: Path, study: CantileverStudy | None) -> Path | None:
+    """Write the study's figure into the report folder (or remove a stale one).
+
+    Parameters
+    ----------
+    out
+        The report folder.
+    study
+        The study, or None.
+
+    Returns
+    -------
+    Path | None
+        The figure, or None.
+    """
+    written = write_figure(study, out / FIGURE)
+    if written is None:
+        (out / FIGURE).unlink(missing_ok=True)
+    return written
