@@ -441,14 +441,20 @@ def findings(study: CantileverStudy | None) -> list[str]:
             f"Cantilever n = {n}, tip load against the FE three-point half model of the same "
             f"mesh (F/2): {pre:.4f} before the first slip, {end:.3f} at w = {w_end:.3g} mm."
         )
-    fronts = [(c, f) for c in study.cases for f in c.fronts if f.within and f.fe_mid > 0]
-    if fronts:
-        kin = [f.fe_mid / f.kinematic for _, f in fronts]
-        sta = [f.fe_mid / f.static for _, f in fronts]
+    for c in study.cases:
+        # fronts past a tenth of the length: a few pairs from the clamp are the mesh's
+        far = [f for f in c.fronts if f.static > 0.1 * c.cantilever.length]
+        if c.tip or not far:
+            continue
+        p0 = model.first_slip_load(c.cantilever)
+        kin = [f.fe_mid / f.kinematic for f in far]
+        sta = [f.fe_mid / f.static for f in far]
         out.append(
-            "Cantilever, uniform load: within the model's range the FE's mid-interface front "
-            f"lies at {min(kin):.3f}-{max(kin):.3f} of x_s = 1.5 L_c (1 - P_0/P) and "
-            f"{min(sta):.3f}-{max(sta):.3f} of the static L_c (1 - P_0/P)."
+            f"Cantilever n = {c.n}, uniform load: the FE's mid-interface front lies at "
+            f"{min(kin):.3f}-{max(kin):.3f} of x_s = 1.5 L_c (1 - P_0/P) and "
+            f"{min(sta):.3f}-{max(sta):.3f} of the static L_c (1 - P_0/P) at P = "
+            f"{far[0].load / p0:.3g}-{far[-1].load / p0:.3g} P_0"
+            f" ({sum(f.within for f in far)} of {len(far)} within the model's range)."
         )
     return out
 
@@ -512,7 +518,7 @@ def write_figure(study: CantileverStudy | None, path: Path) -> Path | None:
     front_ax.plot(ratio, 1 - 1 / ratio, "k:", label="static: 1 - P_0/P")
     front_ax.set_xlabel("load P / P_0")
     front_ax.set_ylabel("slip front x / L_c")
-    front_ax.set_title("uniform load: slip front (filled: mid-interface, open: any)")
+    front_ax.set_title("uniform load: slip front\n(filled: mid-interface, open: any interface)")
     front_ax.set_ylim(0, 1.05)
     front_ax.grid(alpha=0.3)
     front_ax.legend(fontsize=8)
