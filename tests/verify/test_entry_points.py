@@ -260,7 +260,10 @@ def test_an_install_without_the_cases_says_where_they_are_expected(tmp_path):
     one = ("--case-index", "0")
     run = verify("--suite", "paper", "--use-reference", "--out", out, *cases, *reference, *one)
     assert run.returncode == 0, run.stdout + run.stderr
-    assert (tmp_path / "report" / "cases" / "fig4b-n12" / "case.json").is_file()
+    from verify.cases.case_file import load_suite
+
+    first = load_suite("paper", REPO / "cases")[0].name
+    assert (tmp_path / "report" / "cases" / first / "case.json").is_file()
 
 
 def test_a_folder_given_by_hand_keeps_the_short_message(tmp_path):

@@ -87,7 +87,8 @@ def test_reference_provenance(case):
 @pytest.mark.parametrize("case", STORED, ids=[c.name for c in STORED])
 def test_reference_slip_fields_at_w_max(case):
     """The stored per-pair fields at w_max agree with the stored slip onsets: every interface
-    the FE recorded as slipped slips over at least half its span at w_max, the others not."""
+    the FE recorded as slipped slips over at least its onset fraction (half) of its span at
+    w_max, the others not."""
     import csv
     import gzip
     import json
@@ -105,5 +106,6 @@ def test_reference_slip_fields_at_w_max(case):
     slipped = {int(i) for i in onset}  # the model's numbering, from the top too
     span = x <= 0.5 * case.specimen.span
     share = {i: slipping[(j == i) & span].mean() for i in range(1, n)}
-    assert {i for i, s in share.items() if s >= 0.5} == slipped
+    fraction = case.settings.path.onset_fraction  # 0.5; the uniform load's 0.05
+    assert {i for i, s in share.items() if s >= fraction} == slipped
     assert (REFERENCE / case.name / "slip_wmax.png").stat().st_size > 1000
