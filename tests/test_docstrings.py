@@ -94,6 +94,7 @@ VERIFY_MODULES = (
     "verify.report.vacuum",
     "verify.report.rollers",
     "verify.report.measured",
+    "verify.report.cantilever",
     "verify.report.tables",
     "verify.report.results_page",
     "verify.report.verdict",

@@ -28,6 +28,7 @@ from verify.store.records import CaseRecord, CheckRecord
 from verify.studies import roller_files, vacuum_files
 from verify.studies.sweeps import AXIS, SweepStudy
 
+from . import cantilever as cantilever_section
 from . import measured as comparison_section
 from . import rollers as roller_section
 from .findings import check_findings, upper_bound_findings
@@ -67,6 +68,7 @@ class ReportContent:
     # the report's, the checkout's and the FE results' revisions (default: read when written,
     # ``verify.report.revisions.read_revisions``)
     revisions: Revisions | None = None
+    cantilever: cantilever_section.CantileverStudy | None = None  # ``read_study``
 
 
 # every status of a case or a check, in one legend
@@ -568,6 +570,7 @@ def report_findings(content: ReportContent, rollers: Any = None) -> list[str]:
         + list(content.notes)
         + check_findings(records)
         + roller_section.findings(rollers)
+        + cantilever_section.findings(content.cantilever)
         + comparison_section.findings(content.comparisons)
     )
 
@@ -631,6 +634,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
                 (TITLE, strategies is not None),
                 (VACUUM_TITLE, vacuum is not None),
                 (roller_section.TITLE, rollers is not None),
+                (cantilever_section.TITLE, content.cantilever is not None),
                 (comparison_section.TITLE, bool(content.comparisons)),
                 ("Cases", True),
             )
@@ -653,6 +657,8 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     out += markdown_vacuum(vacuum, VACUUM_FIGURE if (out_dir / VACUUM_FIGURE).is_file() else None)
     roller_figure = roller_section.FIGURE if (out_dir / roller_section.FIGURE).is_file() else None
     out += roller_section.markdown_rollers(rollers, roller_figure)
+    shown = cantilever_section.FIGURE if (out_dir / cantilever_section.FIGURE).is_file() else None
+    out += cantilever_section.markdown_cantilever(content.cantilever, shown)
     out += comparison_section.markdown_comparisons(content.comparisons)
     out += [
         '<a id="cases"></a>',
@@ -816,6 +822,8 @@ def html_page(content: ReportContent, out: Path) -> str:
     toc += [(ANCHOR, TITLE)] if strategies is not None else []
     toc += [(VACUUM_ANCHOR, VACUUM_TITLE)] if vacuum is not None else []
     toc += [(roller_section.ANCHOR, roller_section.TITLE)] if rollers is not None else []
+    if content.cantilever is not None:
+        toc += [(cantilever_section.ANCHOR, cantilever_section.TITLE)]
     if content.comparisons:
         toc += [(comparison_section.ANCHOR, comparison_section.TITLE)]
     toc += [("cases", "Cases")] + [(anchor(r.name), r.name) for r in records]
@@ -844,6 +852,8 @@ def html_page(content: ReportContent, out: Path) -> str:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
     parts += html_strategies(strategies) + html_vacuum(vacuum, inline_png(out / VACUUM_FIGURE))
     parts += roller_section.html_rollers(rollers, inline_png(out / roller_section.FIGURE))
+    image = inline_png(out / cantilever_section.FIGURE)
+    parts += cantilever_section.html_cantilever(content.cantilever, image)
     parts += comparison_section.html_comparisons(content.comparisons)
     parts.append("<h2 id='cases'>Cases</h2>")
     parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in CASES_HEADER) + "</tr>")
@@ -918,6 +928,7 @@ def write_report(out: Path, content: ReportContent) -> bool:
     rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
     if roller_section.write_figure(rollers, out / roller_section.FIGURE) is None:
         (out / roller_section.FIGURE).unlink(missing_ok=True)
+    cantilever_section.figure_of(out, content.cantilever)
     atomic_write_text(out / "summary.md", markdown(content, out))
     atomic_write_text(out / "index.html", html_page(content, out))
     return verdict(content.records, content.comparisons)
