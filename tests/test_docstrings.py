@@ -85,6 +85,7 @@ VERIFY_MODULES = (
     "verify.store.integrity",
     "verify.store.format",
     "verify.store.plots",
+    "verify.store.case_figure",
     "verify.report.page",
     "verify.report.overview",
     "verify.report.findings",

@@ -92,3 +92,20 @@ def test_a_case_without_fe_has_empty_cells():
     assert row["status"] == "error" and np.isnan(row["fe_load_N"])
     line = markdown_overview([row])[-1]
     assert line.startswith("| x | error |") and "nan" not in line
+
+
+def test_the_fe_dissipation_is_shown_beside_the_loop_energy(report):
+    """Both FE energies in the CSV and the table row (40.61 and 43.58 N mm at n = 20), with the
+    sentence on what separates them in the overview's text."""
+    from verify.report.overview import ENERGY_NOTE
+
+    out, rows = report
+    record = json.loads((ROOT / "reference" / "fig4b-n20" / "fe_record.json").read_text())
+    row = rows["fig4b-n20"]
+    assert float(row["fe_dissipation_Nmm"]) == record["meta"]["dissipation_N_mm"]
+    assert float(row["fe_dissipation_Nmm"]) == pytest.approx(40.61, abs=0.005)
+    assert float(row["fe_energy_Nmm"]) == pytest.approx(43.58, abs=0.005)
+    text = (out / "summary.md").read_text()
+    line = next(t for t in text.splitlines() if t.startswith("| [fig4b-n20]"))
+    assert "| 43.58 / " in line and "| 40.61 |" in line
+    assert "FE friction dissipation [N mm]" in text and ENERGY_NOTE in text

@@ -1,8 +1,9 @@
 """One row per case: the FE against both models in the figures a reader looks for first.
 
 Pre-slip stiffness and first slip (load and deflection) relative to the model (Eqs. 8, 12 and
-48 E_bar I / L^3), load at w_max and loop energy of FE and both models, the largest excess of
-the FE over the clamped model after the first slip, and the cost of the FE run. Written as
+48 E_bar I / L^3), load at w_max and loop energy of FE and both models, the FE's friction
+dissipation (``ENERGY_NOTE``), the largest excess of the FE over the clamped model after the
+first slip, and the cost of the FE run. Written as
 ``overview.csv`` (pandas-readable) and as the first table of the report.
 """
 
@@ -33,10 +34,18 @@ COLUMNS = (
     "fe_energy_Nmm",
     "clamped_energy_Nmm",
     "simply_supported_energy_Nmm",
+    "fe_dissipation_Nmm",
     "max_excess_over_clamped",
     "fe_seconds",
     "newton_iterations",
     "median_iterations",
+)
+# the two energies the overview shows, and what separates them (``fem.energy``)
+ENERGY_NOTE = (
+    "Loop energy: the area of the F-w loop (the load's work over the cycle); FE friction "
+    "dissipation: the friction work summed over the interfaces. The loop exceeds the "
+    "dissipation by the elastic energy still stored at F = 0 in the layers that friction holds "
+    "bent (7% of the loop at n = 20), within the energy balance's error."
 )
 
 
@@ -109,6 +118,7 @@ def overview_row(record: CaseRecord, fe: FECurve | None) -> dict[str, Any]:
         "pre_slip_K_ratio": ratio_of(record, "pre_slip_stiffness vs clamped"),
         "first_slip_F_ratio": ratio_of(record, "first_slip_load vs clamped"),
         "first_slip_w_ratio": ratio_of(record, "first_slip_deflection vs clamped"),
+        "fe_dissipation_Nmm": meta.get("dissipation_N_mm", nan),
         "fe_seconds": meta.get("wall_time", nan),
         "newton_iterations": meta.get("newton_iterations", nan),
         "median_iterations": meta.get("median_iterations", nan),
@@ -167,6 +177,7 @@ CELL_FORMATS = {
     "pre_slip_K_ratio": ".4f",
     "first_slip_F_ratio": ".3f",
     "first_slip_w_ratio": ".3f",
+    "fe_dissipation_Nmm": ".2f",
     "max_excess_over_clamped": "+.3f",
     "fe_seconds": ".0f",
     "newton_iterations": ".0f",
@@ -201,8 +212,9 @@ def markdown_overview(
     lines = [
         "| case | status | pre-slip K FE/model | first slip F FE/2F0 | w FE/w0 "
         "| F(w_max) FE / clamped / SS [N] | loop energy FE / clamped / SS [N mm] "
+        "| FE friction dissipation [N mm] "
         "| max FE/clamped - 1 | FE time [s] | Newton its (median) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     sources = ("fe", "clamped", "simply_supported")
     for r in rows:
@@ -213,7 +225,8 @@ def markdown_overview(
         lines.append(
             f"| {case} | {r['status']} | {c['pre_slip_K_ratio']} "
             f"| {c['first_slip_F_ratio']} | {c['first_slip_w_ratio']} "
-            f"| {load} | {energy} | {c['max_excess_over_clamped']} "
+            f"| {load} | {energy} | {c['fe_dissipation_Nmm']} "
+            f"| {c['max_excess_over_clamped']} "
             f"| {c['fe_seconds']} | {c['newton_iterations']} "
             f"({c['median_iterations']}) |"
         )

@@ -28,7 +28,7 @@ from verify.studies.sweeps import AXIS, SweepStudy
 
 from . import measured as comparison_section
 from . import rollers as roller_section
-from .overview import html_overview, markdown_overview
+from .overview import ENERGY_NOTE, html_overview, markdown_overview
 from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
 from .tables import inline_png
 from .vacuum import ANCHOR as VACUUM_ANCHOR
@@ -356,7 +356,7 @@ OVERVIEW_INTRO = (
     "clamped model (48 E_bar I / L^3, Eqs. 8 and 12), load at w_max and loop energy of FE, "
     "clamped and simply supported (SS) model, the largest excess of the FE over the clamped "
     "model past the first slip, and the FE cost (table: overview.csv)."
-)
+) + (" " + ENERGY_NOTE)
 
 STUDIES_INTRO = (
     "Cases that differ in one specimen parameter only: load at w_max [N], hysteresis energy of "

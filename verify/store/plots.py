@@ -95,7 +95,7 @@ def finish_load_axes(ax: Any, title: str, legend_size: float) -> None:
     ax.legend(fontsize=legend_size)
 
 
-def save_figure(fig: Any, path: str | Path) -> Path:
+def save_figure(fig: Any, path: str | Path, layout: bool = True) -> Path:
     """Write ``fig`` as PNG atomically (``analytic.files``) and close it.
 
     Parameters
@@ -104,13 +104,16 @@ def save_figure(fig: Any, path: str | Path) -> Path:
         The matplotlib figure.
     path
         The PNG file.
+    layout
+        Apply ``tight_layout`` first (False: the figure has its layout already).
 
     Returns
     -------
     Path
         ``path``.
     """
-    fig.tight_layout()
+    if layout:
+        fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
     pyplot().close(fig)

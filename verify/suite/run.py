@@ -20,10 +20,10 @@ import analytic
 from analytic.cantilever import HYPOTHESIS_LABELS
 from verify.cases.case_file import Case
 from verify.compare.metrics import CheckResult, FECurve, compare_case
+from verify.store.case_figure import ModelCycle, plot_case_figure
 from verify.store.fe_store import CURVE, DamagedResult, has_fe, load_fe, save_fe
 from verify.store.fe_store import RECORD as FE_RECORD
 from verify.store.io import write_json
-from verify.store.plots import Series, plot_curves
 from verify.store.provenance import fe_code_fingerprint, provenance, provenance_time
 from verify.store.records import CaseInputs, CaseRecord, CheckRecord
 
@@ -298,8 +298,49 @@ def case_record(outcome: CaseOutcome, fe: FECurve | None, trace: str = "") -> Ca
     )
 
 
+def model_cycles(case: Case, fe: FECurve) -> list[ModelCycle]:
+    """Both hypotheses' load-unload cycles to the FE's peak deflection, with their slip events
+    (a cantilever under a uniform load: none, its model is not a tip-load curve).
+
+    Parameters
+    ----------
+    case
+        The case (its specimen and model).
+    fe
+        Its FE curve (the peak deflection of its loading branch).
+
+    Returns
+    -------
+    list[ModelCycle]
+        The clamped model's (solid) and the simply supported one's (dashed).
+    """
+    spec, model = case.specimen, case.model
+    w_peak = float(fe.loading[0].max())
+    cycles = []
+    for hyp, style in (("clamped", "-"), ("simply_supported", "--")):
+        seq: analytic.SlipSequence | analytic.TipSequence
+        if isinstance(model, analytic.Cantilever):  # the tip load's (the uniform one: FE only)
+            if model.load != "tip":
+                break
+            cyc = analytic.tip_load_cycle(model, w_peak, hyp)  # type: ignore[arg-type]
+            seq = analytic.tip_slip_sequence(model, hyp)  # type: ignore[arg-type]
+            label = f"model, {HYPOTHESIS_LABELS[hyp]}"
+        else:
+            cyc = analytic.load_unload_cycle(spec, w_peak, hyp)  # type: ignore[arg-type]
+            seq = analytic.slip_sequence(spec, hyp)  # type: ignore[arg-type]
+            label = "model, clamped" if hyp == "clamped" else "model, simply supported"
+        w, f, branch = cyc.as_table()
+        keep = seq.deflections <= cyc.w_max
+        cycles.append(
+            ModelCycle(label, w, f, branch > 0, seq.deflections[keep], seq.loads[keep], style=style)
+        )
+    return cycles
+
+
 def plot_case(case: Case, fe: FECurve, png: Path) -> Path:
-    """The case's FE load-unload curve against both hypotheses of the model, as a PNG.
+    """The case's FE load-unload curve against both hypotheses of the model, with the FE's
+    slip onsets and the models' slip events, the residuals and the energies, as a PNG
+    (``verify.store.case_figure``).
 
     Parameters
     ----------
@@ -315,30 +356,26 @@ def plot_case(case: Case, fe: FECurve, png: Path) -> Path:
     Path
         ``png``.
     """
-    spec, model = case.specimen, case.model
-    series = [Series("FE", fe.w, fe.force, style="k-")]
-    for hyp, style in (("clamped", "-"), ("simply_supported", "--")):
-        seq: analytic.SlipSequence | analytic.TipSequence
-        if isinstance(model, analytic.Cantilever):  # the tip load's (the uniform one: FE only)
-            if model.load != "tip":
-                break
-            w_peak = float(fe.loading[0].max())
-            cyc = analytic.tip_load_cycle(model, w_peak, hyp)  # type: ignore[arg-type]
-            seq = analytic.tip_slip_sequence(model, hyp)  # type: ignore[arg-type]
-        else:
-            cyc = analytic.load_unload_cycle(spec, float(fe.loading[0].max()), hyp)  # type: ignore[arg-type]
-            seq = analytic.slip_sequence(spec, hyp)  # type: ignore[arg-type]
-        w, f, _ = cyc.as_table()
-        keep = seq.deflections <= cyc.w_max
-        if isinstance(model, analytic.Cantilever):
-            label = f"model, {HYPOTHESIS_LABELS[hyp]}"
-        else:
-            label = "model, clamped" if hyp == "clamped" else "model, simply supported"
-        series.append(Series(label, w, f, seq.deflections[keep], seq.loads[keep], style))
-    title = (
+    return plot_case_figure(png, fe, model_cycles(case, fe), case_title(case))
+
+
+def case_title(case: Case) -> str:
+    """E.g. ``fig4b-n20: n = 20, p = 68 kPa, mu = 0.55``.
+
+    Parameters
+    ----------
+    case
+        The case.
+
+    Returns
+    -------
+    str
+        Its name and specimen in one line.
+    """
+    spec = case.specimen
+    return (
         f"{case.name}: n = {spec.n_layers}, p = {spec.pressure * 1e3:g} kPa, mu = {spec.friction:g}"
     )
-    return plot_curves(png, series, title)
 
 
 def copy_images(work: Path, dest: Path) -> None:
