@@ -327,3 +327,86 @@ def test_two_runs_saving_one_plot_use_temporaries_of_their_own(tmp_path):
     sweeps._save(figure(), png)
     assert len(set(names)) == 2 and png.read_bytes()[:4] == b"\x89PNG"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["curves.png"]
+
+
+# --- readable study plots and tables with units ----------------------------------------------
+
+UNIT_SUFFIXES = ("_N", "_Nmm", "_mm", "_kPa")
+UNITLESS = {"case", "n_layers", "friction", "clamped_curve_error", "simply_supported_curve_error"}
+
+
+def test_every_table_column_carries_its_unit(paper_report):
+    """The swept field is named with its unit (pressure in kPa, L_h in mm) like every other
+    physical column; counts and ratios (n, mu, the relative curve errors) have none."""
+    import csv
+
+    _, studies = paper_report
+    swept = {"n_layers": "n_layers", "pressure": "pressure_kPa", "friction": "friction"}
+    swept["overhang"] = "overhang_mm"
+    for name, study in studies.items():
+        with open(study.table, newline="") as f:
+            header = next(csv.reader(f))
+        assert header[1] == swept[name]
+        assert all(c in UNITLESS or c.endswith(UNIT_SUFFIXES) for c in header), header
+    pressure = read_table(studies["pressure"].table)
+    assert [float(r["pressure_kPa"]) for r in pressure.values()] == [24.0, 48.0, 68.0]
+    overhang = read_table(studies["overhang"].table)
+    assert [float(r["overhang_mm"]) for r in overhang.values()] == [0, 5, 10, 20, 40]
+
+
+def _curves(study):
+    from verify.store.fe_store import load_fe
+
+    return {r.name: load_fe(REFERENCE / r.name) for r in study.sweep.members}
+
+
+def _luminance(colour):
+    from matplotlib.colors import to_rgb
+
+    r, g, b = to_rgb(colour)
+    return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+
+def test_the_curves_figure_has_distinct_colours_and_a_legend(paper_report):
+    """No end labels on top of each other: a legend, one distinct dark colour per member, and
+    the overhang's L_h = 10, 20, 40 mm (one FE curve within 1e-3) as one entry."""
+    import itertools
+
+    import numpy as np
+    from matplotlib.colors import to_rgb
+
+    from verify.studies.sweeps import sweep_curves_figure
+
+    _, studies = paper_report
+    for name, study in studies.items():
+        fig = sweep_curves_figure(study.sweep, _curves(study), study.title)
+        try:
+            assert len(fig.axes) == 2  # one panel per model
+            for ax in fig.axes:
+                assert not ax.texts  # no labels drawn at the curves' ends
+                keys = [t.get_text() for t in ax.get_legend().get_texts()]
+                members = [ln for ln in ax.get_lines() if ln.get_label() in keys[:-2]]
+                colours = [to_rgb(ln.get_color()) for ln in members if ln.get_linestyle() == "-"]
+                assert all(_luminance(c) < 0.7 for c in colours)
+                for a, b in itertools.combinations(colours, 2):
+                    assert np.linalg.norm(np.subtract(a, b)) > 0.3, (name, a, b)
+                if name == "overhang":
+                    assert keys[:3] == ["L_h = 0 mm", "L_h = 5 mm", "L_h = 10, 20, 40 mm"]
+                if name == "n_layers":
+                    assert keys[:4] == [f"n = {n}" for n in (8, 12, 16, 20)]
+        finally:
+            fig.clf()
+
+
+def test_the_parameter_panels_are_padded_above_their_values(paper_report):
+    import numpy as np
+
+    from verify.studies.sweeps import sweep_parameters_figure
+
+    _, studies = paper_report
+    for study in studies.values():
+        fig = sweep_parameters_figure(study.sweep.field, study.rows, study.title)
+        for ax in fig.axes:
+            top = max(np.nanmax(np.asarray(ln.get_ydata(), float)) for ln in ax.get_lines())
+            assert ax.get_ylim()[1] >= 1.1 * top
+        fig.clf()

@@ -46,11 +46,11 @@ INPUTS = (
     "vacuum_models/vacuum_models.csv",
 )
 ROLLER_CASES = {12: "fig4b-n12", 16: "fig4b-n16", 20: "fig4b-n20"}  # the clamped model's F(w_max)
-STUDY_PARAMETERS = {
+STUDY_PARAMETERS = {  # the swept column of a study's table.csv (``Axis.column``)
     "n_layers": "n",
-    "pressure": "p [MPa]",
+    "pressure_kPa": "p [kPa]",
     "friction": "mu",
-    "overhang": "L_h [mm]",
+    "overhang_mm": "L_h [mm]",
 }
 
 

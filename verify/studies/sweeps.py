@@ -7,9 +7,10 @@ another: fig4b-n20 (n = 20, 68 kPa, mu = 0.55) is the 68 kPa point of the pressu
 a point of the friction sweep (mu 0.2-0.5 at 70 kPa: it differs in two fields). The overhang cases
 stop at 4 mm, so fig4b-n20 (8 mm) is not their L_h = 40 mm point either.
 
-Per sweep: a table (CSV) of the parameter against FE and both models - load at w_max, hysteresis
-energy of the loop, RMS curve error - and two PNGs: the overlaid load-unload curves and the
-quantities against the parameter.
+Per sweep: a table (CSV, every column's unit in its name) of the parameter against FE and both
+models - load at w_max, hysteresis energy of the loop, RMS curve error - and two PNGs: the
+overlaid load-unload curves, one panel per model and one colour per member named in a legend,
+and the quantities against the parameter.
 """
 
 from __future__ import annotations
@@ -44,6 +45,22 @@ class Axis:
     @property
     def label(self) -> str:
         return f"{self.symbol} [{self.unit}]" if self.unit else self.symbol
+
+    def column(self, field: str) -> str:
+        """The CSV column of the field, its unit in the name (``pressure_kPa``, ``overhang_mm``;
+        a count or a ratio as the field: ``n_layers``, ``friction``).
+
+        Parameters
+        ----------
+        field
+            The Specimen field.
+
+        Returns
+        -------
+        str
+            The column name.
+        """
+        return f"{field}_{self.unit}" if self.unit else field
 
     def show(self, value: float) -> str:
         """A value of the field in the shown unit (``%g``).
@@ -326,6 +343,29 @@ def study_row(record: CaseRecord, field: str, fe: FECurve) -> dict[str, Any]:
     return row
 
 
+def table_row(row: Mapping[str, Any], field: str) -> dict[str, Any]:
+    """A study row as ``table.csv`` holds it: the swept field in its shown unit, named with it
+    (``Axis.column``: 68 in ``pressure_kPa`` for 0.068 MPa); the other columns as they are.
+
+    Parameters
+    ----------
+    row
+        The row (``study_row``).
+    field
+        The swept Specimen field.
+
+    Returns
+    -------
+    dict[str, Any]
+        The CSV row, in the same column order.
+    """
+    axis = AXIS[field]
+    return {
+        (axis.column(field) if k == field else k): (v * axis.scale if k == field else v)
+        for k, v in row.items()
+    }
+
+
 def study_title(sweep: Sweep) -> str:
     """E.g. "n = 8, 12, 16, 20 at p = 68 kPa, mu = 0.55, L_h = 40 mm, to w = 8 mm".
 
@@ -364,10 +404,117 @@ def _save(fig: Any, png: Path) -> Path:
     return png
 
 
+# one colour per member, by increasing value: dark enough on white and far apart (Okabe-Ito)
+SWEEP_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#000000", "#E69F00", "#56B4E9")
+# FE curves closer than this (max |dF| / max F on the loading branch) are drawn as one
+SAME_CURVE = 1e-3
+PAD = 1.15  # the value axes reach this factor above the largest value shown
+
+
+def coinciding(curves: Sequence[FECurve], rtol: float = SAME_CURVE) -> list[list[int]]:
+    """The curves grouped by coincidence: each group's loading branches agree within ``rtol``
+    of the first member's peak load (on the first member's deflections).
+
+    Parameters
+    ----------
+    curves
+        The FE curves, in the sweep's order.
+    rtol
+        The largest difference of load, relative to the peak load.
+
+    Returns
+    -------
+    list[list[int]]
+        Indices of ``curves`` per group, groups in the order of their first member.
+    """
+    groups: list[list[int]] = []
+    for i, fe in enumerate(curves):
+        for group in groups:
+            first = curves[group[0]]
+            wl, fl = first.loading
+            w, f = fe.loading
+            if abs(w.max() - wl.max()) > 1e-9 * wl.max():
+                continue
+            if np.max(np.abs(np.interp(wl, w, f) - fl)) <= rtol * np.max(np.abs(fl)):
+                group.append(i)
+                break
+        else:
+            groups.append([i])
+    return groups
+
+
+def _same_polyline(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray]) -> bool:
+    return a[0].shape == b[0].shape and bool(np.allclose(a[0], b[0]) and np.allclose(a[1], b[1]))
+
+
+def sweep_curves_figure(sweep: Sweep, curves: Mapping[str, FECurve], title: str) -> Any:
+    """Overlaid load-unload curves (``matplotlib.figure.Figure``), one panel per model: FE
+    solid and the model dashed, loading and unloading alike, one colour per member (a legend
+    names them; members whose FE curves coincide share one entry and one curve).
+
+    Parameters
+    ----------
+    sweep
+        The sweep.
+    curves
+        Case name -> FE curve (members without one are left out).
+    title
+        The figure's title.
+
+    Returns
+    -------
+    Any
+        The figure, not yet saved.
+    """
+    axis = AXIS[sweep.field]
+    members = [m for m in sweep.members if m.name in curves]
+    groups = coinciding([curves[m.name] for m in members])
+    fig, panels = pyplot().subplots(1, 2, figsize=(11.0, 4.6), dpi=110, sharey=True)
+    names = {"clamped": "clamped model", "simply_supported": "simply supported model"}
+    colours = [SWEEP_COLOURS[k % len(SWEEP_COLOURS)] for k in range(len(groups))]
+    unit = f" {axis.unit}" if axis.unit else ""
+    for ax, hyp in zip(panels, HYPOTHESES, strict=True):
+        for group, colour in zip(groups, colours, strict=True):
+            values = ", ".join(axis.show(sweep_value(members[i], sweep.field)) for i in group)
+            fe = curves[members[group[0]].name]
+            ax.plot(
+                fe.w, fe.force, "-", color=colour, lw=1.8, label=f"{axis.symbol} = {values}{unit}"
+            )
+        cycles = [
+            analytic.load_unload_cycle(
+                r.specimen,
+                float(curves[r.name].loading[0].max()),
+                hyp,  # type: ignore[arg-type]
+            ).as_table()[:2]
+            for r in members
+        ]
+        if all(_same_polyline(c, cycles[0]) for c in cycles):  # e.g. the overhang's: no L_h in it
+            ax.plot(*cycles[0], "--", color="k", lw=1.2, label=f"{names[hyp]}, every {axis.symbol}")
+        else:
+            ax.plot([], [], "--", color="0.3", lw=1.2, label=names[hyp])
+            for group, colour in zip(groups, colours, strict=True):
+                for i in group:  # the models may differ where the FE curves coincide
+                    ax.plot(*cycles[i], "--", color=colour, lw=1.2)
+        ax.plot([], [], "-", color="0.3", lw=1.8, label="FE")
+        ax.set(xlabel="deflection w [mm]", xlim=(0, None), ylim=(0, None))
+        ax.set_title(f"FE (solid) and the {names[hyp]} (dashed)", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    panels[0].set_ylabel("load F [N]")
+    top = max(
+        float(np.nanmax(ln.get_ydata()))
+        for ax in panels
+        for ln in ax.get_lines()
+        if len(ln.get_ydata())
+    )
+    panels[0].set_ylim(0, PAD * top)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def plot_sweep_curves(png: Path, sweep: Sweep, curves: Mapping[str, FECurve], title: str) -> Path:
-    """Overlaid load-unload curves, one colour per member on a colormap of the swept parameter
-    (colorbar): FE solid, clamped model dashed, simply supported dotted; loading branches
-    thick, unloading branches thin and faint.
+    """``sweep_curves_figure`` written atomically as PNG.
 
     Parameters
     ----------
@@ -385,66 +532,62 @@ def plot_sweep_curves(png: Path, sweep: Sweep, curves: Mapping[str, FECurve], ti
     Path
         ``png``.
     """
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import Normalize
+    return _save(sweep_curves_figure(sweep, curves, title), png)
 
-    axis = AXIS[sweep.field]
-    members = [m for m in sweep.members if m.name in curves]
-    values = np.array([sweep_value(r, sweep.field) * axis.scale for r in members])
-    norm = Normalize(
-        values.min(), values.max() if values.max() > values.min() else values.min() + 1
+
+def sweep_parameters_figure(field: str, rows: Sequence[dict[str, Any]], title: str) -> Any:
+    """Load at w_max, loop energy and curve error against the parameter, FE and both models
+    (``matplotlib.figure.Figure``), each value axis padded above its largest value.
+
+    Parameters
+    ----------
+    field
+        The swept Specimen field.
+    rows
+        The table's rows (``study_row``).
+    title
+        The figure's title.
+
+    Returns
+    -------
+    Any
+        The figure, not yet saved.
+    """
+    axis = AXIS[field]
+    x = np.array([r[field] for r in rows]) * axis.scale
+    fig, axes = pyplot().subplots(1, 3, figsize=(12.0, 3.8), dpi=110)
+    styles = {
+        "fe": ("o-", "k", "FE"),
+        "clamped": ("s--", SWEEP_COLOURS[0], "model, clamped"),
+        "simply_supported": ("^:", SWEEP_COLOURS[1], "model, simply supported"),
+    }
+    panels = (
+        ("load at w_max [N]", "load_N", ("fe", *HYPOTHESES)),
+        ("loop energy [N mm]", "energy_Nmm", ("fe", *HYPOTHESES)),
+        ("RMS curve error / max F_model", "curve_error", HYPOTHESES),
     )
-    plt = pyplot()
-    cmap = plt.get_cmap("viridis")
-    fig, ax = plt.subplots(figsize=(7.6, 4.8), dpi=110)
-    for r, value in zip(members, values, strict=True):
-        fe, color = curves[r.name], cmap(0.9 * norm(value))
-        load = ~fe.unloading
-        ax.plot(fe.w[load], fe.force[load], "-", color=color, lw=2.0)
-        if fe.unloading.any():
-            i = np.flatnonzero(fe.unloading)
-            i = np.concatenate([[i[0] - 1], i]) if i[0] > 0 else i
-            ax.plot(fe.w[i], fe.force[i], "-", color=color, lw=0.9, alpha=0.6)
-        for hyp, style in zip(HYPOTHESES, ("--", ":"), strict=True):
-            cycle = analytic.load_unload_cycle(r.specimen, float(fe.loading[0].max()), hyp)  # type: ignore[arg-type]
-            w, f, branch = cycle.as_table()
-            ax.plot(w[branch == 0], f[branch == 0], style, color=color, lw=1.1)
-            ax.plot(
-                cycle.unload_deflection, cycle.unload_force, style, color=color, lw=0.6, alpha=0.45
-            )
-        ax.annotate(
-            f"{axis.symbol} = {axis.show(sweep_value(r, sweep.field))}",
-            xy=(fe.w[load][-1], fe.force[load][-1]),
-            xytext=(4, 0),
-            textcoords="offset points",
-            fontsize=7,
-            va="center",
-            color=color,
-        )
-    ax.plot([], [], "k-", lw=2.0, label="FE, loading")
-    ax.plot([], [], "k-", lw=0.9, alpha=0.6, label="FE, unloading (thin)")
-    ax.plot([], [], "k--", lw=1.1, label="model, clamped")
-    ax.plot([], [], "k:", lw=1.1, label="model, simply supported")
-    ax.set(xlabel="deflection w [mm]", ylabel="load F [N]", xlim=(0, None), ylim=(0, None))
-    ax.set_xlim(right=ax.get_xlim()[1] * 1.08)  # room for the end labels
-    ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
-    # the members' colours are cmap(0.9 x norm): the bar spans the same part of the map
-    low, high = float(values.min()), float(values.max())
-    top = low + ((high - low) if high > low else 1.0) / 0.9
-    cb = fig.colorbar(ScalarMappable(Normalize(low, top), cmap), ax=ax, pad=0.02)
-    cb.set_label(f"swept parameter {axis.label}", fontsize=8)
-    cb.set_ticks(values.tolist())
-    cb.ax.tick_params(labelsize=7)
+    for ax, (ylabel, column, sources) in zip(axes, panels, strict=True):
+        top = 0.0
+        for source in sources:
+            style, colour, name = styles[source]
+            y = np.array([r[f"{source}_{column}"] for r in rows], dtype=float)
+            ax.plot(x, y, style, color=colour, ms=4, label=name)
+            if np.isfinite(y).any():
+                top = max(top, float(np.nanmax(y)))
+        ax.set(xlabel=axis.label, ylabel=ylabel)
+        ax.set_ylim(0, PAD * top if top > 0 else 1.0)
+        ax.margins(x=0.06)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    return _save(fig, png)
+    return fig
 
 
 def plot_sweep_parameters(
     png: Path, field: str, rows: Sequence[dict[str, Any]], title: str
 ) -> Path:
-    """Load at w_max, loop energy and curve error against the parameter: FE and both models.
+    """``sweep_parameters_figure`` written atomically as PNG.
 
     Parameters
     ----------
@@ -462,29 +605,7 @@ def plot_sweep_parameters(
     Path
         ``png``.
     """
-    axis = AXIS[field]
-    x = np.array([r[field] for r in rows]) * axis.scale
-    fig, axes = pyplot().subplots(1, 3, figsize=(12.0, 3.8), dpi=110)
-    styles = {
-        "fe": ("ko-", "FE"),
-        "clamped": ("s--", "model, clamped"),
-        "simply_supported": ("^:", "model, simply supported"),
-    }
-    panels = (
-        ("load at w_max [N]", "load_N", ("fe", *HYPOTHESES)),
-        ("loop energy [N mm]", "energy_Nmm", ("fe", *HYPOTHESES)),
-        ("RMS curve error / max F_model", "curve_error", HYPOTHESES),
-    )
-    for ax, (ylabel, column, sources) in zip(axes, panels, strict=True):
-        for source in sources:
-            style, name = styles[source]
-            ax.plot(x, [r[f"{source}_{column}"] for r in rows], style, ms=4, label=name)
-        ax.set(xlabel=axis.label, ylabel=ylabel, ylim=(0, None))
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    return _save(fig, png)
+    return _save(sweep_parameters_figure(field, rows, title), png)
 
 
 def write_study(folder: Path, sweep: Sweep, curves: Mapping[str, FECurve]) -> SweepStudy:
@@ -515,7 +636,7 @@ def write_study(folder: Path, sweep: Sweep, curves: Mapping[str, FECurve]) -> Sw
         notes = [f"skipped: {len(with_fe)} of {len(sweep.members)} cases have FE data"]
         return SweepStudy(sweep, title, (), None, (), tuple(notes))
     rows = tuple(study_row(r, sweep.field, curves[r.name]) for r in with_fe)
-    table = write_csv(folder / "table.csv", rows=rows)
+    table = write_csv(folder / "table.csv", rows=[table_row(r, sweep.field) for r in rows])
     images = (
         plot_sweep_curves(folder / "curves.png", sweep, curves, title),
         plot_sweep_parameters(folder / "parameters.png", sweep.field, rows, title),
