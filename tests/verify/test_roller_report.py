@@ -238,3 +238,32 @@ def test_the_stored_study_is_whole_and_states_the_finding():
             assert r.share_removed < 0
     prof = profiles(study)
     assert prof and all(p.band_excess > 2 * p.support_excess > 0 for p in prof)
+
+
+def test_the_stored_studys_figure_draws_a_few_curves_per_panel():
+    """Six ratio panels (n = 12, 16, 20 by mu_r = 0, 0.3) of three radii each, one colour per
+    radius and no other encoding, and the pressure along x for each support on a panel of its
+    own; the 18 curves and three encodings of one panel are gone."""
+    from matplotlib.colors import to_rgb
+
+    from verify.report.page import REFERENCE_DIR
+    from verify.report.rollers import rollers_figure
+
+    study = read_study(REFERENCE_DIR / FOLDER)
+    assert isinstance(study, StoredStudy)
+    fig = rollers_figure(study)
+    try:
+        curves = [
+            [ln for ln in ax.get_lines() if not ln.get_label().startswith("_")] for ax in fig.axes
+        ]
+        assert len(fig.axes) == 8 and all(1 <= len(c) <= 4 for c in curves)
+        ratios = curves[:6]
+        for panel in ratios:
+            assert sorted(ln.get_label() for ln in panel) == ["R = 10 mm", "R = 2.5 mm", "R = 5 mm"]
+            assert len({to_rgb(ln.get_color()) for ln in panel}) == 3
+            assert {ln.get_linestyle() for ln in panel} == {"-"}
+            assert {ln.get_marker() for ln in panel} == {"o"}
+        titles = [ax.get_title() for ax in fig.axes]
+        assert "n = 20, point supports: interface pressure at w = 8 mm" in titles
+    finally:
+        fig.clf()

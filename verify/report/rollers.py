@@ -447,11 +447,74 @@ def _damaged(d: Damaged) -> str:
     return f"{d.name} (reference/{FOLDER}) is damaged and not used: {d.reason}."
 
 
+# the radii's colours (dark, far apart: Okabe-Ito) and the interfaces' line styles
+RADIUS_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#000000")
+INTERFACE_STYLES = ("-", "--", ":")
+
+
+def rollers_figure(found: StoredStudy[Point]) -> Any:
+    """The study's figure (``matplotlib.figure.Figure``), a few curves per panel: above,
+    F_roller / F_point against w, one panel per n (columns) and roller friction (rows), one
+    colour per radius; below, the interface pressure p_int / p along x at w_max for the largest
+    n with fields, one panel per support (point, the first roller run), interfaces 1, n/2 and
+    n - 1 with the capstan estimate dashed.
+
+    Parameters
+    ----------
+    found
+        The stored study.
+
+    Returns
+    -------
+    Any
+        The figure, not yet saved.
+    """
+    from verify.store.plots import pyplot
+
+    rows = comparisons(found)
+    ns = sorted({c.run.n_layers for c in rows})
+    frictions = sorted({c.run.friction for c in rows})
+    radii = sorted({c.run.radius for c in rows})
+    colours = {r: RADIUS_COLOURS[k % len(RADIUS_COLOURS)] for k, r in enumerate(radii)}
+    fig = pyplot().figure(figsize=(12.0, 3.0 * (len(frictions) + 1.3)), dpi=100)
+    cols = max(len(ns), 1) * 2  # the ratio panels take 2 columns each, the pressure ones half
+    grid = fig.add_gridspec(len(frictions) + 1, cols, height_ratios=[1] * len(frictions) + [1.3])
+    first = None
+    for i, mu in enumerate(frictions):
+        for j, n in enumerate(ns):
+            ax = fig.add_subplot(grid[i, 2 * j : 2 * j + 2], sharey=first)
+            first = first or ax
+            panel = [c for c in rows if c.run.n_layers == n and c.run.friction == mu]
+            for c in sorted(panel, key=lambda c: c.run.radius):
+                point, roller = run_curve(found, Run(n)), run_curve(found, c.run)
+                ws = sorted(set(point) & set(roller))
+                ratio = [roller[w].force / point[w].force for w in ws]
+                colour = colours[c.run.radius]
+                ax.plot(
+                    ws, ratio, "-o", ms=2.5, lw=1.4, color=colour, label=f"R = {c.run.radius:g} mm"
+                )
+            ax.axhline(1.0, color="k", lw=0.8)
+            ax.set_title(f"n = {n}, roller friction mu_r = {mu:g}", fontsize=9)
+            ax.grid(alpha=0.3)
+            ax.set_xlabel("w [mm]", fontsize=8)
+            if j == 0:
+                ax.set_ylabel("F_roller / F_point")
+            ax.legend(fontsize=7)
+    runs = list(dict.fromkeys(f.run for f in found.fields))
+    if runs:
+        n = max(r.n_layers for r in runs)
+        shown = [r for r in runs if r.n_layers == n and not r.is_roller][:1]
+        shown += [r for r in runs if r.n_layers == n and r.is_roller][:1]
+        half = cols // 2
+        for k, run in enumerate(shown):
+            ax = fig.add_subplot(grid[len(frictions), k * half : (k + 1) * half])
+            _pressure_panel(found, run, ax)
+    fig.tight_layout()
+    return fig
+
+
 def write_figure(found: Found[StoredStudy[Point]], path: Path) -> Path | None:
-    """The study's figure (None without a usable study): left, F_roller / F_point against w
-    per roller run; right, the interface pressure p_int / p along x at w_max for the largest
-    n with fields, point supports and the first roller run, interfaces 1, n/2 and n-1, with
-    the capstan estimate dashed.
+    """``rollers_figure`` as PNG (None without a usable study).
 
     Parameters
     ----------
@@ -470,72 +533,35 @@ def write_figure(found: Found[StoredStudy[Point]], path: Path) -> Path | None:
     from analytic.files import atomic_path
     from verify.store.plots import pyplot
 
-    plt = pyplot()
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11.5, 4.4), dpi=100)
-    colours: dict[int, str] = {}
-    styles = {2.5: ":", 5.0: "-", 10.0: "--"}
-    radii: set[float] = set()
-    for c in comparisons(found):
-        point, roller = run_curve(found, Run(c.run.n_layers)), run_curve(found, c.run)
-        ws = sorted(set(point) & set(roller))
-        style = styles.get(c.run.radius, "-.")
-        radii.add(c.run.radius)
-        colour = colours.setdefault(c.run.n_layers, f"C{len(colours)}")
-        marker = "o" if c.run.friction > 0 else None
-        left.plot(
-            ws,
-            [roller[w].force / point[w].force for w in ws],
-            style,
-            color=colour,
-            marker=marker,
-            ms=3,
-        )
-    left.axhline(1.0, color="k", lw=0.8)
-    left.set_xlabel("w [mm]")
-    left.set_ylabel("F_roller / F_point")
-    left.set_title("rollers against point supports (same mesh)")
-    left.title.set_fontsize(9)
-    left.grid(alpha=0.3)
-    # a key, not a line each: colour = n, line style = R, a marker = roller friction
-    from matplotlib.lines import Line2D
-
-    key = [Line2D([], [], color=c, label=f"n = {n}") for n, c in sorted(colours.items())]
-    key += [
-        Line2D([], [], ls=styles.get(r, "-."), color="0.35", label=f"R = {r:g} mm")
-        for r in sorted(radii)
-    ]
-    key.append(Line2D([], [], marker="o", ms=3, color="0.35", label="markers: mu_r > 0"))
-    left.legend(handles=key, fontsize=7, ncol=2)
-    _pressure_panel(found, right)
-    fig.tight_layout()
+    fig = rollers_figure(found)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
-    plt.close(fig)
+    pyplot().close(fig)
     return path
 
 
-def _pressure_panel(found: StoredStudy[Point], ax: Any) -> None:
-    runs = list(dict.fromkeys(f.run for f in found.fields))
-    if not runs:
-        return
-    n = max(r.n_layers for r in runs)
-    shown = [r for r in runs if r.n_layers == n and not r.is_roller]
-    shown += [r for r in runs if r.n_layers == n and r.is_roller][:1]
-    for k, run in enumerate(shown):
-        p = run.specimen.pressure
-        faces = [f for f in found.fields if f.run == run and f.face < n]
-        for j, style in ((1, "-"), (n // 2, "--"), (n - 1, ":")):
-            points = sorted((f.x, f.pressure / p) for f in faces if f.face == j)
-            kind = f"R = {run.radius:g}" if run.is_roller else "point"
-            label = f"{kind}, j = {j}"
-            ax.plot(*zip(*points, strict=True), style, color=f"C{k}", lw=1, label=label)
-    xs = np.linspace(0.0, shown[0].half_span, 100)
-    ax.plot(xs, capstan_estimate(shown[0], W_MAX, xs), "k--", lw=1.5, label="capstan estimate")
+def _pressure_panel(found: StoredStudy[Point], run: Run, ax: Any) -> None:
+    """p_int / p along x at w_max for one run: interfaces 1, n/2, n - 1, the capstan estimate."""
+    n, p = run.n_layers, run.specimen.pressure
+    faces = [f for f in found.fields if f.run == run and f.face < n]
+    for j, style in zip((1, n // 2, n - 1), INTERFACE_STYLES, strict=True):
+        points = sorted((f.x, f.pressure / p) for f in faces if f.face == j)
+        if points:
+            ax.plot(*zip(*points, strict=True), style, color="#0072B2", lw=1.2, label=f"j = {j}")
+    xs = np.linspace(0.0, run.half_span, 100)
+    ax.plot(
+        xs,
+        capstan_estimate(run, W_MAX, xs),
+        "--",
+        color="#D55E00",
+        lw=1.8,
+        label="capstan estimate",
+    )
+    kind = f"rollers R = {run.radius:g} mm" if run.is_roller else "point supports"
     ax.set_ylim(0, 3)
     ax.set_xlabel("x [mm] (0: load point, L/2 = 50: support)")
     ax.set_ylabel("p_int / p")
-    ax.set_title(f"n = {n}: interface pressure at w = {W_MAX:g} mm")
-    ax.title.set_fontsize(9)
+    ax.set_title(f"n = {n}, {kind}: interface pressure at w = {W_MAX:g} mm", fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
