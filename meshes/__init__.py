@@ -3,7 +3,7 @@
 ``build_stack(specimen, resolution)`` returns a ``StackMesh`` (DOLFINx mesh, cell and facet
 tags numbered as in ``meshes.tags``). ``cached_stack`` builds each parameter set once into a
 cache folder; ``write_mesh`` writes .msh + XDMF; ``mesh_summary`` counts cells, nodes and DOFs;
-``plot_mesh`` draws a PNG (needs pyvista); ``interface_pairs`` / ``interface_dof_pairs`` give
+``plot_mesh`` draws a PNG (matplotlib); ``interface_pairs`` / ``interface_dof_pairs`` give
 the coincident node / dof pairs of an interface.
 
 The names are imported from their submodules on first use (PEP 562), so that the pure-Python

@@ -1,4 +1,5 @@
-"""An off-screen picture of a stack mesh, layers coloured by tag, thickness exaggerated."""
+"""A picture of a stack mesh (matplotlib): layers coloured and named, axes in mm with the
+thickness exaggerated, the load point, the supports and the symmetry edge marked."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from layerjam import dolfinx_compat
+from meshes import tags
 from meshes.stack import StackMesh
 
 
@@ -17,48 +19,143 @@ def default_exaggeration(stack: StackMesh) -> float:
     return max(1.0, 0.25 * length / stack.specimen.stack_thickness)
 
 
+def layer_of_cells(stack: StackMesh) -> np.ndarray:
+    """Each local cell's layer counted from the top, i = 1 .. n (layer 1 carries the load).
+
+    Parameters
+    ----------
+    stack
+        The stack mesh (cells tagged ``meshes.tags.layer(k)``, k = 0 at the bottom).
+
+    Returns
+    -------
+    np.ndarray
+        One int per cell of this process (0 for an untagged cell).
+    """
+    mesh = stack.mesh
+    n = stack.specimen.n_layers
+    layer = np.zeros(mesh.topology.index_map(mesh.topology.dim).size_local, dtype=np.int32)
+    owned = stack.cell_tags.indices < len(layer)
+    k = stack.cell_tags.values[owned] - tags.layer(0)
+    layer[stack.cell_tags.indices[owned]] = n - k
+    return layer
+
+
+def mesh_figure(stack: StackMesh, exaggerate_y: float | None = None, width: float = 12.0) -> Any:
+    """The mesh as a matplotlib figure: cells by layer (a legend, layers counted from the top),
+    axes in mm with y stretched, the load point, the supports and, on a half model, the
+    symmetry edge.
+
+    Parameters
+    ----------
+    stack
+        The stack mesh (this process's part).
+    exaggerate_y
+        Factor on y (the stack is thin); None: ``default_exaggeration``.
+    width
+        The figure's width [inch].
+
+    Returns
+    -------
+    Any
+        The ``matplotlib.figure.Figure``, not yet saved.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+    from matplotlib.patches import Patch
+
+    spec = stack.specimen
+    scale = default_exaggeration(stack) if exaggerate_y is None else float(exaggerate_y)
+    topology, cell_types, geometry = dolfinx_compat.vtk_mesh(stack.mesh, stack.mesh.topology.dim)
+    cells = np.asarray(topology).reshape(len(cell_types), -1)[:, 1:5]  # the corners, CCW
+    xy = np.asarray(geometry, dtype=float)[:, :2]
+    layer = layer_of_cells(stack)[: len(cells)]
+    colours = plt.get_cmap("tab20")
+    fig, ax = plt.subplots(figsize=(width, max(2.5, width * 0.32)), dpi=110)
+    ax.add_collection(
+        PolyCollection(
+            xy[cells],
+            facecolors=[colours((i - 1) % 20) for i in layer],
+            edgecolors="0.25",
+            linewidths=0.25,
+        )
+    )
+    ax.set_aspect(scale)
+    ax.autoscale_view()
+    x_min, x_max = float(xy[:, 0].min()), float(xy[:, 0].max())
+    height = spec.stack_thickness
+    lx, ly = stack.load_point
+    ax.annotate(
+        "load point",
+        xy=(lx, ly),
+        xytext=(lx, ly + 0.4 * height),
+        ha="left",
+        fontsize=8,
+        arrowprops={"arrowstyle": "-|>", "color": "k", "lw": 1.5, "relpos": (0.0, 0.0)},
+    )
+    sx, sy = stack.support_point
+    supports = [sx] + ([-sx] if x_min < -0.5 * sx else [])
+    ax.plot(supports, [sy - 0.06 * height] * len(supports), "k^", ms=10, label="support")
+    if x_min > -1e-9:
+        ax.axvline(0.0, color="k", ls="--", lw=1.0, label="symmetry edge (half model)")
+    ax.set_xlim(x_min - 0.02 * (x_max - x_min), x_max + 0.02 * (x_max - x_min))
+    ax.set_ylim(-0.2 * height, 1.5 * height)
+    ax.set_xlabel("x [mm] (0: load point)")
+    ax.set_ylabel(f"y [mm], drawn x {scale:.3g}")
+    ax.set_title(
+        f"{spec.n_layers} layers of {spec.thickness:g} mm, span {spec.span:g} mm, overhang "
+        f"{spec.overhang:g} mm: {len(cells)} cells, order {stack.resolution.order}",
+        fontsize=9,
+    )
+    keys = [
+        Patch(color=colours((i - 1) % 20), label=f"layer {i}") for i in range(1, spec.n_layers + 1)
+    ]
+    keys[0].set_label("layer 1 (top)")
+    keys[-1].set_label(f"layer {spec.n_layers} (bottom)")
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(
+        handles=handles + keys,
+        fontsize=7,
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        ncol=1 + (spec.n_layers + 1) // 12,
+    )
+    fig.tight_layout()
+    return fig
+
+
 def plot_mesh(
     stack: StackMesh,
     png_path: str | os.PathLike[str],
     exaggerate_y: float | None = None,
     window_size: tuple[int, int] = (1600, 600),
 ) -> None:
-    """Write a PNG of this process's part of the mesh (serial: the whole mesh), needs pyvista.
+    """Write a PNG of this process's part of the mesh (serial: the whole mesh): ``mesh_figure``.
 
     Parameters
     ----------
     stack
-        The stack mesh; cells coloured by their layer tag.
+        The stack mesh; cells coloured by their layer.
     png_path
-        The PNG written.
+        The PNG written (atomically).
     exaggerate_y
         Factor on y (the stack is thin); None: ``default_exaggeration``.
     window_size
-        Image size in pixels (width, height).
+        Image width in pixels (the height follows the figure's layout).
     """
-    quiet_vtk()
-    import pyvista  # optional dependency (extra "viz")
+    from analytic.files import atomic_path
 
-    scale = default_exaggeration(stack) if exaggerate_y is None else float(exaggerate_y)
-    mesh = stack.mesh
-    grid = _corner_grid(pyvista, *dolfinx_compat.vtk_mesh(mesh, mesh.topology.dim))
-    grid.points[:, 1] *= scale
-    layer = np.full(mesh.topology.index_map(mesh.topology.dim).size_local, -1, dtype=np.int32)
-    owned = stack.cell_tags.indices < len(layer)
-    layer[stack.cell_tags.indices[owned]] = stack.cell_tags.values[owned]
-    grid.cell_data["layer tag"] = layer[: grid.n_cells]
-    plotter = pyvista.Plotter(off_screen=True, window_size=list(window_size))
-    plotter.add_mesh(
-        grid, scalars="layer tag", show_edges=True, cmap="tab20", show_scalar_bar=False
-    )
-    plotter.add_text(
-        f"{stack.specimen.n_layers} layers, y x {scale:.3g}", font_size=10, position="upper_left"
-    )
-    # pyvista 0.49 types view_xy through a decorator that mypy reads as needing ``self``
-    plotter.view_xy()  # type: ignore[call-arg]
-    plotter.camera.tight(padding=0.05, adjust_render_window=False)
-    plotter.screenshot(str(png_path))
-    plotter.close()
+    fig = mesh_figure(stack, exaggerate_y, width=window_size[0] / 110)
+    try:
+        with atomic_path(png_path) as tmp:
+            fig.savefig(tmp, format="png", bbox_inches="tight")
+    finally:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
 
 
 def offscreen_window() -> str:
@@ -80,11 +177,3 @@ def quiet_vtk() -> None:
         from vtkmodules.vtkCommonCore import vtkLogger
 
         vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_ERROR)
-
-
-def _corner_grid(pyvista: Any, topology: Any, cell_types: Any, geometry: Any) -> Any:
-    """Linear quads from the cells' corners (Lagrange cells would draw their subdivision)."""
-    cells = np.asarray(topology).reshape(len(cell_types), -1)  # [count, node, node, ...]
-    corners = np.column_stack([np.full(len(cells), 4), cells[:, 1:5]]).ravel()
-    quads = np.full(len(cells), pyvista.CellType.QUAD, dtype=np.uint8)
-    return pyvista.UnstructuredGrid(corners, quads, np.array(geometry, dtype=float))

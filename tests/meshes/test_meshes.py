@@ -449,13 +449,41 @@ def test_msh_has_named_physical_groups_including_points(tmp_path: Path) -> None:
 
 
 def test_png_is_written(tmp_path: Path) -> None:
-    pytest.importorskip("pyvista")
     from meshes.plot import plot_mesh
 
     png = tmp_path / "stack.png"
     plot_mesh(built("n4-Lh3-full"), png)
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_the_mesh_picture_has_axes_in_mm_supports_load_point_and_layers() -> None:
+    """Axes in mm (y stretched, said so), both supports of a full model at x = -+L/2 under the
+    stack, the load point at its node, a legend naming every layer from the top."""
+    import matplotlib.pyplot as plt
+
+    from meshes.plot import mesh_figure
+
+    stack = built("n4-Lh3-full")
+    fig = mesh_figure(stack, exaggerate_y=10.0)
+    try:
+        (ax,) = fig.axes
+        assert ax.get_xlabel().startswith("x [mm]") and ax.get_ylabel() == "y [mm], drawn x 10"
+        (supports,) = [ln for ln in ax.get_lines() if ln.get_label() == "support"]
+        np.testing.assert_allclose(sorted(supports.get_xdata()), [-0.5 * SPAN, 0.5 * SPAN])
+        assert all(y < 0 for y in supports.get_ydata())
+        (load,) = [t for t in ax.texts if t.get_text() == "load point"]
+        assert load.xy == stack.load_point
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        n = stack.specimen.n_layers
+        assert labels[1:] == ["layer 1 (top)"] + [f"layer {i}" for i in range(2, n)] + [
+            f"layer {n} (bottom)"
+        ]
+        assert "symmetry edge (half model)" not in labels  # a full model has none
+        (cells,) = ax.collections
+        assert len(cells.get_paths()) == stack.mesh.topology.index_map(2).size_local
+    finally:
+        plt.close(fig)
 
 
 # --- errors ------------------------------------------------------------------------------
