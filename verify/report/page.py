@@ -34,7 +34,7 @@ from . import rollers as roller_section
 from .findings import check_findings, upper_bound_findings
 from .first_screen import html_flagged, html_verdict, markdown_verdict, what_checked
 from .legend import metrics_in
-from .overview import html_overview, markdown_overview
+from .overview import ENERGY_NOTE, html_overview, markdown_overview
 from .overview_figure import FIGURE as OVERVIEW_FIGURE
 from .revisions import Revisions, read_revisions, revision_lines
 from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
@@ -386,7 +386,7 @@ OVERVIEW_INTRO = (
     "clamped model (48 E_bar I / L^3, Eqs. 8 and 12), load at w_max and loop energy of FE, "
     "clamped and simply supported (SS) model, the largest excess of the FE over the clamped "
     "model past the first slip, and the FE cost (table: overview.csv)."
-)
+) + (" " + ENERGY_NOTE)
 
 STUDIES_INTRO = (
     "Cases that differ in one specimen parameter only: load at w_max [N], hysteresis energy of "
