@@ -15,6 +15,7 @@ from verify.report.slip_images import (
     scale_group,
     study_scales,
     write_slip_images,
+    x_windows,
 )
 
 
@@ -70,3 +71,27 @@ def test_a_case_without_fields_gets_no_image(paper, tmp_path: Path):
     case = paper["fig4b-n8"]
     (tmp_path / "cases" / case.name).mkdir(parents=True)
     assert write_slip_images(tmp_path, [case], {case.name: tmp_path / "nothing"}) == []
+
+
+def test_cantilevers_of_different_lengths_get_their_own_x_range(paper):
+    """L_c = 25 n h: 5 mm for n = 2, 50 mm for n = 20; a shared range would leave the 2-layer
+    stack a tenth of the image. The overhang sweep (50 to 90 mm) keeps one range."""
+    names = ("cantilever-n2-tip", "cantilever-n20-tip", "fig5a-Lh0", "fig5a-Lh40")
+    slips = [read_case_slip(paper[n], REFERENCE_DIR / n) for n in names]
+    windows = x_windows([s for s in slips if s is not None])
+    assert windows["cantilever-n2-tip"][1] < 0.2 * windows["cantilever-n20-tip"][1]
+    assert windows["fig5a-Lh0"] == windows["fig5a-Lh40"]
+
+
+def test_a_sealed_case_folder_vouches_for_its_slip_images(paper, tmp_path: Path):
+    """The images are drawn after the run sealed the case folder: sealed again, same case."""
+    from verify.store.manifest import Identity, check_manifest, write_manifest
+
+    case = paper["fig4b-n8"]
+    folder = tmp_path / "cases" / case.name
+    folder.mkdir(parents=True)
+    (folder / "case.json").write_text("{}")
+    write_manifest(folder, Identity(case.name, "sha256:x", "rev"))
+    write_slip_images(tmp_path, [case], {case.name: REFERENCE_DIR / case.name}, progress=print)
+    listed = check_manifest(folder, case.name).files
+    assert {MAP, OVERLAY, "case.json"} <= set(listed)

@@ -128,6 +128,38 @@ def study_scales(slips: Sequence[CaseSlip]) -> dict[str, SlipScale]:
     return scales
 
 
+# a study's stacks share one x range if their lengths differ by at most this factor (the
+# overhang sweep, 50 to 90 mm); beyond it (the cantilevers, L_c = 25 n h: 5 to 50 mm) a shared
+# range would leave the short stacks a corner of the image, so each case gets its own
+SHARED_WINDOW_RATIO = 2.0
+
+
+def x_windows(slips: Sequence[CaseSlip]) -> dict[str, tuple[float, float]]:
+    """The x range [mm] of each case's slip images: its study's longest stack, if the study's
+    lengths are within ``SHARED_WINDOW_RATIO`` of each other, else its own.
+
+    Parameters
+    ----------
+    slips
+        The report's cases with fields.
+
+    Returns
+    -------
+    dict[str, tuple[float, float]]
+        Case name -> x range [mm].
+    """
+    lengths: dict[str, list[float]] = {}
+    for s in slips:
+        lengths.setdefault(scale_group(s.case), []).append(outline(s.case).length)
+    out = {}
+    for s in slips:
+        group = lengths[scale_group(s.case)]
+        own = outline(s.case).length
+        shared = max(group) <= SHARED_WINDOW_RATIO * min(group)
+        out[s.case.name] = x_window(max(group) if shared else own)
+    return out
+
+
 def predicted_slipped(case: Case, w: float) -> dict[str, tuple[int, ...]]:
     """The interfaces (from the top) the model predicts to have slipped on the loading path
     at the deflection ``w`` [mm], per hypothesis (the paper's clamped one first); {} for a
@@ -250,16 +282,13 @@ def write_slip_images(
         if slip is not None and folder.is_dir():
             slips.append(slip)
     scales = study_scales(slips)
-    windows = {
-        group: x_window(max(outline(s.case).length for s in slips if scale_group(s.case) == group))
-        for group in scales
-    }
+    windows = x_windows(slips)
     written = []
     for slip in slips:
         folder = out / "cases" / slip.case.name
         group = scale_group(slip.case)
         stack, title = outline(slip.case), title_of(slip)
-        scale, xlim = scales[group], windows[group]
+        scale, xlim = scales[group], windows[slip.case.name]
         written.append(plot_slip_map(slip.table, folder / MAP, stack, scale, title, xlim))
         predicted = predicted_slipped(slip.case, slip.w)
         written.append(
