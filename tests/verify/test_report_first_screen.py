@@ -107,6 +107,8 @@ def test_the_headline_the_fe_above_the_clamped_upper_bound_is_computed(stored):
     assert "in 9 of 9 cases" in at8 and "(fig4f-mu0.2) to +8.68% (fig4c-n20-p48)" in at8
     bigger = [{**r, "fe_load_N": 2 * r["fe_load_N"]} for r in rows]
     assert "+8.68%" not in upper_bound_findings(records, bigger)[0]
+    at4 = upper_bound_findings(records, rows)[1]  # the overhang sweep: fig5a-Lh0 lies below
+    assert "in 4 of 5 cases that slip before it, below it in the others: " in at4
 
 
 def test_every_metric_is_defined_in_the_legend(report):

@@ -145,10 +145,11 @@ def upper_bound_findings(
         (low_case, low), (high_case, high) = excess[0], excess[-1]
         above = sum(e > 0 for _, e in excess)
         all_above = above == len(excess)
+        below = ", below it in the others" if not all_above else ""
         lines.append(
             f'At w = {w_max:g} mm the FE is above the clamped model, the paper\'s "upper bound", '
-            f"in {above} of {len(excess)} cases that slip before it: F_FE / F_clamped - 1 = "
-            f"{_percent(low)} ({low_case}) to {_percent(high)} ({high_case})"
+            f"in {above} of {len(excess)} cases that slip before it{below}: "
+            f"F_FE / F_clamped - 1 = {_percent(low)} ({low_case}) to {_percent(high)} ({high_case})"
             + ("; the stiffness after slip that the clamped model underestimates" * all_above)
             + " (the overview's F(w_max))."
         )
