@@ -32,6 +32,10 @@ CONTACT_LAW_NAMES = ("penalty", "augmented_lagrange")
 PREDICTORS = ("slip_rate", "tangent")
 # MUMPS' scalings (ICNTL(8)): automatic, none, diagonal, column, row and column (3 variants)
 LU_SCALINGS = (-2, -1, 0, 1, 3, 4, 7, 8, 77)
+# the residual of Saint Venant-Kirchhoff on Q2 elements (P = F S against a test gradient) is a
+# polynomial of degree at most 8 in each direction: degree 8 integrates it exactly, more points
+# only cost (1000 asked for ~250,000 points a cell and 469 GiB)
+MAX_QUADRATURE_DEGREE = 8
 
 
 @dataclass(frozen=True)
@@ -197,6 +201,11 @@ class SolverSettings:
 
     def __post_init__(self) -> None:
         _positive(self, "quadrature_degree")
+        if self.quadrature_degree > MAX_QUADRATURE_DEGREE:
+            raise SettingsError(
+                f"quadrature_degree must be <= {MAX_QUADRATURE_DEGREE} (exact for the Q2 "
+                f"residual), got {self.quadrature_degree!r}"
+            )
 
     @classmethod
     def from_flat(cls, **values: Any) -> SolverSettings:
