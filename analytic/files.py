@@ -232,6 +232,19 @@ class OutputPathError(ValueError):
     """An output path that cannot be written; the message names the option."""
 
 
+def path_argument(text: str) -> Path:
+    """The ``type`` of a path option (argparse): the path, or ``ArgumentTypeError`` for an
+    empty one, which ``Path`` would read as ``.``, the working folder, without a word (``--out
+    ''`` wrote its files there)."""
+    import argparse
+
+    if not text.strip():
+        raise argparse.ArgumentTypeError(
+            "an empty path (name a folder or file; '.' for the working folder)"
+        )
+    return Path(text)
+
+
 def check_output_dir(path: str | os.PathLike[str], option: str = "--out") -> Path:
     """Raise ``OutputPathError`` naming ``option`` unless ``path`` is (or can be made) a
     folder that a file can be written in: not a file, a broken link or a link loop, not under
@@ -256,16 +269,25 @@ def _check_output_dir(path: Path, option: str) -> Path:
     return path
 
 
-def check_output_file(path: str | os.PathLike[str], option: str) -> Path:
+def check_output_file(path: str | os.PathLike[str], option: str, suffix: str | None = None) -> Path:
     """Raise ``OutputPathError`` naming ``option`` unless a file can be written at ``path``:
-    its folder passes ``check_output_dir`` and its name fits the file system."""
+    its folder passes ``check_output_dir``, its name fits the file system and, with ``suffix``
+    (``.png``), ends in it (a writer that picks the format by the suffix would otherwise write
+    another file or format than the one named). A symbolic link there is refused: the file
+    written is the one named, never a link's target."""
     path = Path(path)
     with _unusable(option, path):
-        return _check_output_file(path, option)
+        return _check_output_file(path, option, suffix)
 
 
-def _check_output_file(path: Path, option: str) -> Path:
+def _check_output_file(path: Path, option: str, suffix: str | None = None) -> Path:
     _check_link(path, option, path)
+    if path.is_symlink():
+        raise OutputPathError(
+            f"{option}: {path} is a symbolic link (name the file itself: {path.resolve()})"
+        )
+    if suffix is not None and path.suffix != suffix:
+        raise OutputPathError(f"{option}: {path} must end in {suffix}, got {path.suffix or 'none'}")
     if path.is_dir():
         raise OutputPathError(f"{option}: {path} is a folder, not a file")
     if path.exists() and not os.access(path, os.W_OK):

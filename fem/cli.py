@@ -22,8 +22,18 @@ from analytic.configurations import (
     cantilever_specimen,
     is_cantilever,
 )
+from analytic.domain import FE, check_domain, cli_names, domain_text, warning_line
+from analytic.files import path_argument
 from analytic.specimen import DEFAULT_W_MAX, Specimen
 from analytic.specimen_options import add_specimen_arguments, check_deflection, specimen_from_args
+from fem.bounds import (
+    MAX_PENALTY_GAP,
+    MAX_PENALTY_RATIO,
+    MAX_STEPS,
+    check_penalties,
+    check_steps,
+    check_support_resolved,
+)
 from fem.records import FinalSteps, Step
 from fem.settings import (
     ContactSettings,
@@ -55,6 +65,11 @@ class OptionError(ValueError):
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``layerjam solve``."""
+    parser.epilog = (
+        f"{domain_text()} The FE's own bounds (fem.bounds): penalties k h/E <= "
+        f"{MAX_PENALTY_RATIO:g} and gaps under {MAX_PENALTY_GAP:g} h; a roller or nose radius "
+        f"< L/2 that the nodes at the support resolve; at most {MAX_STEPS} loading steps."
+    )
     add_specimen_arguments(parser, default=None)
     add_resolution_arguments(parser, full_model=False)
     s = parser.add_argument_group("solver")
@@ -174,7 +189,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also keep fields and displacement every K-th converged step, for the ParaView "
         "series (1: every step; default 0: only the steps above)",
     )
-    parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument("--out", type=path_argument, required=True, help="output folder")
     parser.add_argument("--images", action="store_true", help="slip images (PNG) of the kept steps")
     parser.add_argument("--quiet", action="store_true", help="no progress output")
 
@@ -195,6 +210,10 @@ class SolveInputs:
     configuration: str = THREE_POINT
     q_max: float | None = None  # cantilever-uniform: the peak pressure [MPa]
     q_increment: float | None = None
+    # where the specimen is outside the analytic model's domain but not the FE's, one sentence
+    # each (``analytic.domain``): printed as one warning line before the solve
+    warnings: tuple[str, ...] = ()
+    fewest_steps: int = 0  # the loading steps the stepping cannot do with fewer
 
 
 def _configuration_options(args: argparse.Namespace) -> tuple[str, float, float | None]:
@@ -258,11 +277,21 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
         flat[key] = value
     settings = SolverSettings.from_flat(**flat)
     specimen = cantilever_specimen(specimen_from_args(args), args.length)
+    names = cli_names() | ({"span": "--length"} if args.length is not None else {})
+    warnings = check_domain(specimen, None if uniform else w_max, whose=FE, names=names)
     if not uniform:
         check_deflection(specimen, w_max)
     resolution = resolution_from_args(args)
     check_against(specimen, resolution)
     check_mesh_size(specimen, resolution)
+    check_penalties(settings, specimen)
+    check_support_resolved(support, specimen, resolution)
+    if uniform:
+        dq = w_max / 20.0 if q_increment is None else q_increment
+        names = {"max_increment": "--q-increment"}
+        steps = check_steps(w_max, settings.path, names, first=dq, largest=dq, unit="MPa")
+    else:
+        steps = check_steps(w_max, settings.path, {"max_increment": "--max-increment"})
     return SolveInputs(
         specimen,
         resolution,
@@ -276,6 +305,8 @@ def solve_inputs(args: argparse.Namespace) -> SolveInputs:
         configuration=configuration,
         q_max=w_max if uniform else None,
         q_increment=q_increment,
+        warnings=warnings,
+        fewest_steps=steps,
     )
 
 
@@ -295,6 +326,9 @@ def run(args: argparse.Namespace) -> int:
         if lead:
             print(f"layerjam solve: error: {err}", file=sys.stderr)
         return 2
+    line = warning_line("solve", inputs.warnings)
+    if lead and line is not None:
+        print(line, file=sys.stderr, flush=True)
 
     from fem.output import write_result
     from fem.path import solve_cycle

@@ -10,6 +10,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from analytic.domain import FE, check_domain, domain_text
+from analytic.files import path_argument
 from analytic.specimen_options import add_specimen_arguments, specimen_from_args
 from meshes.resolution import Resolution, check_against, check_mesh_size
 from meshes.summary import format_summary, mesh_summary
@@ -79,29 +81,38 @@ def resolution_from_args(args: argparse.Namespace) -> Resolution:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``layerjam mesh``."""
+    parser.epilog = domain_text()
     add_specimen_arguments(parser, fields=GEOMETRY)
     add_resolution_arguments(parser)
-    parser.add_argument("--out", metavar="DIR", help="write stack.msh, stack.xdmf/.h5, meta.json")
-    parser.add_argument("--png", metavar="FILE", help="write a picture of the mesh")
+    parser.add_argument(
+        "--out",
+        type=path_argument,
+        metavar="DIR",
+        help="write stack.msh, stack.xdmf/.h5, meta.json",
+    )
+    parser.add_argument(
+        "--png", type=path_argument, metavar="FILE", help="write a picture of the mesh (*.png)"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     """Build (and write) the mesh; 0 on success, 2 for impossible parameters."""
-    from analytic.files import check_output_dir, check_output_file
+    from analytic.files import atomic_path, check_output_dir, check_output_file
 
     try:
         specimen = specimen_from_args(args)
-        if args.out:
+        check_domain(specimen, whose=FE)  # the geometry: a mesh has no load
+        if args.out is not None:
             check_output_dir(args.out, "--out")
-        if args.png:
-            check_output_file(args.png, "--png")
+        if args.png is not None:
+            check_output_file(args.png, "--png", suffix=".png")
         resolution = resolution_from_args(args)
         check_against(specimen, resolution)
         check_mesh_size(specimen, resolution)
         from meshes.io import write_mesh
         from meshes.stack import build_stack
 
-        if args.out:
+        if args.out is not None:
             stack = write_mesh(specimen, args.out, resolution)
         else:
             stack = build_stack(specimen, resolution)
@@ -111,14 +122,15 @@ def run(args: argparse.Namespace) -> int:
     summary = mesh_summary(stack)
     if stack.mesh.comm.rank == 0:
         print(format_summary(summary))
-        if args.out:
+        if args.out is not None:
             print(f"wrote {args.out}/stack.msh, stack.xdmf, stack.h5, meta.json")
-    if args.png and stack.mesh.comm.size > 1:
+    if args.png is not None and stack.mesh.comm.size > 1:
         print("layerjam mesh: --png needs a serial run; no picture written", file=sys.stderr)
-    elif args.png:
+    elif args.png is not None:
         from meshes.plot import plot_mesh
 
-        plot_mesh(stack, args.png)
+        with atomic_path(args.png) as tmp:  # the file named, whole (the temporary ends in .png)
+            plot_mesh(stack, tmp)
         print(f"wrote {args.png}")
     return 0
 

@@ -150,6 +150,49 @@ BAD = [
         ]
     ),
     ('claim = "a claim"', "claim = 'a", "not valid TOML"),
+    # the model's domain (analytic.domain): a case compares the FE with the model
+    ("n_layers = 8", "n_layers = 8\nthickness = 1e6", r"\[specimen\] thickness: L/\(n h\)"),
+    ("n_layers = 8", "n_layers = 8\nspan = 1e-6", r"\[specimen\] span .*L/\(n h\)"),
+    ("n_layers = 8", "n_layers = 8\npressure = 1e4", r"\[specimen\] pressure must be <= 0.1013"),
+    ("n_layers = 8", "n_layers = 8\nyoungs_modulus = 1e-6", r"youngs_modulus: p/E = 6.8e\+04"),
+    ("n_layers = 8", "n_layers = 8\nfriction = 50.0", r"\[specimen\] friction must be <= 5"),
+    ("w_max = 8.0", "w_max = 20.0", r"\[solver\] w_max: w_max/L = 0.2 > 0.1"),
+    (
+        "n_layers = 8",
+        "n_layers = 1\nthickness = 10.0",
+        r"\[solver\] w_max: bending strain 6 h w_max/L\^2 = 0.048",
+    ),
+    (
+        "unload = true",
+        'unload = true\n\n[configuration]\ntype = "cantilever-tip"\nlength = 1.0',
+        r"\[configuration\] length / \[specimen\] n_layers .*L/\(n h\) = 2.5",
+    ),
+    # what the FE resolves and affords (fem.bounds)
+    ("unload = true", "unload = true\nk_normal = 1e308", r"\[solver\] k_normal: k h / E"),
+    ("unload = true", "unload = true\nk_normal = 10.0", r"\[solver\] k_normal: the vacuum's"),
+    ("unload = true", "unload = true\nk_tangent = 1e-3", r"\[solver\] k_tangent: the elastic"),
+    ("unload = true", "unload = true\nquadrature_degree = 1000", r"quadrature_degree must be <= 8"),
+    ("unload = true", "unload = true\nmax_increment = 1e-5", r"\[solver\] max_increment: .*8e\+05"),
+    (
+        "unload = true",
+        "unload = true\ngrow_factor = 1.0\ninitial_increment = 1e-5",
+        r"\[solver\] initial_increment: loading to 8 mm takes at least 8e\+05 steps",
+    ),
+    *(
+        ("unload = true", f'unload = true\n\n[support]\ntype = "roller"\n{text}', match)
+        for text, match in [
+            ("radius = 1e-3", r"\[support\] radius 0.001 mm is smaller than the mesh resolves"),
+            ("radius = 1000.0", r"\[support\] radius must be < L/2 = 50 mm"),
+            ("radius = 1e308", r"\[support\] radius must be < L/2"),
+            ("nose_radius = 1e-4", r"\[support\] nose_radius .*\[mesh\] refined_length"),
+        ]
+    ),
+    (
+        "w_max = 8.0\nunload = true",
+        'unload = true\n\n[configuration]\ntype = "cantilever-uniform"\nlength = 50.0\n'
+        "q_max = 0.001\nincrement = 1e-9",
+        r"\[configuration\] increment: loading to 0.001 MPa takes at least 1e\+06 steps",
+    ),
 ]
 
 

@@ -74,6 +74,18 @@ ANALYTIC = [
     (["--thickness-budget", "0.01"], "--thickness-budget"),
     (["--out", "FILE"], "--out"),
     (["--out", "UNDER"], "--out"),
+    (["--out", ""], "--out"),  # Path("") is the working folder
+    # the model's domain (analytic.domain)
+    (["--thickness", "1e6"], "--thickness"),
+    (["--span", "1e-6"], "--span"),
+    (["--n-layers", "300"], "--n-layers"),
+    (["--pressure", "0.2"], "--pressure"),
+    (["--youngs-modulus", "1e-6"], "--youngs-modulus"),
+    (["--youngs-modulus", "1e7"], "--youngs-modulus"),
+    (["--friction", "50"], "--friction"),
+    (["--study", "pressure=0.05,0.2"], "--study"),
+    (["--study", "n_layers=8,300"], "--study"),
+    (["--configuration", "cantilever-tip", "--length", "1"], "--length"),
 ]
 
 
@@ -107,8 +119,10 @@ def test_analytic_any_float_exits_0_or_2_with_one_line(option, value, tmp_path, 
     )
     if code == 2:  # a span shorter than the default w_max = 8 mm: --w-max is the one named
         assert_one_line(code, err, "--w-max" if option == "--span" and "--w-max" in err else option)
-    else:
-        assert code == 0 and not err and math.isfinite(value), (option, value, err)
+    else:  # or a warning, in one line, where the model is stretched (analytic.domain)
+        lines = err.splitlines()
+        warned = len(lines) == 1 and lines[0].startswith("layerjam analytic: warning: ")
+        assert code == 0 and (not err or warned) and math.isfinite(value), (option, value, err)
 
 
 SOLVE = [
@@ -137,6 +151,33 @@ SOLVE = [
     (["--roller-radius", "10"], "--roller-radius"),
     (["--out", "FILE"], "--out"),
     (["--out", "UNDER"], "--out"),
+    (["--out", ""], "--out"),
+    # the model's domain (analytic.domain): the FE's part of it
+    (["--span", "1e-6"], "--span"),  # a 1 nm span
+    (["--span", "1.5", "--overhang", "1", "--w-max", "1"], "--span"),  # L/(n h) < 1
+    (["--youngs-modulus", "1e-6"], "--youngs-modulus"),
+    (["--pressure", "1e4"], "--pressure"),
+    (["--configuration", "cantilever-tip", "--length", "0.5"], "--length"),
+    # the penalties against the specimen (fem.bounds)
+    (["--k-normal", "1e308"], "--k-normal"),
+    (["--k-normal", "10"], "--k-normal"),
+    (["--k-tangent", "1e308"], "--k-tangent"),
+    (["--k-tangent", "1e-3"], "--k-tangent"),
+    # what the mesh resolves: rollers and the nose (fem.bounds)
+    (["--support", "roller", "--roller-radius", "1e-3"], "--roller-radius"),
+    (["--support", "roller", "--roller-radius", "1"], "--roller-radius"),
+    (["--support", "roller", "--roller-radius", "1000"], "--roller-radius"),
+    (["--support", "roller", "--roller-radius", "1e308"], "--roller-radius"),
+    (["--support", "roller", "--nose-radius", "1e-4"], "--nose-radius"),
+    (["--support", "roller", "--nose-radius", "60"], "--nose-radius"),
+    # bounded work (fem.bounds)
+    (["--max-increment", "1e-5"], "--max-increment"),
+    (["--max-increment", "5e-324"], "--max-increment"),
+    (
+        ["--configuration", "cantilever-uniform", "--length", "20", "--q-max", "0.01"]
+        + ["--q-increment", "1e-9"],
+        "--q-increment",
+    ),
 ]
 
 
@@ -158,13 +199,39 @@ MESH = [
     (["--out", "UNDER"], "--out"),
     (["--png", "UNDER"], "--png"),
     (["--png", "DIR"], "--png"),
+    (["--png", "TXT"], "--png"),  # refused before meshing, not after
+    (["--png", "BARE"], "--png"),  # no extension: pyvista wrote BARE.png
+    (["--png", "UPPER"], "--png"),  # pyvista refused .PNG after meshing
+    (["--png", "LINK"], "--png"),  # a link: the file named is written, never its target
+    (["--png", ""], "--png"),
+    (["--out", ""], "--out"),
+    (["--span", "1e-6"], "--span"),
+    (["--thickness", "10"], "--thickness"),
 ]
 
 
 @pytest.mark.parametrize(("args", "name"), MESH)
-def test_mesh_refuses_bad_values(args, name, tmp_path, blocker, capsys):
-    p = {**paths(tmp_path, blocker), "DIR": str(tmp_path)}
+def test_mesh_refuses_bad_values(args, name, tmp_path, blocker, capsys, monkeypatch):
+    import meshes.io
+    import meshes.stack
+
+    def started(*args, **kwargs):
+        raise _WorkStarted
+
+    monkeypatch.setattr(meshes.stack, "build_stack", started)  # refused before, or it fails
+    monkeypatch.setattr(meshes.io, "write_mesh", started)
+    (tmp_path / "target.png").write_bytes(b"a picture")
+    (tmp_path / "link.png").symlink_to(tmp_path / "target.png")
+    p = {
+        **paths(tmp_path, blocker),
+        "DIR": str(tmp_path),
+        "TXT": str(tmp_path / "x.txt"),
+        "BARE": str(tmp_path / "x"),
+        "UPPER": str(tmp_path / "x.PNG"),
+        "LINK": str(tmp_path / "link.png"),
+    }
     assert_one_line(*run(["mesh", *[p.get(a, a) for a in args]], capsys), name)
+    assert (tmp_path / "target.png").read_bytes() == b"a picture"
 
 
 VERIFY = [
@@ -178,6 +245,12 @@ VERIFY = [
     (["--out", "UNDER"], "--out"),
     (["--cache", "FILE"], "--cache"),
     (["--use-reference", "--reference-dir", "MISSING"], "--reference-dir"),
+    (["--out", ""], "--out"),
+    (["--cache", ""], "--cache"),
+    (["--cases-dir", ""], "--cases-dir"),
+    (["--reference-dir", ""], "--reference-dir"),
+    (["--use-reference", "--store-reference"], "--store-reference"),  # it stored nothing
+    (["--store-reference", "--reference-dir", "FILE"], "--reference-dir"),
 ]
 
 

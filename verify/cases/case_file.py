@@ -27,6 +27,7 @@ from analytic.configurations import (
     check_configuration,
     is_cantilever,
 )
+from analytic.domain import CASE, check_domain
 from analytic.files import InputFileError, read_input_text
 from analytic.specimen import DEFAULT_W_MAX, Specimen, SpecimenError, preset
 from fem.settings import SettingsError, SolverSettings
@@ -350,6 +351,7 @@ def load_case(path: str | Path) -> Case:
                 "[configuration] q_max)"
             )
     load_path = CasePath.from_table(solver, where)
+    _check_domain(specimen, configuration, load_path, where)  # the specimen's bounds first
     if configuration.q_max is None and load_path.w_max > specimen.span:
         raise CaseError(
             f"{where}: [solver] w_max: must be <= the span L = {specimen.span:g} mm (a small-"
@@ -367,6 +369,7 @@ def load_case(path: str | Path) -> Case:
             f"{where}: [support] type: {support.kind!r} supports are three-point bending's; a "
             f"{configuration.type} case is clamped (leave [support] out)"
         )
+    _check_fe_bounds(specimen, mesh, settings, support, configuration, load_path, where)
     raw_checks = data.get("check", [])
     if not isinstance(raw_checks, list) or not all(isinstance(c, dict) for c in raw_checks):
         raise CaseError(f"{where}: check: must be an array of tables [[check]]")
@@ -401,6 +404,62 @@ def load_case(path: str | Path) -> Case:
         configuration_table=configuration_table,
         configuration=configuration,
     )
+
+
+def _check_domain(
+    specimen: Specimen, configuration: CaseConfiguration, load_path: CasePath, where: str
+) -> None:
+    """The model's domain (``analytic.domain``), strictly: a case's checks compare with it."""
+    from dataclasses import fields as dc_fields
+
+    names = {f.name: f"[specimen] {f.name}" for f in dc_fields(Specimen)}
+    if configuration.length is not None:
+        names["span"] = "[configuration] length"
+    uniform = configuration.q_max is not None
+    try:
+        check_domain(
+            specimen,
+            None if uniform else load_path.w_max,
+            whose=CASE,
+            names=names,
+            deflection="[solver] w_max",
+        )
+    except SpecimenError as err:
+        raise CaseError(f"{where}: {err}") from None
+
+
+def _check_fe_bounds(
+    specimen: Specimen,
+    mesh: dict[str, Any],
+    settings: SolverSettings,
+    support: Support,
+    configuration: CaseConfiguration,
+    load_path: CasePath,
+    where: str,
+) -> None:
+    """What the FE can resolve and afford (``fem.bounds``): penalties, rollers, steps."""
+    from fem.bounds import check_penalties, check_steps, check_support_resolved
+    from meshes.resolution import Resolution
+
+    solver = {k: f"[solver] {k}" for k in ("k_normal", "k_tangent", "max_increment")}
+    solver["initial_increment"] = "[solver] initial_increment"
+    fixture = {
+        "radius": "[support] radius",
+        "nose_radius": "[support] nose_radius",
+        "refined_length": "[mesh] refined_length (or element_length)",
+    }
+    try:
+        check_penalties(settings, specimen, solver)
+        check_support_resolved(support, specimen, Resolution(**mesh), fixture)
+        if configuration.q_max is None:
+            check_steps(load_path.w_max, settings.path, solver)
+        else:
+            q = configuration.q_max
+            dq = q / 20.0 if configuration.increment is None else configuration.increment
+            names = {"max_increment": "[configuration] increment"}
+            check_steps(q, settings.path, names, first=dq, largest=dq, unit="MPa")
+    except (SettingsError, SupportError) as err:
+        raise CaseError(f"{where}: {err}") from None
 
 
 def _configuration(table: dict[str, Any], where: str) -> CaseConfiguration:

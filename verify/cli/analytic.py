@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,8 @@ from analytic import (
 from analytic.cantilever import CANTILEVER_PRESETS
 from analytic.configurations import CONFIGURATIONS, THREE_POINT
 from analytic.design import STUDY_PARAMETERS
-from analytic.files import check_output_dir
+from analytic.domain import MODEL, check_domain, domain_text, warning_line
+from analytic.files import check_output_dir, path_argument
 from analytic.specimen import DEFAULT_W_MAX
 from analytic.specimen_options import add_specimen_arguments, check_deflection, specimen_from_args
 from verify.store.io import write_csv
@@ -40,6 +42,7 @@ LABELS = {
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = domain_text()
     add_specimen_arguments(parser)
     parser.add_argument(
         "--w-max",
@@ -81,7 +84,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the uniform load's peak pressure [MPa] (cantilever-uniform; default: the end of "
         "the model's range)",
     )
-    parser.add_argument("--out", type=Path, default=Path("analytic-out"), help="output folder")
+    parser.add_argument(
+        "--out", type=path_argument, default=Path("analytic-out"), help="output folder"
+    )
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
     parser.add_argument(
         "--study",
@@ -157,6 +162,7 @@ def run(args: argparse.Namespace) -> int:
         args.w_max = DEFAULT_W_MAX
     # every option checked (and the study and design computed) before anything is written
     spec = specimen_from_args(args)
+    warnings = check_domain(spec, args.w_max, whose=MODEL)  # the specimen's, named first
     w_max = args.w_max = check_deflection(spec, args.w_max)
     out: Path = check_output_dir(args.out, "--out")
     rows = run_study(spec, args.study, w_max) if args.study else None
@@ -166,6 +172,7 @@ def run(args: argparse.Namespace) -> int:
             design = design_for_thickness(args.thickness_budget, spec)
         except ValueError as err:
             raise ValueError(f"--thickness-budget: {err}") from None
+    warn(warning_line("analytic", warnings))
     print(f"specimen: {spec}")
     print(f"stiffness ratio jammed/unjammed = {stiffness_ratio(spec):.4g} (n^2)")
     series = []
@@ -255,13 +262,21 @@ def run_study(spec: Specimen, text: str, w_max: float) -> list[dict[str, object]
         raise ValueError(f"--study: at most {MAX_STUDY_VALUES} values, got {len(parsed)}")
     for value in parsed:  # each specimen checked before any is computed
         try:
-            check_deflection(spec.with_(**{name: value}), w_max)
+            varied = spec.with_(**{name: value})
+            check_domain(varied, w_max, whose=MODEL)
+            check_deflection(varied, w_max)
         except ValueError as err:
             raise ValueError(f"--study: {name} = {value}: {err}") from None
     try:
         return parameter_study(spec, name, parsed, w_max=w_max)
     except ValueError as err:  # ClosedFormError, e.g. n_layers = 1
         raise ValueError(f"--study: {err}") from None
+
+
+def warn(line: str | None) -> None:
+    """A warning line (``analytic.domain.warning_line``) on stderr, if there is one."""
+    if line is not None:
+        print(line, file=sys.stderr, flush=True)
 
 
 def _short(v: object) -> str:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ from analytic.configurations import (
     cantilever_of,
     cantilever_specimen,
 )
+from analytic.domain import MODEL, check_domain, cli_names, warning_line
 from analytic.files import check_output_dir
 from analytic.specimen import SpecimenError
 from analytic.specimen_options import BY_FIELD, DEFAULT_PRESET, OPTIONS, specimen_from_args
@@ -59,6 +61,22 @@ def check_three_point_options(args: argparse.Namespace) -> None:
     for option in ("--length", "--cantilever-preset", "--q-max"):
         if getattr(args, option[2:].replace("-", "_"), None) is not None:
             raise ConfigurationError(f"{option}: only with a cantilever --configuration")
+
+
+def check_cantilever_domain(
+    cant: Cantilever, args: argparse.Namespace, w_max: float | None
+) -> tuple[str, ...]:
+    """``analytic.domain.check_domain`` of the cantilever as the beam of span 2 L_c it is half
+    of (its root rotation 3 w / 2 L_c and strain are the three-point beam's at L = 2 L_c)."""
+    names = cli_names()
+    names["span"] = "--length" if args.length is not None else "--span / --overhang"
+    beam = cantilever_specimen(cant.specimen, cant.length)
+    return check_domain(beam, w_max, whose=MODEL, names=names)
+
+
+def _warn(line: str | None) -> None:
+    if line is not None:
+        print(line, file=sys.stderr, flush=True)
 
 
 def tip_events_table(seq: TipSequence) -> str:
@@ -108,7 +126,9 @@ def _run_tip(cant: Cantilever, args: argparse.Namespace) -> int:
         raise ConfigurationError(
             f"--w-max must be a finite tip deflection in (0, L_c = {cant.length:g}] mm, got {w_max}"
         )
+    warnings = check_cantilever_domain(cant, args, w_max)
     out: Path = check_output_dir(args.out, "--out")
+    _warn(warning_line("analytic", warnings))
     _header(cant)
     grid = np.linspace(0.0, w_max, 401)
     columns: dict[str, np.ndarray] = {"w_mm": grid}
@@ -159,6 +179,7 @@ def _run_uniform(cant: Cantilever, args: argparse.Namespace) -> int:
             f"--q-max must be a pressure in (0, {p_limit / area:.4g}] MPa (the model's range: "
             f"P <= {p_limit:.4g} N), got {q_max}"
         )
+    check_cantilever_domain(cant, args, None)
     out: Path = check_output_dir(args.out, "--out")
     load_max = min(q_max * area, p_limit)
     curve = model.distributed_loading_curve(cant, load_max)

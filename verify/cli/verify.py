@@ -17,7 +17,7 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-from analytic.files import check_output_dir
+from analytic.files import check_output_dir, path_argument
 from verify.cases.case_file import CASES_DIR, REFERENCE_DIR, SUITES, Case, load_suite, not_installed
 from verify.measured.comparison_file import load_comparisons
 from verify.measured.runs import read_comparisons, run_comparisons
@@ -43,14 +43,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="quick",
         help="quick: coarse cases, minutes (default); paper: the full reproduction",
     )
-    parser.add_argument("--out", type=Path, default=Path("report"), help="report folder")
+    parser.add_argument("--out", type=path_argument, default=Path("report"), help="report folder")
     parser.add_argument(
         "--cache",
-        type=Path,
+        type=path_argument,
         default=Path(".cache/fe"),
         help="FE results cached by their inputs (reused, so a killed run resumes)",
     )
-    parser.add_argument("--cases-dir", type=Path, default=CASES_DIR, help="folder of case TOMLs")
+    parser.add_argument(
+        "--cases-dir", type=path_argument, default=CASES_DIR, help="folder of case TOMLs"
+    )
     parser.add_argument(
         "--case",
         action="append",
@@ -79,7 +81,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--reference-dir",
-        type=Path,
+        type=path_argument,
         default=None,
         metavar="DIR",
         help=f"stored FE reference curves for --use-reference (default {REFERENCE_DIR})",
@@ -93,8 +95,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--store-reference",
         action="store_true",
-        help=f"after the run, copy the FE results into {REFERENCE_DIR} (regenerates the stored "
-        "reference curves, with provenance)",
+        help="after the run, copy the FE results into --reference-dir (default "
+        f"{REFERENCE_DIR}; regenerates the stored reference curves, with provenance); not with "
+        "--use-reference",
     )
 
 
@@ -147,8 +150,14 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
         if not 0 <= args.case_index < len(cases):
             raise ValueError(f"--case-index must be in [0, {len(cases)}), got {args.case_index}")
         cases = [cases[args.case_index]]
+    if args.store_reference and args.use_reference:
+        raise ValueError(
+            "--store-reference: not with --use-reference (it stores the FE results a run solved)"
+        )
     check_output_dir(args.out, "--out")
     reference_dir = args.reference_dir if args.reference_dir is not None else REFERENCE_DIR
+    if args.store_reference:
+        check_output_dir(reference_dir, "--reference-dir")
     if args.use_reference and not reference_dir.is_dir():
         raise ValueError(not_installed("--reference-dir", reference_dir, REFERENCE_DIR))
     # the measured-curve comparisons of the suite (cases/measured/), checked now, run with the
@@ -185,10 +194,10 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
                 if f:
                     print(f"layerjam verify: rank {r} failed: {f}", file=sys.stderr)
         return 1
-    if args.store_reference and rank == 0 and not args.use_reference:
+    if args.store_reference and rank == 0:
         for case in cases:
             try:
-                stored = store_reference(case, args.cache, REFERENCE_DIR)
+                stored = store_reference(case, args.cache, reference_dir)
             except DamagedResult as err:
                 print(f"reference: {case.name} not stored: {err}")
                 continue

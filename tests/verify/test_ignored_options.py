@@ -1,0 +1,45 @@
+"""Options that were silently ignored or misread: each is honoured or refused in one line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from test_cases_schema import GOOD
+
+from verify.cli import main
+
+
+def test_mesh_png_writes_exactly_the_file_it_names(tmp_path, capsys, monkeypatch):
+    """The picture goes to a temporary ending in .png and is renamed to the name printed (a
+    name without .png was refused; pyvista wrote ``X.png`` for ``X``)."""
+    import meshes.plot
+
+    def plot(stack, path):
+        assert str(path).endswith(".png") and Path(path).parent == tmp_path
+        Path(path).write_bytes(b"\x89PNG picture")
+
+    monkeypatch.setattr(meshes.plot, "plot_mesh", plot)
+    png = tmp_path / "mesh.png"
+    argv = ["mesh", "--n-layers", "2", "--span", "20", "--overhang", "2", "--png", str(png)]
+    assert main(argv) == 0
+    assert f"wrote {png}\n" in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mesh.png"]
+    assert png.read_bytes() == b"\x89PNG picture"
+
+
+def test_store_reference_writes_into_the_reference_dir_given(tmp_path, capsys, monkeypatch):
+    import verify.cli.verify as command
+
+    stored = []
+    monkeypatch.setattr(command, "run_cases", lambda *args, **kwargs: None)
+    monkeypatch.setattr(
+        command, "store_reference", lambda case, cache, reference: stored.append(reference)
+    )
+    cases = tmp_path / "cases"
+    cases.mkdir()
+    (cases / "x.toml").write_text(GOOD)
+    target = tmp_path / "my-reference"
+    argv = ["verify", "--cases-dir", str(cases), "--out", str(tmp_path / "o")]
+    argv += ["--cache", str(tmp_path / "c"), "--case-index", "0"]
+    assert main([*argv, "--store-reference", "--reference-dir", str(target)]) == 0
+    assert stored == [target]  # not the checkout's reference/
