@@ -116,3 +116,22 @@ def test_table_figures_carry_three_significant_digits():
         for number in re.findall(r"(?<![\w.-])\d+\.\d+(?:e-?\d+)?", " ".join(cells)):
             mantissa = number.split("e")[0].replace(".", "").lstrip("0")
             assert len(mantissa) <= 3, f"{number} in {line}"
+
+
+@pytest.mark.parametrize(
+    "text", ['{"name": "x", "status": "pa', "", "[" * 100_000 + "]" * 100_000, "[1, 2]"]
+)
+def test_results_page_names_a_damaged_case_record(text, tmp_path, capsys, monkeypatch):
+    page = results_page
+
+    record = tmp_path / "reference" / "report" / "cases" / "x" / "case.json"
+    record.parent.mkdir(parents=True)
+    record.write_text(text)
+    with pytest.raises(ValueError, match=re.escape(str(record))):  # DamagedFile, CaseError
+        page.declared_checks(tmp_path / "reference")
+    monkeypatch.setattr(page, "render", page.declared_checks)  # the page's other inputs
+    argv = ["--reference", str(tmp_path / "reference"), "--out", str(tmp_path / "results.md")]
+    assert page.main([*argv, "--readme", str(tmp_path / "none.md")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err and str(record) in err, err
+    assert not (tmp_path / "results.md").exists()

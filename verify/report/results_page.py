@@ -30,6 +30,7 @@ import pandas as pd
 from verify.report.tables import markdown_table
 from verify.store.fe_store import read_record
 from verify.store.format import number
+from verify.store.io import DamagedFile, read_json
 from verify.store.records import CaseRecord
 
 # the stored files the page is written from, relative to the reference folder
@@ -244,7 +245,7 @@ def declared_checks(reference: Path) -> list[str]:
     """
     rows = []
     for path in sorted((reference / "report" / "cases").glob("*/case.json")):
-        case = CaseRecord.from_json(json.loads(path.read_text()), where=str(path))
+        case = _case_record(path)
         for c in case.checks:
             if c.status in ("known-disagreement", "finding", "FAIL", "unexpected-pass"):
                 rows.append((case.name, c.label, c.fe, c.model, c.error, c.tolerance))
@@ -607,6 +608,15 @@ def difference(stored: str, fresh: str, name: str) -> str:
     return "\n".join(list(diff)[:20])
 
 
+def _case_record(path: Path) -> CaseRecord:
+    """A stored ``case.json``; ``DamagedFile`` naming it when it is not one (truncated, not
+    JSON, not a record)."""
+    try:
+        return CaseRecord.from_json(read_json(path), where=str(path))
+    except (AttributeError, KeyError, TypeError) as err:
+        raise DamagedFile(f"{path}: damaged: not a case record ({err!r})") from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Write (or, with ``--check``, check) the results page and the README's headline table.
 
@@ -630,9 +640,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--readme", type=Path, default=root / "README.md")
     args = parser.parse_args(argv)
     readme = args.readme.read_text() if args.readme.is_file() else ""
-    pages = [(args.out, render(args.reference))]
-    if README_BEGIN in readme:
-        pages.append((args.readme, with_headline(readme, args.reference)))
+    try:
+        pages = [(args.out, render(args.reference))]
+        if README_BEGIN in readme:
+            pages.append((args.readme, with_headline(readme, args.reference)))
+    except ValueError as err:  # DamagedFile, CaseError: a stored record, named
+        print(f"{parser.prog}: error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 2
     stale = 0
     for path, fresh in pages:
         stored = path.read_text() if path.is_file() else ""
