@@ -366,9 +366,11 @@ def test_a_failing_case_prints_the_check_with_value_reference_and_tolerance(tmp_
         return model_fe(case, scale=1.1)
 
     outcome = run_case(load_case(p), tmp_path / "o", tmp_path / "c", solve, lines.append)
-    assert outcome.status == "FAIL" and len(lines) == 1  # no step lines by default
-    assert "FAIL pre_slip_stiffness vs clamped: FE" in lines[0] and "vs model" in lines[0]
-    assert "rtol error 0.1, tolerance 0.01" in lines[0]
+    # no step lines by default: the solve's start (its fewest steps) and the result
+    assert outcome.status == "FAIL" and len(lines) == 2, lines
+    assert lines[0].startswith("[a] solving: at least ")
+    assert "FAIL pre_slip_stiffness vs clamped: FE" in lines[1] and "vs model" in lines[1]
+    assert "rtol error 0.1, tolerance 0.01" in lines[1]
     run_case(load_case(p), tmp_path / "o", tmp_path / "c2", solve, lines.append, None, steps.append)
     assert steps == ["a step line"]  # with --verbose
 
@@ -392,3 +394,15 @@ def test_the_record_names_the_revision_that_solved_not_the_one_at_store_time(tmp
     record = json.loads((Path(outcome.fe_output) / "fe_record.json").read_text())
     assert record["provenance"]["revision"] == "aaaa"
     assert record["provenance"]["created"].endswith("+00:00")
+
+
+def test_a_solve_starts_with_the_fewest_steps_it_takes():
+    """Between a case's start and its result line a solve shows how long it is at least."""
+    from verify.cases.case_file import CASES_DIR, load_case
+    from verify.suite.run import solving_line
+
+    case = load_case(CASES_DIR / "fig4b-n20.toml")  # 0.05 .. 0.4 mm, then 0.5 mm to 8 mm
+    assert solving_line(case) == (
+        "[fig4b-n20] solving: at least 19 loading steps and the unloading "
+        "(--verbose shows each step)"
+    )

@@ -137,6 +137,7 @@ def run_case(
                 fe_or_none = _cached(case, work, progress)
                 if fe_or_none is None:
                     cached, source = False, "solved"
+                    progress(solving_line(case, verbose=steps is not None))
                     prov = provenance(case)  # the revision that solves, read before it does
                     fe = solve(case, work, steps or (lambda msg: None))
                     prov["created"] = provenance_time()
@@ -203,6 +204,36 @@ def entry_lock(folder: Path, waiting: Callable[[str], None] = print) -> Iterator
             yield
         finally:
             fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def solving_line(case: Case, verbose: bool = False) -> str:
+    """The line a case's solve starts with: the fewest loading steps the stepping can take
+    (``fem.bounds.fewest_steps``; a case beyond ``fem.bounds.MAX_STEPS`` was refused when it
+    was loaded), so that a long case is seen to run.
+
+    Parameters
+    ----------
+    case
+        The case about to be solved.
+    verbose
+        Whether each step is shown (``--verbose``).
+
+    Returns
+    -------
+    str
+        ``[name] solving: at least N loading steps ...``.
+    """
+    from fem.bounds import fewest_steps
+
+    c, path = case.configuration, case.settings.path
+    if c.q_max is not None:  # load control: at most the first increment each
+        dq = c.q_max / 20.0 if c.increment is None else c.increment
+        n = fewest_steps(c.q_max, dq, dq, 1.0)
+    else:
+        n = fewest_steps(case.w_max, path.initial_increment, path.max_increment, path.grow_factor)
+    unload = " and the unloading" if case.unload else ""
+    shown = "each step below" if verbose else "--verbose shows each step"
+    return f"[{case.name}] solving: at least {n} loading steps{unload} ({shown})"
 
 
 def console_line(outcome: CaseOutcome, source: str = "") -> str:
