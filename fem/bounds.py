@@ -13,10 +13,11 @@ what it needs, before any mesh is built:
   mu p / (k_T h) <= 0.01 (``MAX_PENALTY_GAP``): the vacuum's interpenetration and the elastic
   slip at the Coulomb limit are under 1% of a layer, else the penalty is no contact.
 - **Rollers and the loading nose** (``check_support_resolved``): a rigid circle touches the
-  face at its nodes only, so between two nodes s apart the face sinks s^2 / (8 R) into it; that
-  must stay within the contact's seat, 1% of a layer (``fem.rollers.SEAT``): R >= s^2 / (8 SEAT
-  h). A smaller roller slips between the nodes and holds nothing (``--roller-radius 1e-3``
-  gave F = 1e-11 N). And R < L / 2: two rollers L apart, larger, would overlap.
+  face at its nodes only, so between two nodes s apart the face sinks s^2 / (8 R) into it;
+  beyond a tenth of a layer (``MAX_SINK``) the roller pokes into the layer between the nodes
+  instead of supporting it, and below R = s / 2 it slips through them and holds nothing
+  (``--roller-radius 1e-3`` gave F = 1e-11 N): R >= s^2 / (8 MAX_SINK h). And R < L / 2: two
+  rollers L apart, larger, would overlap.
 - **Steps** (``fewest_steps``, ``check_steps``): the stepping starts at ``initial_increment``,
   grows by at most ``grow_factor`` a step and never beyond ``max_increment``, so loading to
   w_max takes at least that many steps; more than ``MAX_STEPS`` (hours of solving) is refused
@@ -29,13 +30,13 @@ import math
 from collections.abc import Mapping
 
 from analytic.specimen import Specimen
-from fem.rollers import SEAT
 from fem.settings import PathSettings, SettingsError, SolverSettings
 from fem.supports import Support, SupportError
 from meshes.resolution import Resolution
 
 MAX_PENALTY_RATIO = 1e5  # k h / E
 MAX_PENALTY_GAP = 1e-2  # p / (k_N h), mu p / (k_T h)
+MAX_SINK = 0.1  # s^2 / (8 R h): the face's sag into a roller between two nodes, per layer
 # the most steps a run may take: ~3 h at the 20-layer paper mesh's ~1 s a step
 MAX_STEPS = 10_000
 
@@ -118,7 +119,7 @@ def check_support_resolved(
     if not support.is_roller:
         return
     spacing = resolution.fine_length / resolution.order  # nodes along the face [mm]
-    seat = SEAT * specimen.thickness
+    sag = MAX_SINK * specimen.thickness  # the most the face may sink between two nodes [mm]
     for field, radius in (("radius", support.radius), ("nose_radius", support.nose_radius)):
         if radius is None:
             continue
@@ -128,14 +129,14 @@ def check_support_resolved(
                 f"would overlap), got {radius:g}"
             )
         sink = spacing**2 / (8.0 * radius)
-        if sink > seat:
-            needed = resolution.order * math.sqrt(8.0 * seat * radius)
+        if sink > sag:
+            needed = resolution.order * math.sqrt(8.0 * sag * radius)
             raise SupportError(
                 f"{names[field]} {radius:g} mm is smaller than the mesh resolves: its nodes "
-                f"{spacing:.3g} mm apart let the face sink {sink:.3g} mm into it (more than the "
-                f"seat, {seat:.3g} mm); it needs an element length <= {needed:.3g} mm there "
-                f"({names['refined_length']}), or a radius >= "
-                f"{spacing**2 / (8.0 * seat):.3g} mm"
+                f"{spacing:.3g} mm apart let the face sink {sink:.3g} mm into it (more than "
+                f"{MAX_SINK:g} h = {sag:.3g} mm); it needs an element length <= {needed:.3g} "
+                f"mm there ({names['refined_length']}), or a radius >= "
+                f"{spacing**2 / (8.0 * sag):.3g} mm"
             )
 
 

@@ -48,15 +48,15 @@ def test_penalties_are_scaled_by_the_specimen():
 
 
 def test_a_roller_the_nodes_cannot_resolve_is_refused_with_the_length_it_needs():
-    """R >= s^2 / (8 SEAT h): nodes s = 0.125 mm apart (Q2, 0.25 mm elements at the support)
-    on 0.1 mm sheets need R >= 1.95 mm; a 1e-3 mm roller needs 5.7e-3 mm elements."""
+    """R >= s^2 / (8 MAX_SINK h): nodes s = 0.125 mm apart (Q2, 0.25 mm elements at the
+    support) on 0.1 mm sheets need R >= 0.195 mm; a 1e-3 mm roller needs 0.0179 mm elements."""
     mesh = Resolution()
-    check_support_resolved(support_of("roller", 1.96), PAPER, mesh)
-    with pytest.raises(SupportError, match=r"--roller-radius 1\.9 mm .* <= 0\.247 mm .*>= 1\.95"):
-        check_support_resolved(support_of("roller", 1.9), PAPER, mesh)
-    with pytest.raises(SupportError, match=r"element length <= 0\.00566 mm"):
+    check_support_resolved(support_of("roller", 0.196), PAPER, mesh)
+    with pytest.raises(SupportError, match=r"--roller-radius 0\.19 mm .* <= 0\.247 mm .*>= 0\.195"):
+        check_support_resolved(support_of("roller", 0.19), PAPER, mesh)
+    with pytest.raises(SupportError, match=r"element length <= 0\.0179 mm"):
         check_support_resolved(support_of("roller", 1e-3), PAPER, mesh)
-    fine = Resolution(refined_length=0.005)
+    fine = Resolution(refined_length=0.015)
     check_support_resolved(support_of("roller", 1e-3), PAPER, fine)  # resolved by a finer mesh
     for radius in (50.0, 1000.0, 1e308):
         with pytest.raises(SupportError, match=r"--roller-radius must be < L/2 = 50 mm"):

@@ -165,7 +165,7 @@ SOLVE = [
     (["--k-tangent", "1e-3"], "--k-tangent"),
     # what the mesh resolves: rollers and the nose (fem.bounds)
     (["--support", "roller", "--roller-radius", "1e-3"], "--roller-radius"),
-    (["--support", "roller", "--roller-radius", "1"], "--roller-radius"),
+    (["--support", "roller", "--roller-radius", "0.1"], "--roller-radius"),
     (["--support", "roller", "--roller-radius", "1000"], "--roller-radius"),
     (["--support", "roller", "--roller-radius", "1e308"], "--roller-radius"),
     (["--support", "roller", "--nose-radius", "1e-4"], "--nose-radius"),

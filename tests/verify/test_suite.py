@@ -403,6 +403,5 @@ def test_a_solve_starts_with_the_fewest_steps_it_takes():
 
     case = load_case(CASES_DIR / "fig4b-n20.toml")  # 0.05 .. 0.4 mm, then 0.5 mm to 8 mm
     assert solving_line(case) == (
-        "[fig4b-n20] solving: at least 19 loading steps and the unloading "
-        "(--verbose shows each step)"
+        "[fig4b-n20] solving: at least 19 load increments and the unloading (--verbose shows them)"
     )

@@ -221,7 +221,7 @@ def solving_line(case: Case, verbose: bool = False) -> str:
     Returns
     -------
     str
-        ``[name] solving: at least N loading steps ...``.
+        ``[name] solving: at least N load increments ...``.
     """
     from fem.bounds import fewest_steps
 
@@ -232,8 +232,8 @@ def solving_line(case: Case, verbose: bool = False) -> str:
     else:
         n = fewest_steps(case.w_max, path.initial_increment, path.max_increment, path.grow_factor)
     unload = " and the unloading" if case.unload else ""
-    shown = "each step below" if verbose else "--verbose shows each step"
-    return f"[{case.name}] solving: at least {n} loading steps{unload} ({shown})"
+    shown = "shown below" if verbose else "--verbose shows them"
+    return f"[{case.name}] solving: at least {n} load increments{unload} ({shown})"
 
 
 def console_line(outcome: CaseOutcome, source: str = "") -> str:
