@@ -22,6 +22,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    capsys.readouterr()  # drop what an earlier example printed before its work started
     code = main(argv)
     err = capsys.readouterr().err
     return code, err

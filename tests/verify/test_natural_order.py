@@ -9,6 +9,7 @@ from layerjam.order import natural_key, natural_sorted
 from verify.cases.case_file import REFERENCE_DIR, load_suite
 from verify.report import rollers, strategies, vacuum
 from verify.report.page import read_records
+from verify.store.manifest import Identity, write_manifest
 from verify.store.records import CaseRecord
 from verify.studies import roller_files, vacuum_files
 
@@ -38,7 +39,9 @@ def test_digits_count_as_numbers():
 
 
 def test_the_paper_suite_is_in_natural_order():
-    assert [c.name for c in load_suite("paper")] == PAPER
+    names = [c.name for c in load_suite("paper")]
+    assert names == natural_sorted(names)
+    assert [n for n in names if n.startswith("fig")] == PAPER
 
 
 def test_records_found_on_disk_are_in_natural_order(tmp_path):
@@ -47,6 +50,7 @@ def test_records_found_on_disk_are_in_natural_order(tmp_path):
         folder.mkdir(parents=True)
         record = CaseRecord(name=name, study="s", claim="c", status="pass")
         (folder / "case.json").write_text(json.dumps(record.to_json()))
+        write_manifest(folder, Identity(name, "sha256:x", "r"))  # as verify seals it
     names = [r.name for r in read_records(tmp_path)]
     assert names == ["fig4b-n8", "fig4b-n12", "fig5a-Lh5", "fig5a-Lh10"]
 
