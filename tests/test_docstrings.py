@@ -104,6 +104,7 @@ VERIFY_MODULES = (
     "verify.report.legend",
     "verify.report.overview_figure",
     "verify.report.slip_images",
+    "verify.report.mesh_pictures",
     "verify.studies.sweeps",
     "verify.studies.roller_study",
     "verify.studies.roller_files",

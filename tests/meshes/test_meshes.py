@@ -486,6 +486,49 @@ def test_the_mesh_picture_has_axes_in_mm_supports_load_point_and_layers() -> Non
         plt.close(fig)
 
 
+@pytest.mark.parametrize("configuration", ["cantilever-tip", "cantilever-uniform"])
+def test_the_cantilever_picture_draws_its_clamp_and_load(configuration: str) -> None:
+    """A cantilever's mesh (the half model, its symmetry edge the clamp): a hatched clamp at
+    x = 0 over the whole stack, no support or symmetry edge, and its load: an arrow at the top
+    layer's tip node, or arrows along the whole top face."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    from meshes.plot import mesh_figure
+
+    stack = built("n2-Lh0")
+    height = stack.specimen.stack_thickness
+    tip = 0.5 * SPAN
+    fig = mesh_figure(stack, exaggerate_y=10.0, configuration=configuration)
+    try:
+        (ax,) = fig.axes
+        assert ax.get_xlabel() == "x [mm] (0: clamp)"
+        (clamp,) = [p for p in ax.patches if isinstance(p, Rectangle)]
+        assert clamp.get_label().startswith("clamp") and clamp.get_hatch()
+        assert clamp.get_x() + clamp.get_width() == pytest.approx(0.0)
+        assert clamp.get_y() < 0.0 and clamp.get_y() + clamp.get_height() > height
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert labels[0].startswith("clamp") and "support" not in labels
+        assert "symmetry edge (half model)" not in labels and not ax.get_lines()
+        arrows = [t for t in ax.texts if getattr(t, "arrow_patch", None) is not None]
+        heads = sorted(t.xy for t in arrows)
+        if configuration == "cantilever-tip":
+            assert heads == [(tip, height)] and arrows[0].get_text() == "tip load"
+        else:
+            assert len(heads) > 3 and heads[-1] == pytest.approx((tip, height))
+            assert all(y == pytest.approx(height) for _, y in heads)
+        assert "cantilever" in ax.get_title() and f"length {tip:g} mm" in ax.get_title()
+    finally:
+        plt.close(fig)
+
+
+def test_the_mesh_picture_refuses_an_unknown_configuration() -> None:
+    from meshes.plot import mesh_figure
+
+    with pytest.raises(ValueError, match="configuration"):
+        mesh_figure(built("n2-Lh0"), configuration="four-point")
+
+
 # --- errors ------------------------------------------------------------------------------
 
 

@@ -23,6 +23,7 @@ from verify.measured.comparison_file import load_comparisons
 from verify.measured.runs import read_comparisons, run_comparisons
 from verify.report.cantilever import read_study as cantilever_study
 from verify.report.findings import analytic_findings
+from verify.report.mesh_pictures import write_mesh_pictures
 from verify.report.overview import overview_rows, write_overview
 from verify.report.overview_figure import FIGURE as OVERVIEW_FIGURE
 from verify.report.overview_figure import write_overview_figure
@@ -228,6 +229,7 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
         comparisons=compared,
         suite=args.suite,
         cantilever=cantilever_study(records, fe_dirs(cases, args)),
+        meshes=write_mesh_pictures(args.out, cases),  # the smallest case of each configuration
     )
     write_slip_images(args.out, cases, fe_dirs(cases, args))  # one scale per study
     ok = write_report(args.out, content)

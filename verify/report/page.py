@@ -34,6 +34,7 @@ from . import rollers as roller_section
 from .findings import check_findings, upper_bound_findings
 from .first_screen import html_flagged, html_verdict, markdown_verdict, what_checked
 from .legend import metrics_in
+from .mesh_pictures import MeshPicture, html_meshes, markdown_meshes
 from .overview import ENERGY_NOTE, html_overview, markdown_overview
 from .overview_figure import FIGURE as OVERVIEW_FIGURE
 from .revisions import Revisions, read_revisions, revision_lines
@@ -69,6 +70,8 @@ class ReportContent:
     # ``verify.report.revisions.read_revisions``)
     revisions: Revisions | None = None
     cantilever: cantilever_section.CantileverStudy | None = None  # ``read_study``
+    # the mesh pictures in the report folder (``verify.report.mesh_pictures``)
+    meshes: Sequence[MeshPicture] = ()
 
 
 # every status of a case or a check, in one legend
@@ -605,6 +608,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     vacuum = vacuum_files.read_study(content.reference_dir / vacuum_files.FOLDER)
     rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
     figure = out_dir / OVERVIEW_FIGURE
+    mesh_lines = markdown_meshes(content.meshes, out_dir)
     out = [
         f"# {title}",
         "",
@@ -629,7 +633,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
             for t, shown in (
                 ("Findings", True),
                 ("Legend", True),
-                ("Overview", bool(overview)),
+                ("Overview", bool(overview or mesh_lines)),
                 ("Studies", bool(studies)),
                 (TITLE, strategies is not None),
                 (VACUUM_TITLE, vacuum is not None),
@@ -648,8 +652,11 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         *legend_lines(records),
         "",
     ]
+    if overview or mesh_lines:
+        out += ['<a id="overview"></a>', "", "## Overview", ""]
+        out += mesh_lines
     if overview:
-        out += ['<a id="overview"></a>', "", "## Overview", "", OVERVIEW_INTRO, ""]
+        out += [OVERVIEW_INTRO, ""]
         out += markdown_overview(overview, link=anchor) + [""]
     if studies:
         out += ['<a id="studies"></a>', ""]
@@ -735,7 +742,8 @@ CSS = (
     ".pass,.finding-ok{color:#176317}"
     ".FAIL,.error,.missing,.unexpected-pass{color:#b00020;font-weight:bold}"
     ".finding,.known-disagreement{color:#a55a00}"
-    "img{max-width:100%;margin:.3em 0}code{font-size:13px}"
+    "img{max-width:100%;margin:.3em 0}code{font-size:13px}figure{margin:.5em 0}"
+    "figcaption{color:#555;font-size:14px}"
     ".verdict{font-size:20px;border:2px solid;padding:.4em .7em;margin:.6em 0;font-weight:normal}"
     ".verdict .word{font-size:26px;font-weight:bold}.verdict.pass{background:#eef7ee}"
     ".verdict.FAIL{background:#fdeef0}ul.revisions{font-size:14px}"
@@ -817,7 +825,8 @@ def html_page(content: ReportContent, out: Path) -> str:
     vacuum = vacuum_files.read_study(content.reference_dir / vacuum_files.FOLDER)
     rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
     toc = [("findings", "Findings"), ("legend", "Legend")]
-    toc += [("overview", "Overview")] if overview else []
+    mesh_parts = html_meshes(content.meshes, out)
+    toc += [("overview", "Overview")] if overview or mesh_parts else []
     toc += [("studies", "Studies")] if studies else []
     toc += [(ANCHOR, TITLE)] if strategies is not None else []
     toc += [(VACUUM_ANCHOR, VACUUM_TITLE)] if vacuum is not None else []
@@ -845,9 +854,10 @@ def html_page(content: ReportContent, out: Path) -> str:
         + "</ul>",
     ]
     parts += html_legend(records)
+    if overview or mesh_parts:
+        parts += ["<h2 id='overview'>Overview</h2>", *mesh_parts]
     if overview:
-        parts += ["<h2 id='overview'>Overview</h2>", f"<p>{e(OVERVIEW_INTRO)}</p>"]
-        parts += html_overview(overview, link=anchor)
+        parts += [f"<p>{e(OVERVIEW_INTRO)}</p>", *html_overview(overview, link=anchor)]
     if studies:
         parts += ["<div id='studies'></div>"] + html_studies(studies)
     parts += html_strategies(strategies) + html_vacuum(vacuum, inline_png(out / VACUUM_FIGURE))
