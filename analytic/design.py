@@ -127,6 +127,17 @@ def design_for_thickness(
 
 
 STUDY_PARAMETERS = ("n_layers", "pressure", "friction", "overhang", "thickness", "span")
+# each parameter's column in a study's rows, its unit in the name (a count or a ratio: none),
+# and the factor from the Specimen's unit to it: the vacuum pressure in kPa, as the report's
+# study tables have it (68 in ``pressure_kPa`` for 0.068 MPa)
+STUDY_COLUMNS = {
+    "n_layers": ("n_layers", 1.0),
+    "pressure": ("pressure_kPa", 1e3),
+    "friction": ("friction", 1.0),
+    "overhang": ("overhang_mm", 1.0),
+    "thickness": ("thickness_mm", 1.0),
+    "span": ("span_mm", 1.0),
+}
 
 
 def parameter_study(
@@ -154,10 +165,13 @@ def parameter_study(
     Returns
     -------
     list[dict[str, Any]]
-        Plain dicts (``pandas.DataFrame(rows)`` reads them): the value, first-slip load [N]
-        and deflection [mm], jammed stiffness [N/mm], and per hypothesis (suffix ``clamped``
-        or ``ss``) ``load_at_<w>mm`` [N], ``full_slip_stiffness`` [N/mm], ``energy``
-        [N mm] and ``slipped_interfaces_at_<w_max>mm``.
+        Plain dicts (``pandas.DataFrame(rows)`` reads them), every physical column's unit
+        in its name: the value (``STUDY_COLUMNS``: ``n_layers``, ``pressure_kPa``,
+        ``friction``, ``overhang_mm``, ``thickness_mm``, ``span_mm``),
+        ``first_slip_load_N``, ``first_slip_deflection_mm``,
+        ``jammed_stiffness_N_per_mm``, and per hypothesis (``clamped`` or ``ss``)
+        ``load_at_<w>mm_<hyp>_N``, ``full_slip_stiffness_<hyp>_N_per_mm``,
+        ``energy_<hyp>_Nmm`` and ``slipped_interfaces_at_<w_max>mm_<hyp>`` (a count).
 
     Raises
     ------
@@ -169,17 +183,19 @@ def parameter_study(
     rows = []
     for value in values:
         spec = base.with_(**{parameter: value})
-        row: dict[str, Any] = {parameter: value}
-        row["first_slip_load"] = first_slip_load(spec)
-        row["first_slip_deflection"] = first_slip_deflection(spec)
-        row["jammed_stiffness"] = jammed_stiffness(spec)
+        column, scale = STUDY_COLUMNS[parameter]
+        # kPa without the product's round-off (0.068 * 1e3 = 68.00000000000001)
+        row: dict[str, Any] = {column: float(f"{value * scale:.12g}") if scale != 1.0 else value}
+        row["first_slip_load_N"] = first_slip_load(spec)
+        row["first_slip_deflection_mm"] = first_slip_deflection(spec)
+        row["jammed_stiffness_N_per_mm"] = jammed_stiffness(spec)
         for hyp in HYPOTHESES:
             tag = _short(hyp)
             curve = loading_curve(spec, hyp)
             for w in deflections:
-                row[f"load_at_{w:g}mm_{tag}"] = float(load_at(curve, w))
-            row[f"full_slip_stiffness_{tag}"] = curve.final_stiffness
-            row[f"energy_{tag}"] = dissipated_energy(spec, w_max, hyp)
+                row[f"load_at_{w:g}mm_{tag}_N"] = float(load_at(curve, w))
+            row[f"full_slip_stiffness_{tag}_N_per_mm"] = curve.final_stiffness
+            row[f"energy_{tag}_Nmm"] = dissipated_energy(spec, w_max, hyp)
             row[f"slipped_interfaces_at_{w_max:g}mm_{tag}"] = slipped_count(spec, w_max, hyp)
         rows.append(row)
     return rows

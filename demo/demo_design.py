@@ -164,7 +164,15 @@ plt.close(fig)
 pressures = np.linspace(0.01, 0.1, 19)
 study = pd.DataFrame(analytic.parameter_study(base, "pressure", list(pressures)))
 print(
-    study[["pressure", "first_slip_load", "load_at_8mm_clamped", "energy_clamped", "energy_ss"]]
+    study[
+        [
+            "pressure_kPa",
+            "first_slip_load_N",
+            "load_at_8mm_clamped_N",
+            "energy_clamped_Nmm",
+            "energy_ss_Nmm",
+        ]
+    ]
     .iloc[::3]
     .to_string(index=False, float_format="{:.4g}".format)
 )
@@ -181,35 +189,35 @@ for p, name in fe_cases.items():
     curve = pd.read_csv(ROOT / "reference" / name / "fe_curve.csv")
     fe_energy[p] = loop_area(curve.w_mm.to_numpy(), curve.F_N.to_numpy())
 paper = pd.DataFrame(analytic.parameter_study(base, "pressure", list(fe_cases)))
-paper["energy_FE"] = list(fe_energy.values())
+paper["energy_FE_Nmm"] = list(fe_energy.values())
 print("\nthe paper's pressures (Fig. 4e), n = 20, cycle to 8 mm:")
 print(
-    paper[["pressure", "energy_clamped", "energy_ss", "energy_FE"]].to_string(
+    paper[["pressure_kPa", "energy_clamped_Nmm", "energy_ss_Nmm", "energy_FE_Nmm"]].to_string(
         index=False, float_format="{:.4g}".format
     )
 )
-for col in ("energy_clamped", "energy_ss", "energy_FE"):
+for col in ("energy_clamped_Nmm", "energy_ss_Nmm", "energy_FE_Nmm"):
     gain = paper[col].iloc[1] / paper[col].iloc[0]
     print(f"{col}: 24 -> 48 kPa multiplies the energy by {gain:.3f} (p by 2)")
-    figures[f"energy_gain_24_to_48kPa_{col.removeprefix('energy_')}"] = float(gain)
+    source = col.removeprefix("energy_").removesuffix("_Nmm")
+    figures[f"energy_gain_24_to_48kPa_{source}"] = float(gain)
 
 # %%
 fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-kpa = 1000 * study.pressure
+kpa = study.pressure_kPa
 for tag in ("clamped", "ss"):
-    ax1.plot(kpa, study[f"load_at_8mm_{tag}"], color=COLOUR[tag], label=f"F at 8 mm, {LABEL[tag]}")
-    ax2.plot(kpa, study[f"energy_{tag}"], color=COLOUR[tag], label=LABEL[tag])
-ax1.plot(kpa, study.first_slip_load, "k--", label="first slip $2F_0$ (Eq. 8)")
+    load = study[f"load_at_8mm_{tag}_N"]
+    ax1.plot(kpa, load, color=COLOUR[tag], label=f"F at 8 mm, {LABEL[tag]}")
+    ax2.plot(kpa, study[f"energy_{tag}_Nmm"], color=COLOUR[tag], label=LABEL[tag])
+ax1.plot(kpa, study.first_slip_load_N, "k--", label="first slip $2F_0$ (Eq. 8)")
 ax1.set_xlabel("vacuum $p$ [kPa]")
 ax1.set_ylabel("total load $F$ [N]")
 ax1.set_title("n = 20: loads scale with $\\mu p$")
 ax1.grid(alpha=0.3)
 ax1.legend(fontsize=8)
 ax2.plot(1000 * np.array(list(fe_energy)), list(fe_energy.values()), "ks", label="FE (reference/)")
-e68 = float(paper.energy_clamped.iloc[-1])  # the model at 68 kPa
-ax2.plot(
-    kpa, e68 * study.pressure / 0.068, ":", color="0.5", label="linear through the model at 68 kPa"
-)
+e68 = float(paper.energy_clamped_Nmm.iloc[-1])  # the model at 68 kPa
+ax2.plot(kpa, e68 * kpa / 68.0, ":", color="0.5", label="linear through the model at 68 kPa")
 ax2.set_xlabel("vacuum $p$ [kPa]")
 ax2.set_ylabel("hysteresis energy, cycle to 8 mm [N mm]")
 ax2.set_title("n = 20: energy is concave in $p$")

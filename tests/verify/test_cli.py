@@ -82,8 +82,10 @@ def test_study_and_design(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "n = 100, stiffness ratio 1e+04" in out
     study = _read_csv(tmp_path / "study.csv")
-    assert study["pressure"].tolist() == [0.024, 0.048, 0.068]
-    assert (study["energy_clamped"] > 0).all()
+    assert study["pressure_kPa"].tolist() == [24, 48, 68]
+    assert (study["energy_clamped_Nmm"] > 0).all() and (study["first_slip_load_N"] > 0).all()
+    assert "pressure" not in study
+    assert "pressure_kPa,first_slip_load_N," in (tmp_path / "study.csv").read_text()
     assert main(["analytic", "--study", "colour=1,2", "--out", str(tmp_path)]) == 2
     assert "--study" in capsys.readouterr().err
 
