@@ -34,6 +34,7 @@ from fem.settings import (
 )
 from fem.supports import CLI_NAMES, DEFAULT_SUPPORT, KINDS, Support, support_of
 from fem.vacuum import DEFAULT_VACUUM, NAMES, VacuumModel, vacuum_model
+from layerjam.matplotlib_folder import use_private_folder
 from meshes.cli import add_resolution_arguments, resolution_from_args
 from meshes.resolution import check_mesh_size
 
@@ -420,6 +421,9 @@ class _ProgressBar:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run alone (``python -m ...``): matplotlib's folder a temporary one of its own, as the
+    ``layerjam`` command's guards give it (``layerjam.matplotlib_folder``)."""
+    use_private_folder()
     parser = argparse.ArgumentParser(prog="layerjam solve", description=__doc__)
     add_arguments(parser)
     return run(parser.parse_args(argv))

@@ -11,6 +11,7 @@ import sys
 from collections.abc import Sequence
 
 from analytic.specimen_options import add_specimen_arguments, specimen_from_args
+from layerjam.matplotlib_folder import use_private_folder
 from meshes.resolution import Resolution, check_against, check_mesh_size
 from meshes.summary import format_summary, mesh_summary
 
@@ -124,6 +125,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run alone (``python -m ...``): matplotlib's folder a temporary one of its own, as the
+    ``layerjam`` command's guards give it (``layerjam.matplotlib_folder``)."""
+    use_private_folder()
     parser = argparse.ArgumentParser(prog="layerjam mesh", description=DESCRIPTION)
     add_arguments(parser)
     return run(parser.parse_args(argv))

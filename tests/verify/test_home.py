@@ -51,6 +51,56 @@ def test_mesh_and_solve_write_only_their_output_and_the_jit_cache(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["home", "m", "s"]
 
 
+def test_a_plot_writes_nothing_under_home_and_leaves_no_temporary(tmp_path):
+    """matplotlib made ~/.config/matplotlib (empty) and ~/.cache/matplotlib/fontlist-*.json on
+    every plotting run when MPLCONFIGDIR and XDG_CONFIG_HOME were unset: with a HOME and a
+    temporary folder of their own, an analytic plot and a mesh picture leave HOME empty, and
+    the run's private matplotlib folder is gone when it ends."""
+    home, tmp = tmp_path / "home", tmp_path / "tmp"
+    home.mkdir()
+    tmp.mkdir()
+    env = _env(HOME=str(home), TMPDIR=str(tmp))
+    for key in ("XDG_CACHE_HOME", "XDG_CONFIG_HOME", "MPLCONFIGDIR"):
+        env.pop(key, None)
+    plot = _layerjam("analytic", "--out", str(tmp_path / "a"), env=env)
+    assert plot.returncode == 0 and plot.stderr == "", plot.stderr
+    assert (tmp_path / "a" / "curve.png").is_file()
+    assert list(home.rglob("*")) == [] and list(tmp.iterdir()) == []
+    env["XDG_CACHE_HOME"] = str(JIT_CACHE)  # the mesh JIT-compiles an element: a warm cache
+    before = tree(JIT_CACHE / "matplotlib")
+    png = tmp_path / "mesh.png"
+    mesh = _layerjam("mesh", "--n-layers", "2", "--png", str(png), env=env)
+    assert mesh.returncode == 0, mesh.stderr
+    assert png.is_file() and list(home.rglob("*")) == []
+    assert tree(JIT_CACHE / "matplotlib") == before
+    assert [p.name for p in tmp.iterdir() if p.name.startswith("layerjam-matplotlib")] == []
+
+
+def test_the_users_matplotlib_folder_is_kept(tmp_path):
+    """MPLCONFIGDIR given: matplotlib uses it (its font list written there), no other."""
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    env = _env(HOME=str(tmp_path / "home"), MPLCONFIGDIR=str(mine), TMPDIR=str(tmp_path))
+    plot = _layerjam("analytic", "--out", str(tmp_path / "a"), env=env)
+    assert plot.returncode == 0, plot.stderr
+    assert list(mine.glob("fontlist-*.json"))
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith("layerjam-matplotlib")]
+
+
+def test_the_private_folder_is_made_once_and_removed(monkeypatch):
+    import os
+
+    from layerjam import matplotlib_folder
+
+    monkeypatch.delenv("MPLCONFIGDIR", raising=False)
+    monkeypatch.setattr(matplotlib_folder, "_made", [])  # an earlier in-process run's kept
+    folder = matplotlib_folder.use_private_folder()
+    assert folder is not None and os.environ["MPLCONFIGDIR"] == folder
+    assert Path(folder).is_dir() and matplotlib_folder.use_private_folder() is None
+    matplotlib_folder.remove_private_folders()
+    assert not Path(folder).exists() and "MPLCONFIGDIR" not in os.environ
+
+
 def test_a_mesh_leaves_fltks_system_preferences_alone(tmp_path):
     """As root, FLTK rewrote /etc/fltk/fltk.org/fltk.prefs when gmsh started. With strace: no
     file under /etc/fltk is opened for writing by the mesh's process (other processes of the

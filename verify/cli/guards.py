@@ -15,6 +15,9 @@
   at a private folder under the temporary directory when HOME cannot hold them
   (``HOME=/dev/null``, a read-only HOME).
 - ``working_folder`` refuses a working folder that was deleted under the shell.
+- matplotlib gets a temporary folder of its own, removed at exit, unless ``MPLCONFIGDIR`` is
+  set (``layerjam.matplotlib_folder``): a run writes nothing outside its output folder but the
+  FEniCSx JIT cache.
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+from layerjam.matplotlib_folder import remove_private_folders, use_private_folder
 
 EXIT_FAULT = 1  # an OS fault during the work (full disk, file-size limit, stdout unwritable)
 EXIT_BAD_INPUT = 2
@@ -59,7 +64,9 @@ def guarded(command: str, work: Callable[[], int]) -> int:
         standard_streams()
         tag_stdout_faults()
         ignore_file_size_signal()
-        problem = working_folder() or usable_home()
+        problem = working_folder()
+        use_private_folder()  # before matplotlib is imported; not ~/.config, ~/.cache
+        problem = problem or usable_home()
         if problem:
             _say(f"{prog}: error: {problem}")
             return EXIT_BAD_INPUT
@@ -82,6 +89,7 @@ def guarded(command: str, work: Callable[[], int]) -> int:
         if getattr(err, "end_without_finalize", False):  # a library's clean-up would crash
             with contextlib.suppress(OSError, ValueError, AttributeError):
                 sys.stdout.flush()
+            remove_private_folders()  # atexit does not run
             os._exit(EXIT_FAULT)
         return EXIT_FAULT
     finally:
