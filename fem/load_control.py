@@ -27,27 +27,27 @@ being the trapezoid rule on its nodal forces like the vacuum's.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+from mpi4py import MPI
 
 from fem.configuration import Configuration, nearest_node
-from fem.energy import Energies, stored_energy, vacuum_work
+from fem.cycle_path import CyclePath
+from fem.energy import vacuum_work
 from fem.problem import StackProblem
-from fem.records import Step, StepRecord
+from fem.records import Step
 from fem.result import FEResult
 from fem.settings import DEFAULT_SETTINGS, ConvergenceError, SolverSettings
-from fem.solver import NewtonReport, NewtonSolver
-from fem.step_record import slip_fractions, step_record
+from fem.solver import NewtonReport
 from fem.step_solve import solve_with_multipliers
 from fem.stepping import next_load_increment, reached
 from fem.surface_load import SurfaceLoad
 from fem.vacuum import DEFAULT_LOADING, Loading
 
 
-class PressurePath:
+class PressurePath(CyclePath):
     """State of a stack along a load-controlled path (one object per run).
 
     ``solve_pressure_cycle`` drives one: ``pressurise``, ``advance`` to q_max and back to 0,
@@ -92,67 +92,35 @@ class PressurePath:
         pressure: float | None = None,
         progress: Callable[[Step], None] | None = None,
         keep_every: int = 0,
+        lu_comm: MPI.Comm = MPI.COMM_SELF,
     ) -> None:
         if not (math.isfinite(increment) and increment > 0):
             raise ValueError(f"increment must be a finite pressure > 0 MPa, got {increment!r}")
-        self.t0 = time.perf_counter()
-        self.settings = settings.path
-        self.all_settings = settings
-        self.problem = StackProblem(
+        super().__init__(
             stack,
             settings,
             loading,
             friction,
             pressure,
+            progress,
+            keep_every,
+            lu_comm,
             configuration=configuration,
             surface_load=surface_load,
         )
         P = self.problem
-        self.solver = NewtonSolver(P, settings.newton)
         self.held = P.boundary.held
         tol = 1e-6 * stack.specimen.thickness
         self.watched = 2 * nearest_node(P.coords, watched_point, tol) + 1
-        self.scale = configuration.force_scale
         self.loaded_length = _loaded_length(P, surface_load)
         self.largest = increment
         self.increment = increment
-        self.progress = progress
-        self.keep_every = keep_every
-        self.u = np.zeros(P.n_dofs)
-        self.state = P.law.initial_state()
         self.q = 0.0
         self.pressures: list[float] = []  # q of each record [MPa]
         self.u_watched0 = 0.0
-        self.records: list[StepRecord] = []
-        self.fields: dict[int, dict[str, np.ndarray]] = {}
-        self.displacements: dict[int, np.ndarray] = {}
-        self.energies = Energies()
-        self._fp = np.zeros(P.n_dofs)  # the vacuum's forces at u
         self._fq = np.zeros(P.n_dofs)  # the surface load's forces at u and q
-        self._span_mask = configuration.span_mask(P.pairs.X[:, 0])
-        self._n_interfaces = stack.specimen.n_layers - 1
-        self._energy0 = (0.0, 0.0)
-        self._direction = 1.0  # sign of the last accepted load increment
 
     # --- the path ------------------------------------------------------------------------
-    def pressurise(self) -> None:
-        """Apply the vacuum with no surface load; the reference state of the test."""
-        P = self.problem
-        P.load_pressure = 0.0
-        rep, state = self._solve()
-        if not rep.converged:
-            raise ConvergenceError(
-                f"vacuum step: no convergence in {rep.iterations} iterations "
-                f"(residuals {rep.residuals[-3:]})"
-            )
-        self.u = rep.u
-        self.state, _ = P.law.update(self.u, state)
-        self.u_watched0 = float(self.u[self.watched])
-        self._fp = P.pressure_forces(self.u)
-        self._energy0 = (P.strain_energy(self.u), stored_energy(P, self.u, self.state))
-        self._record("vacuum", rep, 0)
-        self._keep()
-
     def advance(self, q_target: float, phase: str) -> None:
         """Step the surface pressure to ``q_target`` [MPa] in adaptive increments.
 
@@ -213,23 +181,30 @@ class PressurePath:
             whole_first=True,
         )
 
-    def _accept(self, rep: NewtonReport, trial: Any, q: float, phase: str, cuts: int) -> None:
-        P = self.problem
-        du = rep.u - self.u
-        fp = P.pressure_forces(rep.u)
-        fq = P.surface_forces(rep.u)  # at the new pressure
-        work = vacuum_work(self._fq, fq, du)  # minus the trapezoid rule on its residual share
-        new_state, diss = P.law.update(rep.u, trial)
-        self.energies = self.energies.after_step(work, vacuum_work(self._fp, fp, du), diss)
-        self.u, self._fp, self._fq, self.q = rep.u, fp, fq, q
-        old_state, self.state = self.state, new_state
-        self._record(phase, rep, cuts, old_state)
-        self._keep()
-        if self.progress is not None:
-            r = self.records[-1]
-            self.progress(
-                Step(len(self.records) - 1, phase, r.w, r.F, rep.iterations, cuts, self.increment)
-            )
+    def _vacuum_solve(self) -> tuple[NewtonReport, Any]:
+        """Newton for the vacuum alone: no surface load."""
+        self.problem.load_pressure = 0.0
+        return self._solve()
+
+    def _zero_deflection(self) -> None:
+        self.u_watched0 = float(self.u[self.watched])
+
+    def _load_work(self, rep: NewtonReport, q: float, du: np.ndarray) -> float:
+        """Minus the trapezoid rule on the surface load's residual share, from its forces at
+        the accepted state to those at ``rep`` and the new pressure (kept for the next)."""
+        fq = self.problem.surface_forces(rep.u)  # at the new pressure
+        work = vacuum_work(self._fq, fq, du)
+        self._fq = fq
+        return work
+
+    def _move_to(self, rep: NewtonReport, q: float) -> None:
+        self.u, self.q = rep.u, q
+
+    def _noted(self, phase: str, slip_fraction: np.ndarray) -> None:
+        self.pressures.append(self.q)
+
+    def _own_metadata(self) -> dict[str, Any]:
+        return {"loaded_length": self.loaded_length, "control": "load"}
 
     @property
     def w(self) -> float:
@@ -240,94 +215,6 @@ class PressurePath:
     def F(self) -> float:
         """The surface load's resultant on the reference faces, q x length x width [N]."""
         return self.scale * self.q * self.loaded_length
-
-    def _record(self, phase: str, rep: NewtonReport, cuts: int, state: Any = None) -> None:
-        P = self.problem
-        frac = self._slip_fractions(self.u, state if state is not None else self.state)
-        self.pressures.append(self.q)
-        self.records.append(
-            step_record(
-                P,
-                self.u,
-                self.state,
-                self._energy0,
-                self.energies,
-                w=self.w,
-                F=self.F,
-                phase=phase,
-                rep=rep,
-                cuts=cuts,
-                slip_fraction=frac,
-            )
-        )
-
-    def _slip_fractions(self, u: np.ndarray, state: Any) -> np.ndarray:
-        """Per interface, the share of its pairs in the configuration's span that slip."""
-        return slip_fractions(self.problem, u, state, self._span_mask, self._n_interfaces)
-
-    def _keep(self) -> None:
-        if self.keep_every > 0 and (len(self.records) - 1) % self.keep_every == 0:
-            self.store_fields()
-
-    def store_fields(self) -> None:
-        """Keep the interface fields and the displacement of the current step."""
-        i = len(self.records) - 1
-        self.fields[i] = self.problem.law.fields(self.u, self.state)
-        self.displacements[i] = self.u.copy()
-
-    def result(self, metadata: dict[str, Any] | None = None) -> FEResult:
-        """The path so far as an ``FEResult``: w the watched deflection [mm], F the surface
-        load's resultant [N], energies of the whole width [N mm]; metadata with the run's
-        wall time, timings and sizes.
-
-        Parameters
-        ----------
-        metadata
-            Entries for ``FEResult.metadata`` (they take precedence over the run's own).
-
-        Returns
-        -------
-        FEResult
-            Every recorded step, the vacuum step first.
-        """
-        recs = self.records
-        c = self.scale
-
-        def col(key: str, dtype: Any = float) -> np.ndarray:
-            return np.array([getattr(r, key) for r in recs], dtype=dtype)
-
-        meta = dict(metadata or {})
-        meta.setdefault("wall_time", time.perf_counter() - self.t0)
-        meta.setdefault("timings", self.solver.timings.as_dict())
-        meta.setdefault("dofs", self.problem.n_dofs)
-        meta.setdefault("pairs", self.problem.pairs.size)
-        # the penalty k_T: the slip images' noise floor (``fem.images.noise_floor``)
-        meta.setdefault("k_tangent_N_mm3", self.all_settings.contact.k_tangent)
-        meta.setdefault("loaded_length", self.loaded_length)
-        meta.setdefault("control", "load")
-        return FEResult(
-            w=col("w"),
-            F=col("F"),
-            phase=col("phase", object).astype(str),
-            iterations=col("iterations", int),
-            cuts=col("cuts", int),
-            residual=col("residual"),
-            rule=col("rule", object).astype(str),
-            load_change=col("load_change"),
-            residual_history=tuple(r.residual_history for r in recs),
-            status_changes=tuple(r.status_changes for r in recs),
-            work=c * col("work"),
-            pressure_work=c * col("pressure_work"),
-            strain_energy=c * col("strain_energy"),
-            interface_energy=c * col("interface_energy"),
-            dissipation=c * col("dissipation"),
-            slip_fraction=np.array([r.slip_fraction for r in recs]).reshape(len(recs), -1),
-            fields=dict(self.fields),
-            displacements=dict(self.displacements),
-            metadata=meta,
-            stack=self.problem.stack,
-            pair_nodes=(self.problem.pairs.lower.copy(), self.problem.pairs.upper.copy()),
-        )
 
 
 def _loaded_length(problem: StackProblem, load: SurfaceLoad) -> float:

@@ -13,8 +13,10 @@
    most twice the first slip's deflection (Masing); the first step past zero load stops it,
    and the crossing is bracketed and found by regula falsi.
 
-This module runs the path and keeps its state (``LoadPath``, ``solve_cycle``). The rules it
-applies have their own modules: the increments (``fem.stepping``), the curve-resolution
+This module runs the path and keeps its state (``LoadPath``, ``solve_cycle``); what it shares
+with the load-controlled path (the vacuum step, each accepted step's energies, record and
+progress, the result) is ``fem.cycle_path.CyclePath``'s. The rules it applies have their own
+modules: the increments (``fem.stepping``), the curve-resolution
 control (``fem.curve_control``), one step's predictor, Newton and Uzawa re-solves
 (``fem.step_solve``), the energy balance (``fem.energy``) and what is kept of each step
 (``fem.records``).
@@ -23,7 +25,6 @@ control (``fem.curve_control``), one step's predictor, Newton and Uzawa re-solve
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -35,13 +36,12 @@ from analytic.specimen import DEFAULT_W_MAX
 from fem import curve_control
 from fem.configuration import Configuration
 from fem.contact import ContactLawFactory
-from fem.energy import Energies, driven_work, nose_work, stored_energy, vacuum_work
-from fem.problem import StackProblem
-from fem.records import Step, StepRecord
+from fem.cycle_path import CyclePath
+from fem.energy import Energies, driven_work, nose_work
+from fem.records import Step
 from fem.result import FEResult
-from fem.settings import DEFAULT_SETTINGS, ConvergenceError, PathSettings, SolverSettings
-from fem.solver import NewtonReport, NewtonSolver
-from fem.step_record import slip_fractions, step_record
+from fem.settings import DEFAULT_SETTINGS, ConvergenceError, SolverSettings
+from fem.solver import NewtonReport
 from fem.step_solve import LastSteps, predictor_state, solve_with_multipliers
 from fem.stepping import ZeroBracket, knee_floor, next_increment, reached, retake_increment
 from fem.vacuum import DEFAULT_LOADING, Loading
@@ -62,7 +62,7 @@ class Snapshot:
     last_steps: LastSteps
 
 
-class LoadPath:
+class LoadPath(CyclePath):
     """State of a stack along a displacement-controlled path (one object per run).
 
     ``solve_cycle`` drives one: ``pressurise``, ``advance`` to w_max, ``unload_to_zero_force``,
@@ -93,6 +93,8 @@ class LoadPath:
         default).
     """
 
+    w: float = 0.0  # the load point's deflection [mm]: the controlled variable, not read off
+
     def __init__(
         self,
         stack: Any,
@@ -108,64 +110,33 @@ class LoadPath:
     ) -> None:
         """``lu_comm``: the ranks that share each LU, every one running this same path (one
         process by default)."""
-        self.t0 = time.perf_counter()
-        self.keep_every = keep_every  # also keep fields and displacement every k-th step (0: no)
-        self.settings: PathSettings = settings.path
-        self.all_settings = settings
-        self.problem = StackProblem(
-            stack, settings, loading, friction, pressure, law=law, configuration=configuration
+        super().__init__(
+            stack,
+            settings,
+            loading,
+            friction,
+            pressure,
+            progress,
+            keep_every,
+            lu_comm,
+            law=law,
+            configuration=configuration,
         )
-        self.solver = NewtonSolver(self.problem, settings.newton, lu_comm)
-        self.progress = progress
-        P = self.problem
-        self.boundary = P.boundary
-        self.scale = P.configuration.force_scale
-        self.u = np.zeros(P.n_dofs)
-        self.state = P.law.initial_state()
-        self.R = np.zeros(P.n_dofs)
+        self.boundary = self.problem.boundary
+        self.R = np.zeros(self.problem.n_dofs)
         self.u_load0 = 0.0
         self.w = 0.0
-        self.records: list[StepRecord] = []
-        self.fields: dict[int, dict[str, np.ndarray]] = {}
-        self.displacements: dict[int, np.ndarray] = {}
-        self.energies = Energies()
-        self._fp = np.zeros(P.n_dofs)
-        self._span_mask = P.configuration.span_mask(P.pairs.X[:, 0])
-        self._n_interfaces = stack.specimen.n_layers - 1
         self.increment = self.settings.initial_increment
         self.onset_located = False  # a loading step has passed the first slip
         self.onset_w = math.inf  # the deflection of that step [mm]
         self.onset_refinements = 0  # attempts re-taken shorter to locate it
         self._resume: float | None = None  # the increment to go on with once it is located
-        self._direction = 1.0  # sign of the last accepted deflection increment
         self._trial_state = self.state
         self._loaded: Snapshot | None = None  # the last unloading state with F > 0
         self._du_dw: np.ndarray | None = None  # the last step's du/dw, with a loading nose
         self._last_steps = LastSteps()  # for the slip-rate predictor
 
     # --- the path ------------------------------------------------------------------------
-    def pressurise(self) -> None:
-        """Apply the vacuum with the load point free; the reference state of the test."""
-        P = self.problem
-        held = self.boundary.held
-        rep, state = self._solve(self.state, held, np.zeros(held.size))
-        if not rep.converged:
-            raise ConvergenceError(
-                f"vacuum step: no convergence in {rep.iterations} iterations "
-                f"(residuals {rep.residuals[-3:]})"
-            )
-        self.u, self.R = rep.u, rep.R
-        self.state, _ = P.law.update(self.u, state)
-        if P.nose is not None:  # w counts from where the nose touches the pressurised stack
-            self.u_load0 = P.nose.touching_descent(self.u)
-            P.nose_descent = self.u_load0
-        else:
-            self.u_load0 = float(self.u[self._driven])
-        self._fp = P.pressure_forces(self.u)
-        self._energy0 = (P.strain_energy(self.u), stored_energy(P, self.u, self.state))
-        self._record("vacuum", rep, 0)
-        self._keep()
-
     def advance(self, w_target: float, phase: str, until: Callable[[], bool] | None = None) -> None:
         """Move the load point to deflection ``w_target`` in adaptive increments, or until
         ``until()`` holds after an accepted step.
@@ -216,7 +187,7 @@ class LoadPath:
                         f"{self.w:.6g} mm towards w = {w_try:.6g} mm after {cuts} cuts "
                         f"(last increment {dw:.3g} mm, residuals {_fmt(rep.residuals[-3:])})"
                     )
-            self._accept(rep, w_try, phase, cuts)
+            self._accept(rep, self._trial_state, w_try, phase, cuts)
             self._direction = direction
             if self._resume is not None:  # bisecting towards the first slip
                 self.increment = dw
@@ -361,33 +332,39 @@ class LoadPath:
             by_load=by_load,
         )
 
-    def _accept(self, rep: NewtonReport, w: float, phase: str, cuts: int) -> None:
-        """Make the converged attempt ``rep`` to ``w`` the accepted step: energies, the law's
-        history, the record, kept fields and the progress callback."""
+    def _vacuum_solve(self) -> tuple[NewtonReport, Any]:
+        """Newton for the vacuum alone: the held dofs at rest, the load point free."""
+        held = self.boundary.held
+        return self._solve(self.state, held, np.zeros(held.size))
+
+    def _take(self, rep: NewtonReport) -> None:
+        self.u, self.R = rep.u, rep.R
+
+    def _zero_deflection(self) -> None:
+        """w counts from the pressurised load point, or from where a nose touches it."""
         P = self.problem
-        du = rep.u - self.u
-        fp = P.pressure_forces(rep.u)
-        if P.nose is None:
-            work = driven_work(self.R, rep.R, du, self._driven)
-        else:  # the nose's force over its travel
-            F_before, F_after = self._load(self.u, self.R, self.w), self._load(rep.u, rep.R, w)
-            work = nose_work(F_before, F_after, w - self.w, self.scale)
-            self._du_dw = (rep.u - self.u) / (w - self.w)
-        pressure_work = vacuum_work(self._fp, fp, du)
-        new_state, diss = P.law.update(rep.u, self._trial_state)
-        self.energies = self.energies.after_step(work, pressure_work, diss)
+        if P.nose is not None:  # w counts from where the nose touches the pressurised stack
+            self.u_load0 = P.nose.touching_descent(self.u)
+            P.nose_descent = self.u_load0
+        else:
+            self.u_load0 = float(self.u[self._driven])
+
+    def _load_work(self, rep: NewtonReport, w: float, du: np.ndarray) -> float:
+        """The driven dof's reaction over its travel, or the nose's force over its descent
+        (whose du/dw the next step's start extrapolates)."""
+        if self.problem.nose is None:
+            return driven_work(self.R, rep.R, du, self._driven)
+        F_before, F_after = self._load(self.u, self.R, self.w), self._load(rep.u, rep.R, w)
+        self._du_dw = (rep.u - self.u) / (w - self.w)
+        return nose_work(F_before, F_after, w - self.w, self.scale)
+
+    def _move_to(self, rep: NewtonReport, w: float) -> None:
         self._last_steps = self._last_steps.after(self.state, w - self.w)
-        self.u, self.R, self._fp, self.w = rep.u, rep.R, fp, w
-        old_state, self.state = self.state, new_state
-        self._record(phase, rep, cuts, old_state)
-        self._keep()
+        self.u, self.R, self.w = rep.u, rep.R, w
+
+    def _accepted(self, phase: str) -> None:
         if phase == "unload" and self.F > 0:
             self._loaded = self._snapshot()  # the zero-load search's loaded end
-        if self.progress is not None:
-            r = self.records[-1]
-            self.progress(
-                Step(len(self.records) - 1, phase, w, r.F, rep.iterations, cuts, self.increment)
-            )
 
     def _snapshot(self) -> Snapshot:
         """What ``_restore`` needs to return to the current accepted step."""
@@ -432,97 +409,16 @@ class LoadPath:
             raise ValueError(f"{self.problem.configuration.name}: no driven dof and no nose")
         return driven
 
-    def _record(self, phase: str, rep: NewtonReport, cuts: int, state: Any = None) -> None:
-        P = self.problem
-        # the stick/slip status of the step: evaluated with the history *before* it
-        frac = self._slip_fractions(self.u, state if state is not None else self.state)
-        if phase == "load" and np.max(frac, initial=0.0) >= self.settings.onset_fraction:
+    def _noted(self, phase: str, slip_fraction: np.ndarray) -> None:
+        """The first loading step with ``onset_fraction`` of an interface slipping: the
+        first slip's deflection (the status evaluated with the history before the step)."""
+        if phase == "load" and np.max(slip_fraction, initial=0.0) >= self.settings.onset_fraction:
             if not self.onset_located:
                 self.onset_w = self.w
             self.onset_located = True
-        self.records.append(
-            step_record(
-                P,
-                self.u,
-                self.state,
-                self._energy0,
-                self.energies,
-                w=self.w,
-                F=self.F,
-                phase=phase,
-                rep=rep,
-                cuts=cuts,
-                slip_fraction=frac,
-            )
-        )
 
-    def _slip_fractions(self, u: np.ndarray, state: Any) -> np.ndarray:
-        """Per interface, the share of its pairs between load point and support that slip."""
-        return slip_fractions(self.problem, u, state, self._span_mask, self._n_interfaces)
-
-    def _keep(self) -> None:
-        if self.keep_every > 0 and (len(self.records) - 1) % self.keep_every == 0:
-            self.store_fields()
-
-    def store_fields(self) -> None:
-        """Keep the interface fields and the displacement of the current step."""
-        i = len(self.records) - 1
-        self.fields[i] = self.problem.law.fields(self.u, self.state)
-        self.displacements[i] = self.u.copy()
-
-    def result(self, metadata: dict[str, Any] | None = None) -> FEResult:
-        """The path so far as an ``FEResult`` (loads and energies of the whole specimen), with
-        ``metadata`` and the run's wall time, timings, sizes and onset refinements.
-
-        Parameters
-        ----------
-        metadata
-            Entries for ``FEResult.metadata`` (they take precedence over the run's own).
-
-        Returns
-        -------
-        FEResult
-            Every recorded step, the vacuum step first; loads [N] and energies [N mm] of the
-            whole specimen.
-        """
-        recs = self.records  # the first row is the vacuum step (w = 0, F = 0)
-        c = self.scale
-
-        def col(key: str, dtype: Any = float) -> np.ndarray:
-            return np.array([getattr(r, key) for r in recs], dtype=dtype)
-
-        meta = dict(metadata or {})
-        meta.setdefault("wall_time", time.perf_counter() - self.t0)
-        meta.setdefault("timings", self.solver.timings.as_dict())
-        meta.setdefault("dofs", self.problem.n_dofs)
-        meta.setdefault("pairs", self.problem.pairs.size)
-        # the penalty k_T: the slip images' noise floor (``fem.images.noise_floor``)
-        meta.setdefault("k_tangent_N_mm3", self.all_settings.contact.k_tangent)
-        meta.setdefault("onset_refinements", self.onset_refinements)
-        meta.setdefault("lu_ranks", self.solver.linear.comm.size)
-        return FEResult(
-            w=col("w"),
-            F=col("F"),
-            phase=col("phase", object).astype(str),
-            iterations=col("iterations", int),
-            cuts=col("cuts", int),
-            residual=col("residual"),
-            rule=col("rule", object).astype(str),
-            load_change=col("load_change"),
-            residual_history=tuple(r.residual_history for r in recs),
-            status_changes=tuple(r.status_changes for r in recs),
-            work=c * col("work"),
-            pressure_work=c * col("pressure_work"),
-            strain_energy=c * col("strain_energy"),
-            interface_energy=c * col("interface_energy"),
-            dissipation=c * col("dissipation"),
-            slip_fraction=np.array([r.slip_fraction for r in recs]).reshape(len(recs), -1),
-            fields=dict(self.fields),
-            displacements=dict(self.displacements),
-            metadata=meta,
-            stack=self.problem.stack,
-            pair_nodes=(self.problem.pairs.lower.copy(), self.problem.pairs.upper.copy()),
-        )
+    def _own_metadata(self) -> dict[str, Any]:
+        return {"onset_refinements": self.onset_refinements}
 
 
 def solve_cycle(
