@@ -304,7 +304,9 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     stack = build_stack(inputs.specimen, inputs.resolution, comm=MPI.COMM_SELF)
     quiet = args.quiet or not lead
-    progress = None if quiet else _ProgressBar(inputs.w_max, t0, unload=inputs.unload)
+    progress = (
+        None if quiet else _ProgressBar(inputs.w_max, t0, unload=inputs.unload, q_max=inputs.q_max)
+    )
     try:
         if is_cantilever(inputs.configuration):  # fem.cantilever: clamped at x = 0
             from fem.cantilever import solve_cantilever_cycle
@@ -368,20 +370,33 @@ def summary_line(result: FEResult, discarded: int, folder: object) -> str:
 
 
 class _ProgressBar:
-    """One line per step: a bar of the path done (loading to w_max, then unloading, so it never
-    runs backwards), the phase, the deflection, the load, iterations, cuts, time and an ETA."""
+    """One line per step: a bar of the path done (loading to the peak, then unloading, so it
+    never runs backwards), the phase, the deflection, the load, iterations, cuts, time and an
+    ETA. Under load control (``q_max``: the uniform load's peak pressure [MPa]) the bar
+    follows the pressure q and each line shows it before the tip's deflection."""
 
-    def __init__(self, w_max: float, t0: float, width: int = 30, unload: bool = True) -> None:
+    def __init__(
+        self,
+        w_max: float,
+        t0: float,
+        width: int = 30,
+        unload: bool = True,
+        q_max: float | None = None,
+    ) -> None:
         self.w_max, self.t0, self.width, self.unload = w_max, t0, width, unload
+        self.q_max = q_max
         self.done = 0.0
         # each step once, under its index in curve.csv; the zero-load search's re-taken
         # trials on a line of their own, without one
         self.steps = FinalSteps(self.show, self.show_trial)
 
-    def fraction(self, phase: str, w: float) -> float:
-        """Share of the path done, monotonic: loading is the first half when unloading
-        follows (the unloading stops at zero load, short of w = 0: the bar ends there)."""
-        x = min(max(w / self.w_max, 0.0), 1.0)
+    def fraction(self, phase: str, x: float) -> float:
+        """Share of the path done at control value ``x`` (w [mm], or q [MPa] under load
+        control), monotonic: loading is the first half when unloading follows (a
+        displacement-controlled unloading stops at zero load, short of w = 0: the bar ends
+        there)."""
+        peak = self.w_max if self.q_max is None else self.q_max
+        x = min(max(x / peak, 0.0), 1.0)
         if phase == "unload":
             now = 0.5 + 0.5 * (1.0 - x)
         elif phase == "load":
@@ -406,13 +421,17 @@ class _ProgressBar:
         )
 
     def show(self, step: Step) -> None:
-        frac = self.fraction(step.phase, step.w)
+        if self.q_max is None:
+            frac, control = self.fraction(step.phase, step.w), ""
+        else:
+            q = step.q if step.q is not None else math.nan
+            frac, control = self.fraction(step.phase, q), f"q = {q:9.4g} MPa  "
         elapsed = time.perf_counter() - self.t0
         eta = f"ETA {elapsed * (1 - frac) / frac:6.0f} s" if frac > 0.02 else "ETA      ? s"
         filled = int(round(self.width * frac))
         bar = "#" * filled + "." * (self.width - filled)
         print(
-            f"[{bar}] {100 * frac:3.0f}% {step.phase:6s} step {step.index:4d}  "
+            f"[{bar}] {100 * frac:3.0f}% {step.phase:6s} step {step.index:4d}  {control}"
             f"w = {step.w:8.4f} mm  F = {step.F:10.4g} N  its {step.iterations:2d}  "
             f"cuts {step.cuts}  {elapsed:7.1f} s  {eta}",
             flush=True,

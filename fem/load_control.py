@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -74,7 +75,7 @@ class PressurePath(CyclePath):
         specimen's).
     progress
         Called with each accepted ``Step`` (None: silent); its ``w`` and ``F`` as recorded,
-        its ``increment`` the next pressure increment [MPa].
+        its ``q`` the step's pressure and its ``increment`` the next one's increment [MPa].
     keep_every
         k > 0: also keep fields and displacement at every k-th converged step (0: no).
     """
@@ -202,6 +203,10 @@ class PressurePath(CyclePath):
 
     def _noted(self, phase: str, slip_fraction: np.ndarray) -> None:
         self.pressures.append(self.q)
+
+    def _step(self, phase: str, rep: NewtonReport, cuts: int) -> Step:
+        """The last record as the progress callback gets it, with its pressure q."""
+        return replace(super()._step(phase, rep, cuts), q=self.q)
 
     def _own_metadata(self) -> dict[str, Any]:
         return {"loaded_length": self.loaded_length, "control": "load"}

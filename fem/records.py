@@ -41,13 +41,14 @@ class StepRecord:
 class Step:
     """One accepted step, as handed to a progress callback."""
 
-    index: int
+    index: int  # its row in curve.csv
     phase: str
-    w: float
-    F: float
+    w: float  # the reported deflection [mm]
+    F: float  # the reported load [N]
     iterations: int
     cuts: int
-    increment: float
+    increment: float  # the next increment of the control variable [mm, or MPa under q]
+    q: float | None = None  # the surface pressure under load control [MPa] (None: w controls)
 
 
 class FinalSteps:

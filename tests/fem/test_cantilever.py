@@ -208,3 +208,29 @@ def test_a_cantilever_needs_its_peak():
 
 class _FakeStack:
     specimen = SPEC
+
+
+def test_the_distributed_load_reports_each_step_with_its_pressure(stack, capsys):
+    """The load-controlled path hands each accepted step to ``progress`` with its q and the
+    tip's deflection as recorded; the console bar follows q to 100% and shows q and w."""
+    from fem import cli
+
+    q_slip = _distributed_slip_pressure(SPEC, L_C)
+    steps = []
+    r = solve_cantilever_cycle(
+        stack, "distributed", q_max=q_slip, increment=0.25 * q_slip, progress=steps.append
+    )
+    assert [s.index for s in steps] == list(range(1, r.n_steps))
+    pressures = r.metadata["load_pressure"]
+    assert [s.q for s in steps] == pressures[1:] and max(pressures) == pytest.approx(q_slip)
+    assert [s.w for s in steps] == r.w[1:].tolist() and [s.F for s in steps] == r.F[1:].tolist()
+    bar = cli._ProgressBar(w_max=float("inf"), t0=0.0, q_max=q_slip)
+    for s in steps:
+        bar(s)
+    bar.finish()
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == len(steps)
+    done = [int(line.split("]")[1].split("%")[0]) for line in lines]
+    assert done == sorted(done) and done[-1] == 100 and 50 in done  # q_max: half way
+    for line, s in zip(lines, steps, strict=True):
+        assert f"q = {s.q:9.4g} MPa" in line and f"w = {s.w:8.4f} mm" in line

@@ -145,3 +145,20 @@ def test_solve_runs_the_uniformly_loaded_cantilever(tmp_path):
     peak = max(rows, key=lambda r: float(r["F_N"]))
     k = float(peak["F_N"]) / float(peak["w_mm"])
     assert k == pytest.approx(model.pre_slip_stiffness(cant), rel=0.02)
+
+
+def test_solve_shows_the_uniform_loads_progress_in_pressure(tmp_path, capsys):
+    """The console's step lines under a uniform load: q and the tip's deflection, the bar
+    following q up and back down to 100%."""
+    q_slip = 0.05984 / (60.0 * 20.0)  # P_0 / (b L_c) [MPa]
+    argv = ["solve", "--length", "20", *SHEETS, "--element-length", "1"]
+    argv += ["--configuration", "cantilever-uniform", "--q-max", f"{0.5 * q_slip}"]
+    argv += ["--q-increment", f"{0.25 * q_slip}", "--out", str(tmp_path / "run")]
+    assert main(argv) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("[")]
+    rows = _rows(tmp_path / "run" / "curve.csv")
+    assert len(lines) == len(rows) - 1  # every step but the vacuum's
+    done = [int(line.split("]")[1].split("%")[0]) for line in lines]
+    assert done == sorted(done) and done[-1] == 100
+    for line, row in zip(lines, rows[1:], strict=True):
+        assert " q = " in line and f"w = {float(row['w_mm']):8.4f} mm" in line

@@ -139,3 +139,18 @@ rtol = 0.02
     }
     assert not list((tmp_path / "point" / "fe").glob("support_*"))
     assert rollers.force[-1] != pytest.approx(point.force[-1], rel=1e-6)
+
+
+def test_solve_case_shows_a_uniform_loads_steps_with_their_pressure(tmp_path):
+    """A load-controlled case's step lines give q and the tip's deflection, as recorded."""
+    import csv
+
+    case = load_case(Path(__file__).resolve().parents[2] / "cases" / "cantilever-n2-uniform.toml")
+    messages: list[str] = []
+    solve_case(case, tmp_path / "work", messages.append)
+    steps = [m for m in messages if " step " in m]
+    with (tmp_path / "work" / "fe" / "curve.csv").open() as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    assert len(steps) == len(rows) - 1 and all(" q = " in m for m in steps)
+    for line, row in zip(steps, rows[1:], strict=True):
+        assert f"w = {float(row['w_mm']):8.4f} mm" in line

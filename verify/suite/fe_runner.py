@@ -139,8 +139,9 @@ def solve_case(case: Case, work: Path, progress: Callable[[str], None] = print) 
     progress(f"[{case.name}] mesh: {stack.mesh.topology.index_map(2).size_local} cells")
 
     def report(step: Any) -> None:
+        q = "" if step.q is None else f"q = {step.q:9.4g} MPa, "  # under load control
         progress(
-            f"[{case.name}] {step.phase:>6} step {step.index:4d}: w = {step.w:8.4f} mm, "
+            f"[{case.name}] {step.phase:>6} step {step.index:4d}: {q}w = {step.w:8.4f} mm, "
             f"F = {step.F:9.4g} N, {step.iterations:2d} its, {step.cuts} cuts"
         )
 
