@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from mpi4py import MPI
 
 from analytic.specimen import Specimen
 from fem.configuration import BoundaryDofs, nearest_node
@@ -198,6 +199,7 @@ def solve_cantilever_cycle(
     keep_every: int = 0,
     increment: float | None = None,
     progress: Callable[[Step], None] | None = None,
+    lu_comm: MPI.Comm = MPI.COMM_SELF,
 ) -> FEResult:
     """Vacuum, load, unload of the stack as a cantilever (``Cantilever``).
 
@@ -231,6 +233,9 @@ def solve_cantilever_cycle(
         the tip load's increments are the path settings').
     progress
         Called with each accepted ``fem.records.Step`` (None: silent).
+    lu_comm
+        The ranks that share each LU, every one of them calling this with the same arguments
+        (one process by default; ``mpirun -n N layerjam solve``).
 
     Returns
     -------
@@ -264,6 +269,7 @@ def solve_cantilever_cycle(
             loading=loading,
             keep_every=keep_every,
             configuration=config,
+            lu_comm=lu_comm,
         )
     else:
         from fem.load_control import solve_pressure_cycle
@@ -287,6 +293,7 @@ def solve_cantilever_cycle(
             loading=loading,
             keep_every=keep_every,
             progress=progress,
+            lu_comm=lu_comm,
         )
     result.metadata.update(meta)
     return result

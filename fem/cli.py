@@ -323,6 +323,7 @@ def run(args: argparse.Namespace) -> int:
                 keep_every=inputs.keep_every,
                 increment=inputs.q_increment,
                 progress=progress,
+                lu_comm=comm,
             )
         else:
             result = solve_cycle(

@@ -78,6 +78,9 @@ class PressurePath(CyclePath):
         its ``q`` the step's pressure and its ``increment`` the next one's increment [MPa].
     keep_every
         k > 0: also keep fields and displacement at every k-th converged step (0: no).
+    lu_comm
+        The ranks that share each LU, every one running this same path (one process by
+        default).
     """
 
     def __init__(
@@ -249,6 +252,7 @@ def solve_pressure_cycle(
     loading: Loading = DEFAULT_LOADING,
     keep_every: int = 0,
     progress: Callable[[Step], None] | None = None,
+    lu_comm: MPI.Comm = MPI.COMM_SELF,
 ) -> FEResult:
     """Vacuum, surface pressure up to ``q_max`` [MPa], back to 0: a load-controlled cycle.
 
@@ -281,6 +285,8 @@ def solve_pressure_cycle(
         k > 0: also keep fields and displacement at every k-th converged step.
     progress
         Called with each accepted ``Step`` (None: silent).
+    lu_comm
+        The ranks that share each LU, every one of them calling this with the same arguments.
 
     Returns
     -------
@@ -314,6 +320,7 @@ def solve_pressure_cycle(
         pressure=pressure,
         progress=progress,
         keep_every=keep_every,
+        lu_comm=lu_comm,
     )
     path.pressurise()
     for q in sorted(float(x) for x in field_loads):
