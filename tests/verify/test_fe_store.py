@@ -155,7 +155,7 @@ def test_a_curve_short_of_w_max_is_not_stored(tmp_path):
 
 def test_the_committed_references_carry_checksums_and_are_whole():
     folders = [d for d in REFERENCE.iterdir() if (d / RECORD).is_file()]
-    assert len(folders) == 23  # 15 three-point, 8 cantilever cases
+    assert len(folders) == 27  # 19 three-point (4 the cantilevers' half models), 8 cantilever
     for d in folders:
         assert "checksums" in json.loads((d / RECORD).read_text()), d
         assert damage(d) is None, d

@@ -15,7 +15,15 @@ from test_suite import CASE, model_fe  # tests/verify on sys.path (rootdir-relat
 
 from verify.cases.case_file import load_case, load_suite
 from verify.cli import main
-from verify.store.fe_store import CURVE, RECORD, DamagedResult, load_fe, save_fe
+from verify.store.fe_store import (
+    CURVE,
+    LOADING_FIELDS,
+    RECORD,
+    SLIP_FIELDS,
+    DamagedResult,
+    load_fe,
+    save_fe,
+)
 from verify.store.integrity import DamagedFile
 from verify.store.manifest import (
     MANIFEST,
@@ -130,7 +138,7 @@ def test_another_case_or_other_inputs_are_refused(tmp_path):
 
 def test_every_stored_reference_is_vouched_for_as_its_case_and_inputs():
     entries = [d for d in REFERENCE.iterdir() if (d / RECORD).is_file()]
-    assert len(entries) == len(PAPER) == 15
+    assert len(entries) == len(PAPER) == 27  # 19 three-point, 8 cantilever cases
     for folder in entries:
         case = PAPER[folder.name]
         load_fe(folder, case.name, specimen_hash(case.inputs()))
@@ -139,7 +147,9 @@ def test_every_stored_reference_is_vouched_for_as_its_case_and_inputs():
             found.identity.revision
             == json.loads((folder / RECORD).read_text())["provenance"]["revision"]
         )
-        assert set(found.files) == {RECORD, CURVE, "slip_fields_wmax.csv.gz", "slip_wmax.png"}
+        # the uniform load's fields at its field_pressures too (the slip front against the load)
+        loading = {LOADING_FIELDS} if case.configuration.field_pressures else set()
+        assert set(found.files) == {RECORD, CURVE, SLIP_FIELDS, "slip_wmax.png"} | loading
 
 
 @pytest.mark.parametrize("how", RECORD_EDITS)

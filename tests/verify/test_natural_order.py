@@ -29,6 +29,9 @@ PAPER = [
     "fig5a-Lh20",
     "fig5a-Lh40",
 ]
+# the cantilever study's cases and their three-point half models, around the figures' cases
+CANTILEVER = [f"cantilever-n{n}-{load}" for n in (2, 4, 8, 20) for load in ("tip", "uniform")]
+HALF_MODELS = [f"three-point-n{n}-Lc{lc}" for n, lc in ((2, 5), (4, 10), (8, 20), (20, 50))]
 
 
 def test_digits_count_as_numbers():
@@ -38,7 +41,7 @@ def test_digits_count_as_numbers():
 
 
 def test_the_paper_suite_is_in_natural_order():
-    assert [c.name for c in load_suite("paper")] == PAPER
+    assert [c.name for c in load_suite("paper")] == CANTILEVER + PAPER + HALF_MODELS
 
 
 def test_records_found_on_disk_are_in_natural_order(tmp_path):
