@@ -7,7 +7,7 @@ import pytest
 
 from analytic import cantilever as model
 from verify.cases.case_file import REFERENCE_DIR, load_suite
-from verify.compare.metrics import compare_case
+from verify.compare.metrics import FECurve, compare_case
 from verify.report import cantilever as study_section
 from verify.store.fe_store import has_fe, load_fe
 from verify.suite.run import CaseOutcome, case_record
@@ -58,9 +58,49 @@ def test_the_uniform_load_front_moves_out_between_the_estimates(study):
 
 
 def test_the_tip_load_is_the_three_point_half_model(study):
-    ((n, pre, end, w_end),) = study_section.twin_ratios(study)
-    assert n == 20 and pre == pytest.approx(1.0, abs=2e-3) and end == pytest.approx(1.0, abs=0.01)
-    assert w_end == pytest.approx(4.0)
+    """Every n against its half model (span 2 L_c, no overhang, the same mesh and w_max): the
+    curves agree to 0.1% (stiffness, load at 0.5 and 1.5 w_0 and w_max, loop energy); the
+    cantilever first slips up to 0.7% earlier."""
+    found = study_section.twin_comparisons(study)
+    assert [t.n for t in found] == list(model.PRESET_LAYERS)
+    for t in found:
+        assert t.twin == study_section.THREE_POINT_TWIN[t.n]
+        assert t.stiffness == pytest.approx(1.0, abs=1e-3)
+        assert t.energy == pytest.approx(1.0, abs=1e-3)
+        assert [w for w, _ in t.loads][-1] == max(
+            c.curve.loading[0].max() for c in study.cases if c.n == t.n and c.tip
+        )
+        assert len(t.loads) == 3 and all(r == pytest.approx(1.0, abs=1e-3) for _, r in t.loads)
+        assert 0.99 < t.slip_load < 1.0 and 0.99 < t.slip_deflection < 1.0
+    rows = study_section.twin_rows(study)
+    assert [r[0] for r in rows] == ["2", "4", "8", "20"]
+    assert all(len(r) == len(study_section.TWIN_HEADER) for r in rows)
+
+
+def _curve(w, force, onset):
+    w, force = np.asarray(w, float), np.asarray(force, float)
+    return FECurve(w, force, np.arange(len(w)) >= 4, {1: onset})
+
+
+def test_a_cantilever_that_is_half_its_twin_has_every_ratio_one():
+    """P(w) = F(w)/2 on the same points: every ratio 1; P(w) = 0.6 F(w) slipping earlier: the
+    stiffness and energy 1.2, the onsets' ratio, the first slip's load at each curve's onset."""
+    cant = model.CANTILEVER_PRESETS["cantilever-n2"]
+    w0 = model.first_slip_deflection(cant)
+    w = w0 * np.array([0.0, 0.4, 1.2, 2.0, 0.8, 0.4])
+    f3 = np.array([0.0, 2.0, 5.0, 6.0, 1.0, 0.0])
+    twin = _curve(w, f3, 0.6 * w0)
+    half = study_section.StudyCase(None, cant, _curve(w, 0.5 * f3, 0.6 * w0))  # type: ignore[arg-type]
+    t = study_section.compare_twin(half, twin)
+    assert (t.stiffness, t.slip_load, t.slip_deflection, t.energy) == pytest.approx((1, 1, 1, 1))
+    assert t.onsets == pytest.approx((1.0, 1.0))
+    assert [w for w, _ in t.loads] == pytest.approx([0.5 * w0, 1.5 * w0, 2.0 * w0])
+    assert [r for _, r in t.loads] == pytest.approx([1.0] * 3)
+    early = study_section.StudyCase(None, cant, _curve(w, 0.6 * f3, 0.5 * w0))  # type: ignore[arg-type]
+    t = study_section.compare_twin(early, twin)
+    assert (t.stiffness, t.energy, t.slip_deflection) == pytest.approx((1.2, 1.2, 5 / 6))
+    assert t.onsets == pytest.approx((5 / 6, 5 / 6))
+    assert t.slip_load == pytest.approx(0.6 * 2.375 / (0.5 * 2.75))  # F3 at 0.5 and 0.6 w0
 
 
 def test_the_section_and_its_figure(study, tmp_path):

@@ -5,8 +5,9 @@ the run cache): per case the pre-slip stiffness, the first slip and the curve ag
 for the tip load the slip sequence (each FE interface's onset against the model's event); for
 the uniform load the slip front against the load (the FE's farthest slipping pair, at the
 case's ``field_pressures`` and the peak, against x_s = 1.5 L_c (1 - P_0/P) and the static
-estimate L_c (1 - P_0/P)); the tip-loaded n = 20 cantilever against the FE three-point half
-model of the same mesh (``THREE_POINT_TWIN``: span 2 L_c, no overhang, F = 2 P).
+estimate L_c (1 - P_0/P)); each tip-loaded cantilever against the FE three-point half model of
+the same mesh (``THREE_POINT_TWIN``: span 2 L_c, no overhang, loaded to the same w; beam theory
+makes its F(w)/2 the cantilever's P(w)).
 """
 
 from __future__ import annotations
@@ -14,9 +15,10 @@ from __future__ import annotations
 import csv
 import gzip
 import html
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -32,8 +34,15 @@ STUDY = "Cantilever"  # the [case] study of the paper suite's cantilever cases
 TITLE = "Cantilever study"
 ANCHOR = "cantilever-study"
 FIGURE = "cantilever_study.png"
-# the three-point case whose FE half model is the n = 20 tip-loaded cantilever's mesh
-THREE_POINT_TWIN = {20: "fig5a-Lh0"}
+# per n the three-point case whose FE half model is the tip-loaded cantilever's mesh (span 2 L_c,
+# no overhang, the same sheets, pressure, increments and w_max)
+THREE_POINT_TWIN = {
+    2: "three-point-n2-Lc5",
+    4: "three-point-n4-Lc10",
+    8: "three-point-n8-Lc20",
+    20: "three-point-n20-Lc50",
+}
+TWIN_AT = (0.5, 1.5)  # the deflections w / w_0 of the load ratio, besides the largest common w
 SLIP, STICK_TOL = 1, 1e-9  # fields' status of a slipping pair; the clamp's pairs (x = 0) left out
 
 
@@ -380,9 +389,71 @@ FRONT_HEADER = [
 ]
 
 
-def twin_ratios(study: CantileverStudy) -> list[tuple[int, float, float, float]]:
-    """The tip-loaded cantilever's FE load against half the three-point FE load on the same
-    mesh: (n, mean ratio before the first slip, ratio at the largest common w, that w [mm]).
+@dataclass(frozen=True)
+class TwinComparison:
+    """The tip-loaded cantilever's FE curve P(w) against half its three-point half model's F(w)
+    (the same mesh): ratios cantilever / (three-point / 2), or cantilever / three-point for the
+    first slip's deflection and the onsets.
+
+    ``stiffness``: the pre-slip stiffness (least squares through 0 on w <= w_0 / 2, as the
+    ``pre_slip_stiffness`` check); ``slip_load`` and ``slip_deflection``: at the first FE slip
+    of each; ``loads``: (w [mm], ratio) at ``TWIN_AT`` w_0 and the largest common w; ``energy``:
+    the loop energy; ``onsets``: the smallest and largest ratio of the onsets of the interfaces
+    both slip (nan, nan if none)."""
+
+    n: int
+    twin: str
+    stiffness: float
+    slip_load: float
+    slip_deflection: float
+    loads: tuple[tuple[float, float], ...]
+    energy: float
+    onsets: tuple[float, float]
+
+
+def _secant_stiffness(curve: FECurve, w_top: float) -> float:
+    """The least-squares slope through 0 of the loading branch on 0 < w <= w_top [N/mm]."""
+    wl, fl = curve.loading
+    sel = (wl > 0) & (wl <= w_top)
+    return float(np.sum(wl[sel] * fl[sel]) / np.sum(wl[sel] ** 2))
+
+
+def compare_twin(c: StudyCase, twin: FECurve) -> TwinComparison:
+    """The tip-loaded cantilever against its three-point half model's FE curve.
+
+    Parameters
+    ----------
+    c
+        A tip-loaded case of the study.
+    twin
+        The FE curve of its ``THREE_POINT_TWIN`` (total load F of the whole three-point test).
+
+    Returns
+    -------
+    TwinComparison
+        The ratios.
+    """
+    w0 = model.first_slip_deflection(c.cantilever)
+    cant = c.curve
+    first_c, first_t = min(cant.slip_onset.values()), min(twin.slip_onset.values())
+    w_end = min(float(cant.loading[0].max()), float(twin.loading[0].max()))
+    at = [f * w0 for f in TWIN_AT if f * w0 < w_end] + [w_end]
+    common = sorted(set(cant.slip_onset) & set(twin.slip_onset))
+    onsets = [cant.slip_onset[j] / twin.slip_onset[j] for j in common]
+    return TwinComparison(
+        c.n,
+        THREE_POINT_TWIN[c.n],
+        _secant_stiffness(cant, 0.5 * w0) / (0.5 * _secant_stiffness(twin, 0.5 * w0)),
+        cant.load_at(first_c) / (0.5 * twin.load_at(first_t)),
+        first_c / first_t,
+        tuple((w, cant.load_at(w) / (0.5 * twin.load_at(w))) for w in at),
+        cant.loop_area() / (0.5 * twin.loop_area()),
+        (min(onsets), max(onsets)) if onsets else (float("nan"), float("nan")),
+    )
+
+
+def twin_comparisons(study: CantileverStudy) -> list[TwinComparison]:
+    """Each tip-loaded case with a three-point twin against it, by n.
 
     Parameters
     ----------
@@ -391,23 +462,53 @@ def twin_ratios(study: CantileverStudy) -> list[tuple[int, float, float, float]]
 
     Returns
     -------
-    list of tuple
+    list of TwinComparison
         One per n with a twin.
     """
-    out = []
-    for c in study.cases:
-        twin = study.twins.get(c.n)
-        if not c.tip or twin is None:
-            continue
-        w3, f3 = twin.loading
-        wc, fc = c.curve.loading
-        w0 = model.first_slip_deflection(c.cantilever)
-        pre = (wc > 0) & (wc <= 0.9 * w0)
-        ratio_pre = float(np.mean(fc[pre] / (0.5 * np.interp(wc[pre], w3, f3))))
-        w_end = min(float(wc.max()), float(w3.max()))
-        ratio_end = float(np.interp(w_end, wc, fc) / (0.5 * np.interp(w_end, w3, f3)))
-        out.append((c.n, ratio_pre, ratio_end, w_end))
-    return out
+    return [compare_twin(c, study.twins[c.n]) for c in study.cases if c.tip and c.n in study.twins]
+
+
+def twin_rows(study: CantileverStudy) -> list[list[str]]:
+    """The table of ``twin_comparisons``, ratios to 3 significant digits past 1 (4 decimals).
+
+    Parameters
+    ----------
+    study
+        The study.
+
+    Returns
+    -------
+    list of list of str
+        Cells: n, twin, K, P_slip, w_slip, P at each w, loop energy, later onsets.
+    """
+    rows = []
+    for t in twin_comparisons(study):
+        low, high = t.onsets
+        rows.append(
+            [
+                str(t.n),
+                t.twin,
+                f"{t.stiffness:.4f}",
+                f"{t.slip_load:.4f}",
+                f"{t.slip_deflection:.4f}",
+                "; ".join(f"{r:.4f} at {w:.3g} mm" for w, r in t.loads),
+                f"{t.energy:.4f}",
+                "-" if np.isnan(low) else _span((low, high), ".3f"),
+            ]
+        )
+    return rows
+
+
+TWIN_HEADER = [
+    "n",
+    "three-point half model",
+    "K cantilever / (3-pt / 2)",
+    "P_slip cantilever / (F_slip / 2)",
+    "w_slip cantilever / 3-pt",
+    f"P / (F / 2) at w = {', '.join(f'{f:g}' for f in TWIN_AT)} w_0, w_max",
+    "loop energy cantilever / (3-pt / 2)",
+    "slip onsets cantilever / 3-pt",
+]
 
 
 def findings(study: CantileverStudy | None) -> list[str]:
@@ -436,10 +537,19 @@ def findings(study: CantileverStudy | None) -> list[str]:
             f"{', '.join(str(c.n) for c in tips)}), not the blocks' tip rotation held "
             f"({min(held):.3f}-{max(held):.3f})."
         )
-    for n, pre, end, w_end in twin_ratios(study):
+    twins = twin_comparisons(study)
+    if twins:
+        loads = [r for t in twins for _, r in t.loads]
+        slips = [t.slip_load for t in twins]
+        onsets = [x for t in twins for x in t.onsets if not np.isnan(x)]
         out.append(
-            f"Cantilever n = {n}, tip load against the FE three-point half model of the same "
-            f"mesh (F/2): {pre:.4f} before the first slip, {end:.3f} at w = {w_end:.3g} mm."
+            "Cantilever, tip load against the FE three-point half model (span 2 L_c, no "
+            "overhang, the same mesh; F/2), n = "
+            f"{', '.join(str(t.n) for t in twins)}: pre-slip stiffness "
+            f"{_span(t.stiffness for t in twins)}, load {_span(loads)} at w = 0.5 w_0 to "
+            f"w_max, loop energy {_span(t.energy for t in twins)}; the first slip "
+            f"{_span(slips)} of the load ({', '.join(f'{x:.4f}' for x in slips)}), the "
+            f"interfaces' onsets {_span(onsets, '.3f')} of the half model's."
         )
     for c in study.cases:
         # fronts past a tenth of the length: a few pairs from the clamp are the mesh's
@@ -461,10 +571,11 @@ def findings(study: CantileverStudy | None) -> list[str]:
 
 # --- the figure ----------------------------------------------------------------------------------
 def write_figure(study: CantileverStudy | None, path: Path) -> Path | None:
-    """Left: P / P_0 against w / w_0 of the tip-loaded cases, FE and the free-tip model; middle:
-    the same for the uniform load, the model within its range; right: the uniform load's front
-    x / L_c against P / P_0, FE (mid-interface: filled, any interface: open) with x_s and the
-    static estimate.
+    """Top left: P / P_0 against w / w_0 of the tip-loaded cases, FE and the free-tip model; top
+    right: the same for the uniform load, the model within its range; bottom left: the uniform
+    load's front x / L_c against P / P_0, FE (mid-interface: filled, any interface: open) with
+    x_s and the static estimate; bottom right: the tip load's FE P against half its three-point
+    half model's FE F, P / (F / 2) - 1 in % against w / w_0.
 
     Parameters
     ----------
@@ -484,7 +595,8 @@ def write_figure(study: CantileverStudy | None, path: Path) -> Path | None:
     from verify.store.plots import pyplot
 
     plt = pyplot()
-    fig, (tip_ax, uni_ax, front_ax) = plt.subplots(1, 3, figsize=(15, 4.6), dpi=100)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9), dpi=100)
+    (tip_ax, uni_ax), (front_ax, twin_ax) = axes
     colours = {n: f"C{i}" for i, n in enumerate(sorted({c.n for c in study.cases}))}
     for c in study.cases:
         cant, colour = c.cantilever, colours[c.n]
@@ -522,12 +634,44 @@ def write_figure(study: CantileverStudy | None, path: Path) -> Path | None:
     front_ax.set_ylim(0, 1.05)
     front_ax.grid(alpha=0.3)
     front_ax.legend(fontsize=8)
+    _twin_panel(twin_ax, study, colours)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
     plt.close(fig)
     return path
+
+
+def _twin_panel(ax: Any, study: CantileverStudy, colours: Mapping[int, str]) -> None:
+    """P / (F_3pt / 2) - 1 [%] of the tip-loaded cases against w / w_0, loading branch."""
+    for c in study.cases:
+        twin = study.twins.get(c.n)
+        if not c.tip or twin is None:
+            continue
+        w0 = model.first_slip_deflection(c.cantilever)
+        wc, fc = c.curve.loading
+        w3, f3 = twin.loading
+        keep = (wc > 0) & (wc <= float(w3.max()))
+        half = 0.5 * np.interp(wc[keep], w3, f3)
+        ax.plot(
+            wc[keep] / w0,
+            100.0 * (fc[keep] / half - 1.0),
+            "-",
+            color=colours[c.n],
+            lw=1.2,
+            label=f"n = {c.n} ({THREE_POINT_TWIN[c.n]})",
+        )
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.axvline(1.0, color="k", lw=0.6, ls=":")
+    ax.set_xlabel("tip deflection w / w_0")
+    ax.set_ylabel("P_cantilever / (F_3pt / 2) - 1 [%]")
+    ax.set_title(
+        "tip load against the FE three-point half model\n(span 2 L_c, no overhang, same mesh)"
+    )
+    ax.grid(alpha=0.3)
+    if study.twins:
+        ax.legend(fontsize=8)
 
 
 # --- the section ---------------------------------------------------------------------------------
@@ -543,15 +687,22 @@ INTRO = (
 )
 
 
-def _twin_lines(study: CantileverStudy) -> list[str]:
-    return [
-        f"n = {n}: the tip-loaded cantilever's FE load is {pre:.4f} of half the three-point "
-        f"FE load ({THREE_POINT_TWIN[n]}, the same mesh: span 2 L_c, no overhang) before the "
-        f"first slip and {end:.3f} at w = {w_end:.3g} mm; they differ in the clamp (every node "
-        "of x = 0 held, where the half model's symmetry edge lets them slide vertically) and "
-        "the load's introduction."
-        for n, pre, end, w_end in twin_ratios(study)
-    ]
+TWIN_INTRO = (
+    "Tip load against the FE three-point half model of the same mesh (span 2 L_c, no overhang, "
+    "the same sheets, pressure, increments and w_max; beam theory: the cantilever's P(w) is "
+    "the half model's F(w)/2). What differs: the clamp holds every node of x = 0, where the "
+    "half model's symmetry edge lets them slide vertically (its layers' ends are held in x "
+    "only); the load enters at the top layer's node at the free tip, where the half model "
+    "loads the top node of the symmetry edge and holds a bottom node at the support; neither "
+    "has an overhang. Ratios cantilever / (three-point / 2), w_0 the model's first slip:"
+)
+
+
+def _span(values: Iterable[float], fmt: str = ".4f") -> str:
+    """``a-b`` of the smallest and largest value (``a`` if they print the same)."""
+    v = list(values)
+    low, high = format(min(v), fmt), format(max(v), fmt)
+    return low if low == high else f"{low}-{high}"
 
 
 def markdown_cantilever(study: CantileverStudy | None, figure: str | None) -> list[str]:
@@ -579,8 +730,9 @@ def markdown_cantilever(study: CantileverStudy | None, figure: str | None) -> li
     out += markdown_table(SEQUENCE_HEADER, sequence_rows(study)) + [""]
     out += ["Uniform load, slip front against the load:", ""]
     out += markdown_table(FRONT_HEADER, front_rows(study)) + [""]
-    out += [f"- {line}" for line in _twin_lines(study)]
-    return out + [""]
+    if study.twins:
+        out += [TWIN_INTRO, ""] + markdown_table(TWIN_HEADER, twin_rows(study)) + [""]
+    return out
 
 
 def html_cantilever(study: CantileverStudy | None, image: str) -> list[str]:
@@ -606,7 +758,8 @@ def html_cantilever(study: CantileverStudy | None, image: str) -> list[str]:
     out += ["<p>Tip load, slip sequence:</p>"] + html_table(SEQUENCE_HEADER, sequence_rows(study))
     out += ["<p>Uniform load, slip front against the load:</p>"]
     out += html_table(FRONT_HEADER, front_rows(study))
-    out += [f"<p>{e(line)}</p>" for line in _twin_lines(study)]
+    if study.twins:
+        out += [f"<p>{e(TWIN_INTRO)}</p>"] + html_table(TWIN_HEADER, twin_rows(study))
     return out
 
 
