@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -9,12 +11,14 @@ from analytic import cantilever as model
 from verify.cases.case_file import REFERENCE_DIR, load_suite
 from verify.compare.metrics import FECurve, compare_case
 from verify.report import cantilever as study_section
+from verify.report.findings import upper_bound_findings
 from verify.store.fe_store import has_fe, load_fe
 from verify.suite.run import CaseOutcome, case_record
 
 
 @pytest.fixture(scope="module")
-def study():
+def solved():
+    """The records of the study's cases and their half models, and their stored folders."""
     cases = [c for c in load_suite("paper") if c.study == study_section.STUDY]
     cases += [c for c in load_suite("paper") if c.name in study_section.THREE_POINT_TWIN.values()]
     records, dirs = [], {}
@@ -26,7 +30,12 @@ def study():
         checks = tuple(compare_case(c, fe))
         records.append(case_record(CaseOutcome(c, "pass", checks, "", 0.0, True), fe))
         dirs[c.name] = folder
-    found = study_section.read_study(records, dirs)
+    return records, dirs
+
+
+@pytest.fixture(scope="module")
+def study(solved):
+    found = study_section.read_study(*solved)
     assert found is not None
     return found
 
@@ -75,6 +84,21 @@ def test_the_tip_load_is_the_three_point_half_model(study):
     rows = study_section.twin_rows(study)
     assert [r[0] for r in rows] == ["2", "4", "8", "20"]
     assert all(len(r) == len(study_section.TWIN_HEADER) for r in rows)
+
+
+def test_the_half_models_are_left_out_of_the_three_point_headline(solved):
+    """Companions of the cantilevers, not the paper's cases: no "At w = .. mm the FE is above
+    the clamped model" line of their own; the same record in another study has one."""
+    names = set(study_section.THREE_POINT_TWIN.values())
+    twins = [r for r in solved[0] if r.name in names]
+    assert len(twins) == 4 and all(r.study == study_section.TWIN_STUDY for r in twins)
+    rows = [
+        {"case": r.name, "fe_load_N": 1.0, "clamped_load_N": 1.1, "first_slip_F_ratio": 1.0}
+        for r in twins
+    ]
+    assert upper_bound_findings(twins, rows) == []
+    others = [dataclasses.replace(r, study="Fig. 5a") for r in twins]
+    assert len(upper_bound_findings(others, rows)) == 4  # one per w_max
 
 
 def _curve(w, force, onset):

@@ -31,6 +31,9 @@ from verify.store.records import CaseRecord
 from .tables import html_table, markdown_table
 
 STUDY = "Cantilever"  # the [case] study of the paper suite's cantilever cases
+# the [case] study of their three-point half models (``THREE_POINT_TWIN``): companions of the
+# cantilever, left out of the three-point headline (``findings.upper_bound_findings``)
+TWIN_STUDY = "Cantilever: three-point half model"
 TITLE = "Cantilever study"
 ANCHOR = "cantilever-study"
 FIGURE = "cantilever_study.png"

@@ -12,6 +12,8 @@ from analytic import Specimen
 from verify.store.format import number, number_range
 from verify.store.records import CaseRecord, CheckRecord
 
+from .cantilever import TWIN_STUDY
+
 
 def analytic_findings() -> list[str]:
     """Each a sentence with its numbers, computed now (tests pin the same facts).
@@ -119,7 +121,8 @@ def upper_bound_findings(
     Parameters
     ----------
     records
-        The cases' records (their w_max; a cantilever is left out).
+        The cases' records (their w_max; a cantilever and its three-point half model,
+        ``cantilever.TWIN_STUDY``, are left out).
     rows
         The overview's rows (``verify.report.overview.overview_rows``).
 
@@ -134,7 +137,7 @@ def upper_bound_findings(
         r = by_name.get(row["case"])
         fe, clamped = row["fe_load_N"], row["clamped_load_N"]
         slipped = math.isfinite(row["first_slip_F_ratio"])
-        if r is None or not r.has_fe or r.is_cantilever:
+        if r is None or not r.has_fe or r.is_cantilever or r.study == TWIN_STUDY:
             continue
         if not slipped or not (clamped > 0 and math.isfinite(fe)):
             continue
