@@ -1,8 +1,11 @@
 """Write the manifests of the stored references from their present bytes (no solve): every
 paper case's ``reference/<case>/manifest.json`` (``verify.store.fe_store.seal_fe``: its record's
-checksums and its case's inputs checked first) and the strategy comparison's
-``reference/strategy_agreement.manifest.json`` (``verify.report.strategies.seal_strategies``,
-with the revision of the commit that last wrote its CSV).
+checksums and its case's inputs checked first), the stored studies' ``reference/rollers/`` and
+``reference/vacuum_models/manifest.json`` (``verify.studies.roller_files.seal``,
+``vacuum_files.seal``: their records' checksums checked first, the revision their records name)
+and the strategy comparison's ``reference/strategy_agreement.manifest.json``
+(``verify.report.strategies.seal_strategies``, with the revision of the commit that last wrote
+its CSV). Only manifests are written: the data files keep their bytes.
 
 Run from the checkout after storing or redrawing a stored file by hand (``--store-reference``
 writes the FE entries' manifests itself):
@@ -17,7 +20,9 @@ from pathlib import Path
 from verify.cases.case_file import load_suite
 from verify.report.strategies import CSV_NAME, seal_strategies
 from verify.store.fe_store import RECORD, DamagedResult, seal_fe
+from verify.store.integrity import DamagedFile
 from verify.store.manifest import specimen_hash
+from verify.studies import roller_files, vacuum_files
 
 ref = Path("reference")
 failed = 0
@@ -29,6 +34,15 @@ for case in load_suite("paper"):
         print(seal_fe(folder, case.name, specimen_hash(case.inputs())))
     except DamagedResult as err:
         print(f"not sealed: {err}", file=sys.stderr)
+        failed += 1
+for study in (roller_files, vacuum_files):
+    folder = ref / study.FOLDER
+    if not (folder / study.JSON_NAME).is_file():
+        continue
+    try:
+        print(study.seal(folder))
+    except (OSError, ValueError, DamagedFile) as err:
+        print(f"not sealed: {folder}: {err}", file=sys.stderr)
         failed += 1
 if (ref / CSV_NAME).is_file():
     last = subprocess.run(

@@ -130,7 +130,7 @@ def test_another_case_or_other_inputs_are_refused(tmp_path):
 
 def test_every_stored_reference_is_vouched_for_as_its_case_and_inputs():
     entries = [d for d in REFERENCE.iterdir() if (d / RECORD).is_file()]
-    assert len(entries) == len(PAPER) == 15
+    assert len(entries) == len(PAPER) == 23
     for folder in entries:
         case = PAPER[folder.name]
         load_fe(folder, case.name, specimen_hash(case.inputs()))
@@ -139,7 +139,9 @@ def test_every_stored_reference_is_vouched_for_as_its_case_and_inputs():
             found.identity.revision
             == json.loads((folder / RECORD).read_text())["provenance"]["revision"]
         )
-        assert set(found.files) == {RECORD, CURVE, "slip_fields_wmax.csv.gz", "slip_wmax.png"}
+        images = {RECORD, CURVE, "slip_fields_wmax.csv.gz", "slip_wmax.png"}
+        loading = {"slip_fields_loading.csv.gz"} if case.configuration.field_pressures else set()
+        assert set(found.files) == images | loading
 
 
 @pytest.mark.parametrize("how", RECORD_EDITS)

@@ -20,6 +20,7 @@ from verify.report.rollers import (
     profiles,
 )
 from verify.store.integrity import Damaged, StoredStudy
+from verify.store.manifest import MANIFEST, Identity, write_manifest
 from verify.store.records import CaseRecord
 from verify.studies.roller_files import (
     CSV_NAME,
@@ -117,12 +118,20 @@ def test_no_study_no_section(tmp_path):
 
 
 def _rewrite(folder, name, edit):
-    """Change a CSV and re-seal its checksum (a damage the record cannot catch)."""
+    """Change a CSV and re-seal its checksum and manifest (a damage past both)."""
     path = folder / name
     path.write_text(edit(path.read_text()))
     record = json.loads((folder / JSON_NAME).read_text())
     record["checksums"][name] = "sha256:" + hashlib.sha256(path.read_bytes()).hexdigest()
     (folder / JSON_NAME).write_text(json.dumps(record))
+    _reseal(folder)
+
+
+def _reseal(folder):
+    """The folder's manifest written again for its present bytes, of the identity it had (a
+    damage past the manifest: what a writer with a defect would store)."""
+    m = json.loads((folder / MANIFEST).read_text())
+    write_manifest(folder, Identity(m["case"], m["specimen"], m["revision"]))
 
 
 def _first(text, column):
@@ -179,6 +188,7 @@ def test_a_damaged_or_missing_record_is_named(tmp_path, edit, reason):
         (folder / JSON_NAME).unlink()
     else:
         (folder / JSON_NAME).write_text(edit)
+        _reseal(folder)
     found = read_study(folder)
     assert isinstance(found, Damaged) and found.name == JSON_NAME and reason in found.reason
 

@@ -19,6 +19,7 @@ from verify.report.vacuum import (
     tangential_estimate,
 )
 from verify.store.integrity import Damaged, StoredStudy
+from verify.store.manifest import MANIFEST, Identity, write_manifest
 from verify.store.records import CaseRecord
 from verify.studies.vacuum_files import (
     CSV_NAME,
@@ -100,7 +101,7 @@ def test_no_study_no_section(tmp_path):
 
 
 def _rewrite_csv(folder, edit):
-    """Change the CSV and re-seal its checksum (a damage the record cannot catch)."""
+    """Change the CSV and re-seal its checksum and manifest (a damage past both)."""
     path = folder / CSV_NAME
     path.write_text(edit(path.read_text()))
     record = json.loads((folder / JSON_NAME).read_text())
@@ -108,6 +109,14 @@ def _rewrite_csv(folder, edit):
 
     record["checksums"][CSV_NAME] = "sha256:" + hashlib.sha256(path.read_bytes()).hexdigest()
     (folder / JSON_NAME).write_text(json.dumps(record))
+    _reseal(folder)
+
+
+def _reseal(folder):
+    """The folder's manifest written again for its present bytes, of the identity it had (a
+    damage past the manifest: what a writer with a defect would store)."""
+    m = json.loads((folder / MANIFEST).read_text())
+    write_manifest(folder, Identity(m["case"], m["specimen"], m["revision"]))
 
 
 def _first_f(text):
@@ -158,6 +167,7 @@ def test_a_damaged_or_missing_record_is_named(tmp_path, edit, reason):
         (folder / JSON_NAME).unlink()
     else:
         (folder / JSON_NAME).write_text(edit)
+        _reseal(folder)
     found = read_study(folder)
     assert isinstance(found, Damaged) and found.name == JSON_NAME and reason in found.reason
 

@@ -40,6 +40,7 @@ class DamagedEntry(DamagedFile):
     def __init__(self, path: Path, reason: str) -> None:
         super().__init__(f"{path}: damaged, not used: {reason}")
         self.path = path
+        self.reason = reason
 
 
 @dataclass(frozen=True)

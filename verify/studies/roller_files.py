@@ -6,11 +6,13 @@ F_N, reaction_y_N, contact_length_mm, centre_mm), ``roller_fields.csv``, at w_ma
 pressure along x of each interface (face_from_top = j) and of the roller on the bottom face
 (face_from_top = n, the nodes in contact) (``FIELD_COLUMNS``), and the record ``rollers.json``
 (its schema version ``SCHEMA``, provenance, per-run status, both CSVs' sha256 under
-``checksums``). A damaged study (a file unreadable, a record of another schema version or of
-none, a checksum that does not match, a column missing, a value not a finite number, a support
-unknown, a point twice) is never used: ``read_study`` returns a ``Damaged``
-(``verify.store.integrity``) naming the file and why. The report's section:
-``verify.report.rollers``.
+``checksums``), and last the folder's ``manifest.json`` (``study_files.seal_study``: the case
+``rollers``, the hash of the record's ``INPUTS``, its revision and every file's sha256). A
+damaged study (no manifest or one that does not vouch for a file, a file unreadable or not
+listed, a record of another schema version or of none, a checksum that does not match, a column
+missing, a value not a finite number, a support unknown, a point twice) is never used:
+``read_study`` returns a ``Damaged`` (``verify.store.integrity``) naming the file and why. The
+report's section: ``verify.report.rollers``.
 """
 
 from __future__ import annotations
@@ -35,7 +37,8 @@ from verify.store.integrity import (
     why,
 )
 from verify.store.io import write_csv, write_json
-from verify.studies.study_files import study_record
+from verify.store.manifest import MANIFEST
+from verify.studies.study_files import checked_study, seal_study, study_record
 
 SCHEMA = 2  # the form of rollers.json (``analytic.schema``; docs/output-files.md)
 CSV_NAME = "rollers.csv"
@@ -48,6 +51,16 @@ ELEMENT_LENGTH = 2.0  # mm, far from the load point and the support (0.5 mm ther
 LABELS = ("n_layers", "support", "radius_mm", "roller_friction")
 COLUMNS = (*LABELS, "w_mm", "F_N", "reaction_y_N", "contact_length_mm", "centre_mm")
 FIELD_COLUMNS = (*LABELS, "face_from_top", "x_mm", "pressure_MPa")
+# the record's fields that determine the study's result (its manifest's inputs hash)
+INPUTS = (
+    "w_max_mm",
+    "pressure_kPa",
+    "specimen",
+    "mesh",
+    "settings",
+    "roller_k_normal_N_per_mm3",
+    "planned",
+)
 
 
 def specimen_of(n_layers: int) -> Specimen:
@@ -182,7 +195,7 @@ def write_study(
 ) -> None:
     """Write both CSVs, then the record: its schema, ``provenance`` (with ``revision``,
     ``created`` and ``revisions``), the ``runs`` (their labels, completed, stopped, cost) and
-    the CSVs' sha256.
+    the CSVs' sha256; last the folder's manifest (``seal``).
 
     Parameters
     ----------
@@ -199,11 +212,31 @@ def write_study(
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    (folder / MANIFEST).unlink(missing_ok=True)  # until the new manifest: not a whole study
     write_csv(folder / CSV_NAME, rows=[{c: r[c] for c in COLUMNS} for r in rows])
     write_csv(folder / FIELDS_NAME, rows=[{c: r[c] for c in FIELD_COLUMNS} for r in fields])
     sums = {name: sha256_of(folder / name) for name in (CSV_NAME, FIELDS_NAME)}
     record = {**provenance, "runs": list(runs), "checksums": sums}
     write_json(folder / JSON_NAME, schema.stamped(SCHEMA, record))
+    seal(folder)
+
+
+def seal(folder: Path) -> Path:
+    """Write the manifest of the study in ``folder`` from its present bytes (its writer's last
+    step; for a study stored before manifests), refused (``DamagedFile``) unless the record is
+    of its form and its checksums hold.
+
+    Parameters
+    ----------
+    folder
+        The study's folder.
+
+    Returns
+    -------
+    Path
+        The manifest written.
+    """
+    return seal_study(Path(folder), FOLDER, _record(Path(folder) / JSON_NAME), INPUTS)
 
 
 def read_study(folder: Path) -> Found[StoredStudy[Point]]:
@@ -220,12 +253,11 @@ def read_study(folder: Path) -> Found[StoredStudy[Point]]:
         The study (its points and field points), ``Damaged`` naming the file and why, or None.
     """
     folder = Path(folder)
-    if not (folder / CSV_NAME).is_file():
+    if not (folder / CSV_NAME).is_file() and not (folder / MANIFEST).exists():
         return None
-    try:
-        record = _record(folder / JSON_NAME)
-    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as err:
-        return Damaged(JSON_NAME, why(err))
+    record = checked_study(folder, FOLDER, JSON_NAME, INPUTS, _record)
+    if isinstance(record, Damaged):
+        return record
     tables = {}
     for name, columns in ((CSV_NAME, COLUMNS), (FIELDS_NAME, FIELD_COLUMNS)):
         try:

@@ -4,10 +4,13 @@
 ``vacuum_models.csv``, one row per model, specimen and checkpoint deflection (``COLUMNS``:
 n_layers, pressure_kPa, model, w_mm, F_N, top_rise_mm), and its record ``vacuum_models.json``
 (its schema version ``SCHEMA``, provenance, per-run status, and the CSV's sha256 under
-``checksums``). A damaged study (a file unreadable, a record of another schema version or of
-none, a checksum that does not match, a column missing, a value not a finite number, a
-model unknown) is never used: ``read_study`` returns a ``Damaged`` (``verify.store.integrity``)
-naming the file and why. The report's section: ``verify.report.vacuum``.
+``checksums``), and last the folder's ``manifest.json`` (``study_files.seal_study``: the case
+``vacuum_models``, the hash of the record's ``INPUTS``, its revision and every file's sha256). A
+damaged study (no manifest or one that does not vouch for a file, a file unreadable or not
+listed, a record of another schema version or of none, a checksum that does not match, a column
+missing, a value not a finite number, a model unknown) is never used: ``read_study`` returns a
+``Damaged`` (``verify.store.integrity``) naming the file and why. The report's section:
+``verify.report.vacuum``.
 """
 
 from __future__ import annotations
@@ -31,7 +34,8 @@ from verify.store.integrity import (
     why,
 )
 from verify.store.io import write_csv, write_json
-from verify.studies.study_files import study_record
+from verify.store.manifest import MANIFEST
+from verify.studies.study_files import checked_study, seal_study, study_record
 
 SCHEMA = 2  # the form of vacuum_models.json (``analytic.schema``; docs/output-files.md)
 CSV_NAME = "vacuum_models.csv"
@@ -42,6 +46,8 @@ PER_LAYER = "dead_end_tension_per_layer"  # the control: the dead load on every 
 KNOWN = (*MODELS, PER_LAYER)
 COLUMNS = ("n_layers", "pressure_kPa", "model", "w_mm", "F_N", "top_rise_mm")
 NUMBERS = ("pressure_kPa", "w_mm", "F_N", "top_rise_mm")
+# the record's fields that determine the study's result (its manifest's inputs hash)
+INPUTS = ("models", "specimen", "mesh", "settings", "series")
 
 
 @dataclass(frozen=True)
@@ -62,7 +68,8 @@ def write_study(
 ) -> None:
     """Write the CSV (the ``COLUMNS`` of ``rows``), then its record: its schema,
     ``provenance`` (with ``revision`` and ``created``), the
-    ``runs`` (n_layers, pressure_kPa, model, completed, stopped, cost) and the CSV's sha256.
+    ``runs`` (n_layers, pressure_kPa, model, completed, stopped, cost) and the CSV's sha256;
+    last the folder's manifest (``seal``).
 
     Parameters
     ----------
@@ -75,7 +82,9 @@ def write_study(
     provenance
         The study's provenance (``revision``, ``created``).
     """
+    folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    (folder / MANIFEST).unlink(missing_ok=True)  # until the new manifest: not a whole study
     write_csv(folder / CSV_NAME, rows=[{c: r[c] for c in COLUMNS} for r in rows])
     record = {
         **provenance,
@@ -83,6 +92,25 @@ def write_study(
         "checksums": {CSV_NAME: sha256_of(folder / CSV_NAME)},
     }
     write_json(folder / JSON_NAME, schema.stamped(SCHEMA, record))
+    seal(folder)
+
+
+def seal(folder: Path) -> Path:
+    """Write the manifest of the study in ``folder`` from its present bytes (its writer's last
+    step; for a study stored before manifests), refused (``DamagedFile``) unless the record is
+    of its form and its checksum holds.
+
+    Parameters
+    ----------
+    folder
+        The study's folder.
+
+    Returns
+    -------
+    Path
+        The manifest written.
+    """
+    return seal_study(Path(folder), FOLDER, _record(Path(folder) / JSON_NAME), INPUTS)
 
 
 def specimen_of(n_layers: int, pressure_kpa: float) -> Specimen:
@@ -118,12 +146,11 @@ def read_study(folder: Path) -> Found[StoredStudy[Point]]:
     """
     folder = Path(folder)
     path = folder / CSV_NAME
-    if not path.is_file():
+    if not path.is_file() and not (folder / MANIFEST).exists():
         return None
-    try:
-        record = _record(folder / JSON_NAME)
-    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as err:
-        return Damaged(JSON_NAME, why(err))
+    record = checked_study(folder, FOLDER, JSON_NAME, INPUTS, _record)
+    if isinstance(record, Damaged):
+        return record
     try:
         want = record["checksums"].get(CSV_NAME)
         if want != sha256_of(path):
