@@ -323,3 +323,68 @@ def test_report_only_refuses_a_case_folder_its_manifest_does_not_vouch_for(repor
     code, err = _report_only(cases, out, capsys)
     assert code == 2 and len(err) == 1 and str(folder / named) in err[0], err
     assert "Traceback" not in err[0]
+
+
+# --- a reader reads only listed files ---------------------------------------------------------
+
+
+def _listing_only(folder: Path, names: list[str]) -> None:
+    """The folder's manifest written again of the same identity, listing only ``names``."""
+    m = json.loads((folder / MANIFEST).read_text())
+    write_manifest(folder, Identity(m["case"], m["specimen"], m["revision"]), names)
+
+
+def test_a_reference_manifest_that_omits_a_file_is_refused(stored):
+    """Its record and curve listed, its slip fields and image left out: the entry is not used
+    (neither by a run's reference nor through compare --fe-reference)."""
+    case = PAPER["fig4b-n20"]
+    _listing_only(stored, [RECORD, CURVE])
+    with pytest.raises(
+        DamagedResult, match=f"{stored / MANIFEST}: .*not the manifest of the whole"
+    ):
+        load_fe(stored, case.name, specimen_hash(case.inputs()))
+    out = stored.parents[1] / "out"
+    outcome = run_case(case, out, stored.parents[1] / "c", None, lambda m: None, stored.parent)  # type: ignore[arg-type]
+    assert outcome.status == "error" and str(stored / MANIFEST) in outcome.message
+
+
+def test_compare_refuses_a_reference_manifest_that_omits_a_file(stored, capsys):
+    _listing_only(stored, [RECORD, CURVE, "slip_fields_wmax.csv.gz"])
+    out = stored.parents[1] / "cmp"
+    argv = ["compare", "--measured", str(SHIPPED), "--preset", "paper-n20"]
+    argv += ["--fe-reference", str(stored), "--out", str(out), "--no-plot"]
+    assert main(argv) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and str(stored / MANIFEST) in err[0], err
+
+
+def test_report_only_refuses_a_case_manifest_that_omits_an_image(report, capsys):
+    """The manifest lists case.json but not the images the report embeds."""
+    cases, out, folder = report
+    _listing_only(folder, ["case.json"])
+    code, err = _report_only(cases, out, capsys)
+    assert code == 2 and len(err) == 1 and str(folder / MANIFEST) in err[0], err
+
+
+def test_report_only_checks_the_manifest_before_reading_the_record(report, capsys):
+    """A record cut short beside a manifest that does not vouch for it is named by the
+    manifest's check: no byte of it is parsed first."""
+    cases, out, folder = report
+    (folder / "case.json").write_text('{"schema": 2, "name": ')
+    code, err = _report_only(cases, out, capsys)
+    assert code == 2 and len(err) == 1, err
+    assert f"{folder / 'case.json'}: damaged, not used: its sha256 differs" in err[0], err
+
+
+def test_the_strategy_comparison_must_list_the_table_it_reads(tmp_path):
+    from verify.report.strategies import CSV_NAME, JSON_NAME, MANIFEST_NAME, read_strategies
+    from verify.store.integrity import Damaged
+
+    shutil.copyfile(REFERENCE / CSV_NAME, tmp_path / CSV_NAME)
+    shutil.copyfile(REFERENCE / JSON_NAME, tmp_path / JSON_NAME)
+    write_manifest(
+        tmp_path, Identity("strategy_agreement", "sha256:0", "r"), [JSON_NAME], MANIFEST_NAME
+    )
+    found = read_strategies(tmp_path)
+    assert isinstance(found, Damaged) and found.name == CSV_NAME, found
+    assert f"not in {MANIFEST_NAME}" in found.reason

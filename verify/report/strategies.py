@@ -144,19 +144,24 @@ def read_strategies(folder: Path) -> Found[Strategies]:
     path, sidecar = folder / CSV_NAME, folder / JSON_NAME
     if not path.is_file() and not (folder / MANIFEST_NAME).exists():
         return None  # nothing stored (a sidecar alone is not a section)
+    try:  # before any byte of the CSV or sidecar is read: both must be listed
+        listed = check_manifest(folder, CASE, None, MANIFEST_NAME, reads=(CSV_NAME, JSON_NAME))
+        if CSV_NAME not in listed.files:
+            raise DamagedEntry(path, f"not in {MANIFEST_NAME}")
+    except DamagedFile as err:
+        return Damaged(getattr(err, "path", folder / MANIFEST_NAME).name, why(err))
     try:
         rows = read_rows(path)
     except (OSError, UnicodeDecodeError, csv.Error, DamagedFile) as err:
         return Damaged(CSV_NAME, why(err))
-    try:
-        listed = check_manifest(
-            folder, CASE, compared_references(folder, (r.case for r in rows)), MANIFEST_NAME
+    compared = compared_references(folder, (r.case for r in rows))
+    if listed.identity.specimen != compared:
+        wrong = DamagedEntry(
+            folder / MANIFEST_NAME,
+            f"the comparison of other references than those stored (specimen "
+            f"{listed.identity.specimen[:19]}..., the stored {compared[:19]}...)",
         )
-        for file in (path, sidecar):
-            if file.exists() and file.name not in listed.files:
-                raise DamagedEntry(file, f"not in {MANIFEST_NAME}")
-    except DamagedFile as err:
-        return Damaged(getattr(err, "path", folder / MANIFEST_NAME).name, why(err))
+        return Damaged(MANIFEST_NAME, why(wrong))
     if not sidecar.is_file():
         return Strategies(rows)
     try:

@@ -147,10 +147,14 @@ def check_manifest(
     case: str | None = None,
     specimen: str | None = None,
     manifest: str = MANIFEST,
+    reads: Sequence[str] = (),
+    whole: bool = False,
 ) -> Manifest:
     """The manifest of ``folder``, checked: of schema ``SCHEMA``, of ``case`` and ``specimen``
-    (if given), each listed file with its bytes, and (for a whole-folder manifest) no file
-    unlisted; ``DamagedFile`` naming the file otherwise.
+    (if given), each listed file with its bytes, (for a whole-folder manifest) no file
+    unlisted, every file of ``reads`` that is there listed, and (if ``whole``) of the whole
+    folder; ``DamagedFile`` naming the file otherwise. A reader reads only listed files: it
+    names those it reads (``reads``), or asks for a whole-folder manifest (``whole``).
 
     Parameters
     ----------
@@ -162,6 +166,11 @@ def check_manifest(
         The inputs hash the reader asks for (``specimen_hash``; None: any).
     manifest
         The manifest's file name.
+    reads
+        The files the reader reads if they are there (paths relative to ``folder``): each must
+        be listed.
+    whole
+        Whether the reader reads any file of the folder: the manifest must cover it whole.
 
     Returns
     -------
@@ -202,8 +211,13 @@ def check_manifest(
             raise DamagedEntry(file, "missing (the manifest lists it)")
         if sha256_of(file) != expected:
             raise DamagedEntry(file, "its sha256 differs from the manifest's")
+    if whole and not record["whole_folder"]:
+        raise DamagedEntry(path, "not the manifest of the whole folder")
     if record["whole_folder"]:
         extra = [n for n in entry_files(folder, manifest) if n not in files]
         if extra:
             raise DamagedEntry(folder / extra[0], "not in the manifest")
+    unlisted = [n for n in reads if n not in files and (folder / n).exists()]
+    if unlisted:
+        raise DamagedEntry(folder / unlisted[0], f"not in {manifest} (its reader reads it)")
     return Manifest(identity, dict(files))

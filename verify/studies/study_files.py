@@ -111,7 +111,7 @@ def checked_study(
         The record, or what is damaged and why.
     """
     try:
-        manifest: Manifest = check_manifest(folder, case)
+        manifest: Manifest = check_manifest(folder, case, whole=True)
     except DamagedEntry as err:
         return Damaged(err.path.name, err.reason)
     except DamagedFile as err:  # an unreadable manifest
