@@ -13,6 +13,10 @@ same files.
 
 The stored files are read with pandas, json and their readers (``verify.store.fe_store``,
 ``verify.store.records``: the schema version checked); nothing of the FE stack is imported.
+Each file that has a manifest is read only once its manifest vouches for it: the report's case
+folders (``verify.suite.run.seal_case_dir``), the FE references (``fe_store.load_fe``), the
+strategy comparison and the roller and vacuum studies (their readers). A file it does not vouch
+for ends the run with exit 2 and one line naming the file, ``--check`` too.
 """
 
 from __future__ import annotations
@@ -28,11 +32,17 @@ from pathlib import Path
 import pandas as pd
 
 from layerjam.order import natural_sorted
+from verify.cases.case_file import CaseError
+from verify.report.strategies import read_strategies
 from verify.report.tables import markdown_table
 from verify.report.verdict import Tally, tally
-from verify.store.fe_store import read_record
+from verify.store.fe_store import DamagedResult, load_fe, read_record
 from verify.store.format import number
+from verify.store.integrity import Damaged, DamagedFile
+from verify.store.io import read_json
+from verify.store.manifest import check_manifest
 from verify.store.records import CaseRecord
+from verify.studies import roller_files, vacuum_files
 
 # the stored files the page is written from, relative to the reference folder
 INPUTS = (
@@ -165,6 +175,7 @@ def provenance(reference: Path) -> list[str]:
     revisions: dict[str, list[str]] = {}
     created = []
     for record in sorted(reference.glob("*/fe_record.json")):
+        load_fe(record.parent)  # DamagedResult naming the file its manifest does not vouch for
         prov = read_record(record.parent)["provenance"]
         revisions.setdefault(str(prov["revision"])[:7], []).append(record.parent.name)
         created.append(str(prov["created"])[:10])
@@ -174,6 +185,44 @@ def provenance(reference: Path) -> list[str]:
     if dates and dates[0] != dates[-1]:
         when = f", stored {dates[0]} to {dates[-1]}"
     return [f"The stored FE curves: {', '.join(parts)}{when}.", ""]
+
+
+def stored_records(reference: Path) -> list[CaseRecord]:
+    """The stored report's case records, in natural order of the names, each read once its
+    folder's manifest (of the whole folder, of its case) vouches for it.
+
+    Parameters
+    ----------
+    reference
+        The reference folder (its ``report/cases/*/case.json`` and their ``manifest.json``).
+
+    Returns
+    -------
+    list[CaseRecord]
+        The records; ``DamagedFile`` (or ``CaseError``) naming a file that is damaged.
+    """
+    paths = natural_sorted(
+        (reference / "report" / "cases").glob("*/case.json"), lambda p: p.parent.name
+    )
+    records = []
+    for path in paths:
+        name = path.parent.name
+        check_manifest(path.parent, name, whole=True)  # DamagedFile naming the file
+        data = read_json(path)
+        try:
+            record = CaseRecord.from_json(data, where=str(path))
+        except (AttributeError, KeyError, TypeError) as err:
+            raise DamagedFile(f"{path}: damaged: not a case record ({err})") from None
+        if record.name != name:
+            raise DamagedFile(f"{path}: damaged, not used: the record of case {record.name!r}")
+        records.append(record)
+    return records
+
+
+def _vouched(found: object, folder: Path) -> None:
+    """Raise ``DamagedFile`` naming the file if a stored study's reader found it damaged."""
+    if isinstance(found, Damaged):
+        raise DamagedFile(f"{folder / found.name}: damaged, not used: {found.reason}")
 
 
 def stored_tally(reference: Path) -> Tally:
@@ -189,10 +238,7 @@ def stored_tally(reference: Path) -> Tally:
     Tally
         The count.
     """
-    paths = natural_sorted(
-        (reference / "report" / "cases").glob("*/case.json"), lambda p: p.parent.name
-    )
-    return tally([CaseRecord.from_json(json.loads(p.read_text()), where=str(p)) for p in paths])
+    return tally(stored_records(reference))
 
 
 def paper_suite(reference: Path) -> list[str]:
@@ -265,11 +311,7 @@ def declared_checks(reference: Path) -> list[str]:
         The section's lines; none if every check holds.
     """
     rows = []
-    cases = natural_sorted(
-        (reference / "report" / "cases").glob("*/case.json"), lambda p: p.parent.name
-    )
-    for path in cases:
-        case = CaseRecord.from_json(json.loads(path.read_text()), where=str(path))
+    for case in stored_records(reference):
         for c in case.checks:
             if c.status in ("known-disagreement", "finding", "FAIL", "unexpected-pass"):
                 rows.append((case.name, c.label, c.fe, c.model, c.error, c.tolerance))
@@ -341,8 +383,10 @@ def strategies(reference: Path) -> list[str]:
         The section's lines; none without the CSV.
     """
     path = reference / "strategy_agreement.csv"
-    if not path.is_file():
+    found = read_strategies(reference)  # its manifest checked
+    if found is None:
         return []
+    _vouched(found, reference)
     s = pd.read_csv(path)
     labels = json.loads((reference / "strategy_agreement.json").read_text())
     out = [
@@ -385,9 +429,11 @@ def vacuum_models(reference: Path) -> list[str]:
     list[str]
         The section's lines; none without the CSV.
     """
-    path = reference / "vacuum_models" / "vacuum_models.csv"
-    if not path.is_file():
+    path = reference / vacuum_files.FOLDER / vacuum_files.CSV_NAME
+    found = vacuum_files.read_study(path.parent)  # its manifest checked
+    if found is None:
         return []
+    _vouched(found, path.parent)
     v = pd.read_csv(path)
     out = [
         "## Vacuum load models",
@@ -422,9 +468,11 @@ def rollers(reference: Path) -> list[str]:
     list[str]
         The section's lines; none without the CSV.
     """
-    path = reference / "rollers" / "rollers.csv"
-    if not path.is_file():
+    path = reference / roller_files.FOLDER / roller_files.CSV_NAME
+    found = roller_files.read_study(path.parent)  # its manifest checked
+    if found is None:
         return []
+    _vouched(found, path.parent)
     r = pd.read_csv(path)
     overview = pd.read_csv(reference / "report" / "overview.csv", index_col="case")
     w_max = float(r["w_mm"].max())
@@ -643,7 +691,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        The exit status: 1 if ``--check`` found a stale page, else 0.
+        The exit status: 2 if a stored file is damaged (its manifest does not vouch for it),
+        1 if ``--check`` found a stale page, else 0.
     """
     root = repository_root()
     parser = argparse.ArgumentParser(
@@ -655,9 +704,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--readme", type=Path, default=root / "README.md")
     args = parser.parse_args(argv)
     readme = args.readme.read_text() if args.readme.is_file() else ""
-    pages = [(args.out, render(args.reference))]
-    if README_BEGIN in readme:
-        pages.append((args.readme, with_headline(readme, args.reference)))
+    try:
+        pages = [(args.out, render(args.reference))]
+        if README_BEGIN in readme:
+            pages.append((args.readme, with_headline(readme, args.reference)))
+    except (DamagedFile, DamagedResult, CaseError) as err:
+        print(f"results_page: error: {err}", file=sys.stderr)
+        return 2
     stale = 0
     for path, fresh in pages:
         stored = path.read_text() if path.is_file() else ""
