@@ -388,3 +388,39 @@ def test_the_strategy_comparison_must_list_the_table_it_reads(tmp_path):
     found = read_strategies(tmp_path)
     assert isinstance(found, Damaged) and found.name == CSV_NAME, found
     assert f"not in {MANIFEST_NAME}" in found.reason
+
+
+def test_compare_names_an_edited_reference_damaged_not_of_another_specimen(stored, capsys):
+    """The record's stated specimen edited: the entry is damaged (its manifest is checked before
+    its record is read), not "of another specimen"."""
+    _edit_record(lambda r: r["provenance"]["specimen"].__setitem__("n_layers", 8))(stored)
+    out = stored.parents[1] / "cmp"
+    argv = ["compare", "--measured", str(SHIPPED), "--preset", "paper-n20"]
+    argv += ["--fe-reference", str(stored), "--out", str(out), "--no-plot"]
+    assert main(argv) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and f"{stored / RECORD}: damaged, not used: its sha256" in err[0], err
+
+
+def test_slip_fields_its_manifest_does_not_vouch_for_are_not_drawn(stored):
+    from verify.report.slip_images import read_case_slip
+
+    case = PAPER["fig4b-n20"]
+    assert read_case_slip(case, stored) is not None
+    shutil.copyfile(
+        REFERENCE / "fig4b-n16" / "slip_fields_wmax.csv.gz", stored / "slip_fields_wmax.csv.gz"
+    )
+    with pytest.raises(DamagedResult, match="slip_fields_wmax.csv.gz: damaged, not used"):
+        read_case_slip(case, stored)
+
+
+def test_the_report_shows_no_revision_its_manifest_does_not_vouch_for(report):
+    from verify.report.revisions import fe_revisions
+    from verify.store.records import CaseRecord
+
+    _, out, folder = report
+    record = CaseRecord.from_json(json.loads((folder / "case.json").read_text()))
+    entry = record.fe_folder(folder)
+    assert entry is not None and (entry / RECORD).is_file()
+    _edit_record(lambda r: r["provenance"].__setitem__("revision", "f" * 40))(entry)
+    assert fe_revisions([record], out) == {"unknown": (record.name,)}

@@ -204,11 +204,12 @@ def check_fe_reference(folder: Path, spec: Specimen, name: str) -> None:
     name
         The option or key that gave ``folder``, for the message.
     """
-    from verify.store.fe_store import RECORD, DamagedResult, read_record
+    from verify.store.fe_store import RECORD, DamagedResult, load_fe, read_record
 
     if not folder.is_dir():
         raise ValueError(f"{name}: {folder}: no such folder")
     try:
+        load_fe(folder)  # its manifest first: no byte of the entry read before it
         record = read_record(folder)
     except DamagedResult as err:
         raise ValueError(f"{name}: {err}") from None

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from layerjam.revision import changed_between, code_revision, commits_between, short
 from verify.store.fe_store import RECORD, read_record
+from verify.store.manifest import check_manifest
 from verify.store.provenance import FE_SOURCES
 from verify.store.records import CaseRecord
 
@@ -37,7 +38,8 @@ def fe_revisions(records: Sequence[CaseRecord], out: Path) -> dict[str, tuple[st
     Returns
     -------
     dict[str, tuple[str, ...]]
-        Revision -> the cases it solved ("unknown" for a folder without a readable record).
+        Revision -> the cases it solved ("unknown" for a folder without a readable record, or
+        one its manifest does not vouch for).
     """
     found: dict[str, list[str]] = {}
     for r in records:
@@ -47,6 +49,7 @@ def fe_revisions(records: Sequence[CaseRecord], out: Path) -> dict[str, tuple[st
         revision = "unknown"
         if (folder / RECORD).is_file():
             try:
+                check_manifest(folder, r.name, whole=True)  # a record its manifest vouches for
                 revision = str(read_record(folder)["provenance"].get("revision", "unknown"))
             except (OSError, ValueError, KeyError, TypeError, AttributeError):
                 revision = "unknown"
