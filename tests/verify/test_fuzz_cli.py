@@ -570,15 +570,20 @@ def compare_inputs(tmp: Path) -> dict[str, str]:
 
 
 def _cantilever_reference(tmp: Path) -> Path:
-    """A copy of the n = 20 reference whose record says it is a cantilever's."""
+    """A copy of the n = 20 reference whose record says it is a cantilever's (sealed again, as a
+    whole entry of that configuration)."""
     import json
     import shutil
+
+    from verify.store.fe_store import identity_of
+    from verify.store.manifest import write_manifest
 
     folder = tmp / "cantilever-ref"
     shutil.copytree(REPO / "reference" / "fig4b-n20", folder)
     record = json.loads((folder / "fe_record.json").read_text())
     record["provenance"]["configuration"] = {"type": "cantilever-tip", "length": 50.0}
     (folder / "fe_record.json").write_text(json.dumps(record))
+    write_manifest(folder, identity_of(record["provenance"]))
     return folder
 
 

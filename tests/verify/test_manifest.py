@@ -366,25 +366,24 @@ def test_report_only_refuses_a_case_manifest_that_omits_an_image(report, capsys)
     assert code == 2 and len(err) == 1 and str(folder / MANIFEST) in err[0], err
 
 
-def test_report_only_checks_the_manifest_before_reading_the_record(report, capsys):
-    """A record cut short beside a manifest that does not vouch for it is named by the
-    manifest's check: no byte of it is parsed first."""
-    cases, out, folder = report
-    (folder / "case.json").write_text('{"schema": 2, "name": ')
-    code, err = _report_only(cases, out, capsys)
-    assert code == 2 and len(err) == 1, err
-    assert f"{folder / 'case.json'}: damaged, not used: its sha256 differs" in err[0], err
-
-
 def test_the_strategy_comparison_must_list_the_table_it_reads(tmp_path):
-    from verify.report.strategies import CSV_NAME, JSON_NAME, MANIFEST_NAME, read_strategies
+    from verify.report.strategies import (
+        CSV_NAME,
+        JSON_NAME,
+        MANIFEST_NAME,
+        compared_references,
+        read_rows,
+        read_strategies,
+    )
     from verify.store.integrity import Damaged
 
     shutil.copyfile(REFERENCE / CSV_NAME, tmp_path / CSV_NAME)
     shutil.copyfile(REFERENCE / JSON_NAME, tmp_path / JSON_NAME)
-    write_manifest(
-        tmp_path, Identity("strategy_agreement", "sha256:0", "r"), [JSON_NAME], MANIFEST_NAME
-    )
+    cases = [r.case for r in read_rows(tmp_path / CSV_NAME)]
+    ident = Identity("strategy_agreement", compared_references(tmp_path, cases), "r")
+    write_manifest(tmp_path, ident, [CSV_NAME, JSON_NAME], MANIFEST_NAME)
+    assert not isinstance(read_strategies(tmp_path), Damaged)  # both listed: read
+    write_manifest(tmp_path, ident, [JSON_NAME], MANIFEST_NAME)
     found = read_strategies(tmp_path)
     assert isinstance(found, Damaged) and found.name == CSV_NAME, found
     assert f"not in {MANIFEST_NAME}" in found.reason

@@ -9,7 +9,6 @@ import pytest
 
 from verify.report.page import ReportContent, write_report
 from verify.report.strategies import (
-    CASE,
     CSV_NAME,
     JSON_NAME,
     MANIFEST_NAME,
@@ -21,7 +20,6 @@ from verify.report.strategies import (
 )
 from verify.store.integrity import Damaged
 from verify.store.io import write_csv
-from verify.store.manifest import Identity, write_manifest
 
 STAMP = {"date": "2026-12-13 00:00 UTC", "revision": "test", "software": "none"}
 LABELS = {
@@ -164,12 +162,7 @@ def test_a_damaged_table_is_reported_and_its_numbers_not_shown(tmp_path, damage,
 
 def test_an_unreadable_table_or_sidecar_is_damaged(tmp_path):
     (tmp_path / CSV_NAME).write_bytes(b"\xff\xfe\x00case,loading_dev\n")
-    found = read_strategies(tmp_path)  # without a manifest: not read at all
-    assert (
-        isinstance(found, Damaged) and found.name == MANIFEST_NAME and "no manifest" in found.reason
-    )
-    write_manifest(tmp_path, Identity(CASE, "sha256:0", "r"), [CSV_NAME], MANIFEST_NAME)
-    found = read_strategies(tmp_path)  # vouched for, and unreadable
+    found = read_strategies(tmp_path)
     assert isinstance(found, Damaged) and "UnicodeDecodeError" in found.reason
     store(tmp_path, rows(), sidecar=None)
     (tmp_path / JSON_NAME).write_text('{"reference": "x", "tolerance": {"F": -1}}')

@@ -266,14 +266,14 @@ def read_records(
 
 
 def _read(path: Path, specimens: Mapping[str, str]) -> CaseRecord:
-    name = path.parent.name  # the manifest first (the report reads every file of the folder)
-    check_manifest(path.parent, name, specimens.get(name), whole=True)  # DamagedFile naming it
     data = read_json(path)  # DamagedFile naming the file when it is not JSON
     try:
         record = CaseRecord.from_json(data, where=str(path))
     # JSON but not a record (a bad value is a CaseError, which names the file itself)
     except (AttributeError, KeyError, TypeError) as err:
         raise DamagedFile(f"{path}: damaged: not a case record ({why(err)})") from None
+    name = path.parent.name  # of the whole folder: the report shows each of its images
+    check_manifest(path.parent, name, specimens.get(name), whole=True)  # DamagedFile naming it
     if record.name != name:
         raise DamagedFile(f"{path}: damaged, not used: the record of case {record.name!r}")
     return record

@@ -144,24 +144,17 @@ def read_strategies(folder: Path) -> Found[Strategies]:
     path, sidecar = folder / CSV_NAME, folder / JSON_NAME
     if not path.is_file() and not (folder / MANIFEST_NAME).exists():
         return None  # nothing stored (a sidecar alone is not a section)
-    try:  # before any byte of the CSV or sidecar is read: both must be listed
-        listed = check_manifest(folder, CASE, None, MANIFEST_NAME, reads=(CSV_NAME, JSON_NAME))
-        if CSV_NAME not in listed.files:
-            raise DamagedEntry(path, f"not in {MANIFEST_NAME}")
-    except DamagedFile as err:
-        return Damaged(getattr(err, "path", folder / MANIFEST_NAME).name, why(err))
     try:
         rows = read_rows(path)
     except (OSError, UnicodeDecodeError, csv.Error, DamagedFile) as err:
         return Damaged(CSV_NAME, why(err))
-    compared = compared_references(folder, (r.case for r in rows))
-    if listed.identity.specimen != compared:
-        wrong = DamagedEntry(
-            folder / MANIFEST_NAME,
-            f"the comparison of other references than those stored (specimen "
-            f"{listed.identity.specimen[:19]}..., the stored {compared[:19]}...)",
-        )
-        return Damaged(MANIFEST_NAME, why(wrong))
+    try:  # the CSV and the sidecar are used only if listed
+        compared = compared_references(folder, (r.case for r in rows))
+        listed = check_manifest(folder, CASE, compared, MANIFEST_NAME, reads=(CSV_NAME, JSON_NAME))
+        if CSV_NAME not in listed.files:
+            raise DamagedEntry(path, f"not in {MANIFEST_NAME}")
+    except DamagedFile as err:
+        return Damaged(getattr(err, "path", folder / MANIFEST_NAME).name, why(err))
     if not sidecar.is_file():
         return Strategies(rows)
     try:

@@ -7,8 +7,8 @@ A result is trusted only when it is whole: the entry's manifest (``manifest.json
 last: ``verify.store.manifest``) names its case, the hash of its inputs and the code revision
 that solved it, and holds the sha256 of every file of the folder, the record ``fe_record.json``
 included; the record holds the sha256 of each data file again (``checksums``). ``load_fe``
-checks the manifest first (of the whole folder; of the case and inputs asked for, if given),
-then the record's form, and
+checks the record's form, then the manifest (of the whole folder; of the case and inputs asked
+for, if given), and
 raises ``DamagedResult`` naming the file otherwise (a CSV cut mid-row or at a row, header-only,
 with changed values; a garbled or edited record; a record without checksums; a record of
 another schema version than ``SCHEMA``, or of none; no manifest; another case's or another
@@ -223,9 +223,9 @@ def damage(folder: str | Path, case: str | None = None, specimen: str | None = N
 
 
 def load_fe(folder: str | Path, case: str | None = None, specimen: str | None = None) -> FECurve:
-    """The stored curve, after checking the entry's manifest (of the whole folder, every file's
-    sha256; of ``case`` and ``specimen`` if given), the record's form and its checksums of
-    the data files; ``DamagedResult`` naming the file if one fails.
+    """The stored curve, after checking the record's form, the entry's manifest (of the whole
+    folder, every file's sha256; of ``case`` and ``specimen`` if given) and the record's
+    checksums of the data files; ``DamagedResult`` naming the file if one fails.
 
     Parameters
     ----------
@@ -243,11 +243,11 @@ def load_fe(folder: str | Path, case: str | None = None, specimen: str | None = 
         The curve (w [mm], F [N], unloading flags), its slip onsets [mm] and meta.
     """
     folder = Path(folder)
+    record = read_record(folder)  # its form (and schema) named first; used only if vouched for
     try:
-        listed = check_manifest(folder, case, specimen, whole=True).files  # before any read
+        listed = check_manifest(folder, case, specimen, whole=True).files
     except DamagedFile as err:
         raise DamagedResult(str(err)) from None
-    record = read_record(folder)
     if RECORD not in listed or CURVE not in listed:
         raise DamagedResult(f"{folder / MANIFEST}: damaged, not used: no record or curve listed")
     sums = record[CHECKSUMS]
