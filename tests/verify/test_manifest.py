@@ -331,3 +331,103 @@ def test_report_only_refuses_a_case_folder_its_manifest_does_not_vouch_for(repor
     code, err = _report_only(cases, out, capsys)
     assert code == 2 and len(err) == 1 and str(folder / named) in err[0], err
     assert "Traceback" not in err[0]
+
+
+# --- a reader reads only listed files ---------------------------------------------------------
+
+
+def _listing_only(folder: Path, names: list[str]) -> None:
+    """The folder's manifest written again of the same identity, listing only ``names``."""
+    m = json.loads((folder / MANIFEST).read_text())
+    write_manifest(folder, Identity(m["case"], m["specimen"], m["revision"]), names)
+
+
+def test_a_reference_manifest_that_omits_a_file_is_refused(stored):
+    """Its record and curve listed, its slip fields and image left out: the entry is not used
+    (neither by a run's reference nor through compare --fe-reference)."""
+    case = PAPER["fig4b-n20"]
+    _listing_only(stored, [RECORD, CURVE])
+    with pytest.raises(
+        DamagedResult, match=f"{stored / MANIFEST}: .*not the manifest of the whole"
+    ):
+        load_fe(stored, case.name, specimen_hash(case.inputs()))
+    out = stored.parents[1] / "out"
+    outcome = run_case(case, out, stored.parents[1] / "c", None, lambda m: None, stored.parent)  # type: ignore[arg-type]
+    assert outcome.status == "error" and str(stored / MANIFEST) in outcome.message
+
+
+def test_compare_refuses_a_reference_manifest_that_omits_a_file(stored, capsys):
+    _listing_only(stored, [RECORD, CURVE, "slip_fields_wmax.csv.gz"])
+    out = stored.parents[1] / "cmp"
+    argv = ["compare", "--measured", str(SHIPPED), "--preset", "paper-n20"]
+    argv += ["--fe-reference", str(stored), "--out", str(out), "--no-plot"]
+    assert main(argv) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and str(stored / MANIFEST) in err[0], err
+
+
+def test_report_only_refuses_a_case_manifest_that_omits_an_image(report, capsys):
+    """The manifest lists case.json but not the images the report embeds."""
+    cases, out, folder = report
+    _listing_only(folder, ["case.json"])
+    code, err = _report_only(cases, out, capsys)
+    assert code == 2 and len(err) == 1 and str(folder / MANIFEST) in err[0], err
+
+
+def test_the_strategy_comparison_must_list_the_table_it_reads(tmp_path):
+    from verify.report.strategies import (
+        CSV_NAME,
+        JSON_NAME,
+        MANIFEST_NAME,
+        compared_references,
+        read_rows,
+        read_strategies,
+    )
+    from verify.store.integrity import Damaged
+
+    shutil.copyfile(REFERENCE / CSV_NAME, tmp_path / CSV_NAME)
+    shutil.copyfile(REFERENCE / JSON_NAME, tmp_path / JSON_NAME)
+    cases = [r.case for r in read_rows(tmp_path / CSV_NAME)]
+    ident = Identity("strategy_agreement", compared_references(tmp_path, cases), "r")
+    write_manifest(tmp_path, ident, [CSV_NAME, JSON_NAME], MANIFEST_NAME)
+    assert not isinstance(read_strategies(tmp_path), Damaged)  # both listed: read
+    write_manifest(tmp_path, ident, [JSON_NAME], MANIFEST_NAME)
+    found = read_strategies(tmp_path)
+    assert isinstance(found, Damaged) and found.name == CSV_NAME, found
+    assert f"not in {MANIFEST_NAME}" in found.reason
+
+
+def test_compare_names_an_edited_reference_damaged_not_of_another_specimen(stored, capsys):
+    """The record's stated specimen edited: the entry is damaged (its manifest is checked before
+    its record is read), not "of another specimen"."""
+    _edit_record(lambda r: r["provenance"]["specimen"].__setitem__("n_layers", 8))(stored)
+    out = stored.parents[1] / "cmp"
+    argv = ["compare", "--measured", str(SHIPPED), "--preset", "paper-n20"]
+    argv += ["--fe-reference", str(stored), "--out", str(out), "--no-plot"]
+    assert main(argv) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and f"{stored / RECORD}: damaged, not used: its sha256" in err[0], err
+
+
+def test_slip_fields_its_manifest_does_not_vouch_for_are_not_drawn(stored):
+    from verify.report.slip_images import read_case_slip
+
+    case = PAPER["fig4b-n20"]
+    assert read_case_slip(case, stored) is not None
+    shutil.copyfile(
+        REFERENCE / "fig4b-n16" / "slip_fields_wmax.csv.gz", stored / "slip_fields_wmax.csv.gz"
+    )
+    with pytest.raises(DamagedResult, match="slip_fields_wmax.csv.gz: damaged, not used"):
+        read_case_slip(case, stored)
+
+
+def test_the_report_shows_no_revision_its_manifest_does_not_vouch_for(report):
+    from verify.report.revisions import fe_revisions
+    from verify.store.records import CaseRecord
+
+    _, out, folder = report
+    record = CaseRecord.from_json(json.loads((folder / "case.json").read_text()))
+    entry = record.fe_folder(folder)
+    assert entry is not None and (entry / RECORD).is_file()
+    _edit_record(lambda r: r["provenance"].__setitem__("revision", "f" * 40))(entry)
+    assert fe_revisions([record], out) == {"unknown": (record.name,)}

@@ -275,8 +275,8 @@ def _read(path: Path, specimens: Mapping[str, str]) -> CaseRecord:
     # JSON but not a record (a bad value is a CaseError, which names the file itself)
     except (AttributeError, KeyError, TypeError) as err:
         raise DamagedFile(f"{path}: damaged: not a case record ({why(err)})") from None
-    name = path.parent.name
-    check_manifest(path.parent, name, specimens.get(name))  # DamagedFile naming the file
+    name = path.parent.name  # of the whole folder: the report shows each of its images
+    check_manifest(path.parent, name, specimens.get(name), whole=True)  # DamagedFile naming it
     if record.name != name:
         raise DamagedFile(f"{path}: damaged, not used: the record of case {record.name!r}")
     return record

@@ -148,13 +148,11 @@ def read_strategies(folder: Path) -> Found[Strategies]:
         rows = read_rows(path)
     except (OSError, UnicodeDecodeError, csv.Error, DamagedFile) as err:
         return Damaged(CSV_NAME, why(err))
-    try:
-        listed = check_manifest(
-            folder, CASE, compared_references(folder, (r.case for r in rows)), MANIFEST_NAME
-        )
-        for file in (path, sidecar):
-            if file.exists() and file.name not in listed.files:
-                raise DamagedEntry(file, f"not in {MANIFEST_NAME}")
+    try:  # the CSV and the sidecar are used only if listed
+        compared = compared_references(folder, (r.case for r in rows))
+        listed = check_manifest(folder, CASE, compared, MANIFEST_NAME, reads=(CSV_NAME, JSON_NAME))
+        if CSV_NAME not in listed.files:
+            raise DamagedEntry(path, f"not in {MANIFEST_NAME}")
     except DamagedFile as err:
         return Damaged(getattr(err, "path", folder / MANIFEST_NAME).name, why(err))
     if not sidecar.is_file():
