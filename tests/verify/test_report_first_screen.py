@@ -87,6 +87,14 @@ def test_a_revision_other_than_the_checkouts_is_flagged():
     assert old[0].startswith(FLAG) and "bbbbbbb" in old[0] and "aaaaaaa" in old[0]
     assert old[1].startswith(FLAG) and "2 cases solved by ccccccc, 20 commits before" in old[1]
     assert "changed since" in old[1]
+    same = revision_lines(
+        Revisions("a" * 40, "a" * 40, {"c" * 40: ("x",)}), lambda r: 1, lambda r: False
+    )
+    assert not same[1].startswith(FLAG) and "1 commit before" in same[1]  # stored, FE unchanged
+    unsure = revision_lines(
+        Revisions("a" * 40, "a" * 40, {"c" * 40 + "-dirty": ("x",)}), lambda r: 1, lambda r: False
+    )
+    assert unsure[1].startswith(FLAG)
     dirty = revision_lines(Revisions("a" * 40 + "-dirty", "a" * 40 + "-dirty", {}))
     assert dirty[0].startswith(FLAG) and "uncommitted" in dirty[0]
 

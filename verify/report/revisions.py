@@ -86,8 +86,9 @@ def revision_lines(
     behind: Callable[[str], int | None] = commits_between,
     fe_changed: Callable[[str], bool | None] = lambda r: changed_between(r, FE_SOURCES),
 ) -> list[str]:
-    """The report's and the FE results' revisions in sentences, each flagged (``FLAG``) where it
-    is not the checkout's clean revision.
+    """The report's and the FE results' revisions in sentences, flagged (``FLAG``) where the
+    report is not the checkout's clean revision, or where FE results are of FE code (``FE_SOURCES``)
+    that changed since, may have (unknown) or had uncommitted changes.
 
     Parameters
     ----------
@@ -131,5 +132,8 @@ def revision_lines(
             False: "the FE code (fem, meshes, the FE runner) is unchanged since",
             None: "whether the FE code changed since is unknown",
         }[changed]
-        lines.append(f"{FLAG} {what}, {ahead} the checkout's {short(rev.checkout)}; {code}.")
+        # flagged unless the FE code is known to be the same: an FE result is always solved
+        # before the commit that stores it
+        flag = f"{FLAG} " if changed is not False or revision.endswith("-dirty") else ""
+        lines.append(f"{flag}{what}, {ahead} the checkout's {short(rev.checkout)}; {code}.")
     return lines
