@@ -55,11 +55,11 @@ def report(stored, tmp_path_factory):
 def test_the_verdict_counts_passed_disagreeing_findings_and_failures(stored):
     records = stored[0]
     t = tally(records)
-    assert (t.cases, t.passed, t.disagreeing, t.failed) == (23, 13, 10, 0)
+    assert (t.cases, t.passed, t.disagreeing, t.failed) == (27, 17, 10, 0)
     assert (t.findings, t.finding_cases) == (11, 10) and t.ok
     failed = [replace(records[0], status="FAIL"), *records[1:]]
     assert not tally(failed).ok and tally(failed).failed == 1
-    assert t.sentence().startswith("PASS: 23 cases - 13 passed, 10 with a known disagreement, 0 f")
+    assert t.sentence().startswith("PASS: 27 cases - 17 passed, 10 with a known disagreement, 0 f")
 
 
 def test_the_report_opens_with_the_paper_both_models_the_suite_verdict_and_figure(report):
@@ -67,8 +67,8 @@ def test_the_report_opens_with_the_paper_both_models_the_suite_verdict_and_figur
     md = (out / "summary.md").read_text()
     top = md[: md.index("## Legend")]
     assert "Caruso et al." in top and "clamped" in top and "simply supported" in top
-    assert "the paper suite, 23 cases" in top
-    assert "### Verdict: PASS: 23 cases - 13 passed, 10 with a known disagreement, 0 failed" in top
+    assert "the paper suite, 27 cases" in top
+    assert "### Verdict: PASS: 27 cases - 17 passed, 10 with a known disagreement, 0 failed" in top
     assert top.index("![overview](overview.png)") < top.index("## Findings")
     page = (out / "index.html").read_text()
     assert page.index("class='verdict pass'") < page.index('alt="the FE curves against both')

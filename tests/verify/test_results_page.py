@@ -73,7 +73,7 @@ def test_the_readme_table_is_written_between_its_markers():
     readme = (REPO / "README.md").read_text()
     table = readme[readme.index(results_page.README_BEGIN) : readme.index(results_page.README_END)]
     assert table.count("\n|") == len(results_page.headline(REPO / "reference"))
-    assert "| cases | PASS: 23 cases - 13 passed, 10 with a known disagreement, 0 failed;" in table
+    assert "| cases | PASS: 27 cases - 17 passed, 10 with a known disagreement, 0 failed;" in table
 
 
 def test_the_page_reads_every_section_it_names():
