@@ -19,7 +19,8 @@ SAME = Revisions("a" * 40, "a" * 40, {})
 
 def test_the_representatives_are_the_smallest_case_of_each_configuration():
     paper = {g: c.name for g, c in representatives(load_suite("paper")).items()}
-    assert paper == {"three-point": "fig4b-n8", "cantilever": "cantilever-n2-tip"}
+    # the fewest cells: the 2-layer half model of span 10 mm, the 2-layer 5 mm cantilever
+    assert paper == {"three-point": "three-point-n2-Lc5", "cantilever": "cantilever-n2-tip"}
     quick = load_suite("quick")
     only_bending = [c for c in quick if c.configuration.type == "three-point"]
     assert list(representatives(only_bending)) == ["three-point"]

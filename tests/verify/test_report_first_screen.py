@@ -5,6 +5,7 @@ order and the case sections' declared disagreements."""
 
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -144,7 +145,9 @@ def test_the_cases_table_names_both_times_and_no_path_is_absolute(report):
     assert "| case | study | status | FE solve [s] | comparison [s] | FE curve | FE files |" in md
     cases = md[md.index("## Cases") :].splitlines()
     row = next(line for line in cases if line.startswith("| [fig4b-n20]"))
-    assert "| 44.1 |" in row and "`reference/fig4b-n20`" in row
+    solve = json.loads((REFERENCE_DIR / "fig4b-n20" / "fe_record.json").read_text())
+    assert f"| {solve['meta']['wall_time']:#.3g} |" in row  # the FE's time, not the compare's
+    assert "`reference/fig4b-n20`" in row
     for page in (md, (out / "index.html").read_text()):
         assert not re.search(r"(?<![\w.])/(work|tmp|home|root)/", page)
 

@@ -11,19 +11,26 @@ import pandas as pd
 import pytest
 
 from verify.report import results_page
+from verify.store.manifest import Identity, write_manifest
 
 REPO = Path(__file__).resolve().parents[2]
 PAGE = REPO / "docs" / "results.md"
 
 
 def copy_inputs(to: Path) -> Path:
-    """The stored files the page is read from, copied into ``to``/reference."""
-    reference = to / "reference"
+    """The stored files the page is read from, copied into ``to``/reference with what their
+    manifests vouch for: a file's whole folder (a top-level file: with the folder's
+    manifests)."""
+    source, reference = REPO / "reference", to / "reference"
     for pattern in results_page.INPUTS:
-        for path in (REPO / "reference").glob(pattern):
-            target = reference / path.relative_to(REPO / "reference")
-            target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(path, target)
+        for path in source.glob(pattern):
+            folder = path.parent.relative_to(source)
+            if folder == Path("."):
+                reference.mkdir(parents=True, exist_ok=True)
+                for file in (path, *source.glob("*manifest.json")):
+                    shutil.copy2(file, reference / file.name)
+            else:
+                shutil.copytree(path.parent, reference / folder, dirs_exist_ok=True)
     return reference
 
 
@@ -127,6 +134,7 @@ def test_results_page_names_a_damaged_case_record(text, tmp_path, capsys, monkey
     record = tmp_path / "reference" / "report" / "cases" / "x" / "case.json"
     record.parent.mkdir(parents=True)
     record.write_text(text)
+    write_manifest(record.parent, Identity("x", "sha256:x", "r"))  # as verify seals it
     with pytest.raises(ValueError, match=re.escape(str(record))):  # DamagedFile, CaseError
         page.declared_checks(tmp_path / "reference")
     monkeypatch.setattr(page, "render", page.declared_checks)  # the page's other inputs
