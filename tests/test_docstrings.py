@@ -72,6 +72,7 @@ VERIFY_MODULES = (
     "verify.cases.case_file",
     "verify.compare.metrics",
     "verify.suite.run",
+    "verify.report.report_manifest",
     "verify.suite.fe_runner",
     "verify.measured.curve",
     "verify.measured.comparison_file",

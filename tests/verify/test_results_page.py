@@ -11,6 +11,8 @@ import pandas as pd
 import pytest
 
 from verify.report import results_page
+from verify.report.report_manifest import check_report, report_files
+from verify.store.integrity import DamagedFile
 from verify.store.manifest import Identity, write_manifest
 
 REPO = Path(__file__).resolve().parents[2]
@@ -20,7 +22,7 @@ PAGE = REPO / "docs" / "results.md"
 def copy_inputs(to: Path) -> Path:
     """The stored files the page is read from, copied into ``to``/reference with what their
     manifests vouch for: a file's whole folder (a top-level file: with the folder's
-    manifests)."""
+    manifests; the report's tables: with the report folder and its manifest)."""
     source, reference = REPO / "reference", to / "reference"
     for pattern in results_page.INPUTS:
         for path in source.glob(pattern):
@@ -54,19 +56,47 @@ def test_a_missing_page_fails(tmp_path):
     assert results_page.main(["--check", "--out", str(absent), "--readme", str(absent)]) == 1
 
 
-def test_a_changed_input_changes_the_page(tmp_path):
-    reference = copy_inputs(tmp_path)
-    before = results_page.render(reference)
+def _edit_overview(reference: Path) -> Path:
+    """Change fig4b-n20's load at w_max and largest excess in the copy's overview.csv."""
     overview = reference / "report" / "overview.csv"
     table = pd.read_csv(overview)
     table.loc[table.case == "fig4b-n20", ["fe_load_N", "max_excess_over_clamped"]] = [12.345, 0.2]
     table.to_csv(overview, index=False)
+    return overview
+
+
+def _options(reference: Path, tmp_path: Path) -> list[str]:
+    out, readme = tmp_path / "results.md", tmp_path / "README.md"
+    readme.write_text((REPO / "README.md").read_text())
+    return ["--reference", str(reference), "--out", str(out), "--readme", str(readme)]
+
+
+def test_an_edited_overview_is_refused_naming_it(tmp_path, capsys):
+    reference = copy_inputs(tmp_path)
+    results_page.render(reference)  # whole as stored
+    overview = _edit_overview(reference)
+    with pytest.raises(DamagedFile, match=re.escape(str(overview))):
+        results_page.render(reference)
+    with pytest.raises(DamagedFile, match=re.escape(str(overview))):
+        results_page.headline(reference)
+    assert results_page.main(_options(reference, tmp_path)) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(overview) in err and "damaged" in err, err
+    assert not (tmp_path / "results.md").exists()
+
+
+def test_a_changed_input_changes_the_page(tmp_path):
+    reference = copy_inputs(tmp_path)
+    before = results_page.render(reference)
+    report = reference / "report"
+    identity = check_report(report, results_page.SUITE).identity
+    _edit_overview(reference)
+    write_manifest(report, identity, report_files(report))  # sealed again, as verify does
     after = results_page.render(reference)
     assert after != before
     assert "| fig4b-n20 | pass |" in after and "12.3 / 8.39 / 7.60" in after
-    out, readme = tmp_path / "results.md", tmp_path / "README.md"
-    readme.write_text((REPO / "README.md").read_text())
-    options = ["--reference", str(reference), "--out", str(out), "--readme", str(readme)]
+    options = _options(reference, tmp_path)
+    out, readme = Path(options[3]), Path(options[5])
     out.write_text(before)
     assert results_page.main(["--check", *options]) == 1
     assert results_page.main(options) == 0

@@ -1,7 +1,7 @@
 """The results page reads a stored file only once its manifest vouches for it: a tampered
-report case record, FE reference, strategy comparison or stored study ends
-``python -m verify.report.results_page`` (and ``--check``) with exit 2 and one line naming the
-file."""
+report table (overview, study table, measured metrics) or case record, FE reference, strategy
+comparison or stored study ends ``python -m verify.report.results_page`` (and ``--check``) with
+exit 2 and one line naming the file."""
 
 from __future__ import annotations
 
@@ -69,6 +69,39 @@ def _case_partial_manifest(ref):
     return folder / MANIFEST
 
 
+def _overview(ref):
+    path = ref / "report" / "overview.csv"
+    path.write_text(path.read_text().replace("pass", "fail", 1))
+    return path
+
+
+def _study_table(ref):
+    path = next((ref / "report" / "studies").glob("*/table.csv"))
+    path.write_text(path.read_text() + path.read_text().splitlines()[1] + "\n")
+    return path
+
+
+def _unlisted_metrics(ref):
+    """A measured comparison's metrics that the report's manifest does not list."""
+    path = ref / "report" / "measured" / "extra" / "metrics.csv"
+    path.parent.mkdir(parents=True)
+    path.write_text("metric,unit,measured,clamped,simply_supported,fe\n")
+    return path
+
+
+def _report_without_manifest(ref):
+    path = ref / "report" / MANIFEST
+    path.unlink()
+    return path
+
+
+def _report_of_another_suite(ref):
+    report = ref / "report"
+    identity = json.loads((report / MANIFEST).read_text())
+    write_manifest(report, Identity("report:quick", identity["specimen"], "test"), ["overview.csv"])
+    return report / MANIFEST
+
+
 def _fe_record(ref):
     path = ref / "fig4b-n8" / "fe_record.json"
     record = json.loads(path.read_text())
@@ -101,6 +134,11 @@ def _vacuum(ref):
         _case_record,
         _case_without_manifest,
         _case_partial_manifest,
+        _overview,
+        _study_table,
+        _unlisted_metrics,
+        _report_without_manifest,
+        _report_of_another_suite,
         _fe_record,
         _strategies,
         _rollers,

@@ -28,6 +28,7 @@ from verify.report.overview import overview_rows, write_overview
 from verify.report.overview_figure import FIGURE as OVERVIEW_FIGURE
 from verify.report.overview_figure import write_overview_figure
 from verify.report.page import ReportContent, read_records, write_report
+from verify.report.report_manifest import seal_report
 from verify.report.slip_images import write_slip_images
 from verify.report.verdict import tally
 from verify.store.fe_store import (
@@ -242,6 +243,7 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     )
     write_slip_images(args.out, cases, fe_dirs(cases, args))  # one scale per study
     ok = write_report(args.out, content)
+    seal_report(args.out, args.suite, inputs)  # last: the report's tables read back
     print(f"report: {args.out / 'index.html'} and {args.out / 'summary.md'}")
     print(
         f"verdict: {tally(records, compared).sentence()}"

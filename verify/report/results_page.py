@@ -13,9 +13,11 @@ same files.
 
 The stored files are read with pandas, json and their readers (``verify.store.fe_store``,
 ``verify.store.records``: the schema version checked); nothing of the FE stack is imported.
-Each file that has a manifest is read only once its manifest vouches for it: the report's case
-folders (``verify.suite.run.seal_case_dir``), the FE references (``fe_store.load_fe``), the
-strategy comparison and the roller and vacuum studies (their readers). A file it does not vouch
+Each file is read only once its manifest vouches for it: the report's tables (the overview,
+the studies' tables, the measured metrics and fits: ``verify.report.report_manifest``, of the
+paper suite's report), the report's case folders (``verify.suite.run.seal_case_dir``), the FE
+references (``fe_store.load_fe``), the strategy comparison and the roller and vacuum studies
+(their readers). A file it does not vouch
 for ends the run with exit 2 and one line naming the file, ``--check`` too.
 """
 
@@ -33,6 +35,7 @@ import pandas as pd
 
 from layerjam.order import natural_sorted
 from verify.cases.case_file import CaseError
+from verify.report.report_manifest import check_report
 from verify.report.strategies import read_strategies
 from verify.report.tables import markdown_table
 from verify.report.verdict import Tally, tally
@@ -57,6 +60,7 @@ INPUTS = (
     "rollers/rollers.csv",
     "vacuum_models/vacuum_models.csv",
 )
+SUITE = "paper"  # the suite whose report the page is read from
 ROLLER_CASES = {12: "fig4b-n12", 16: "fig4b-n16", 20: "fig4b-n20"}  # the clamped model's F(w_max)
 STUDY_PARAMETERS = {  # the swept column of a study's table.csv (``Axis.column``)
     "n_layers": "n",
@@ -559,6 +563,7 @@ def headline(reference: Path) -> list[str]:
     list[str]
         The table's lines.
     """
+    check_report(reference / "report", SUITE)  # DamagedFile naming a table it does not vouch for
     o = pd.read_csv(reference / "report" / "overview.csv", index_col="case")
     slipping = o[o["first_slip_F_ratio"].notna()]
     fig4 = slipping[slipping.index.str.startswith("fig4")]
@@ -626,6 +631,7 @@ def render(reference: Path) -> str:
     str
         ``docs/results.md``'s text, ending in a newline.
     """
+    check_report(reference / "report", SUITE)  # DamagedFile naming a table it does not vouch for
     lines = [
         "# Results",
         "",
