@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from test_cases_schema import GOOD
 
 from verify.cli import main
@@ -43,3 +44,14 @@ def test_store_reference_writes_into_the_reference_dir_given(tmp_path, capsys, m
     argv += ["--cache", str(tmp_path / "c"), "--case-index", "0"]
     assert main([*argv, "--store-reference", "--reference-dir", str(target)]) == 0
     assert stored == [target]  # not the checkout's reference/
+
+
+@pytest.mark.parametrize("option", ["--out", "--reference-dir", "--fe-reference", "--case"])
+def test_compare_refuses_an_empty_path(option, tmp_path, capsys, monkeypatch):
+    """An empty path is refused in one line naming the option (``Path('')`` is the working
+    folder: ``compare --out ''`` wrote its files there)."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["compare", option, ""]) == 2
+    err = capsys.readouterr().err
+    assert option in err and "empty path" in err and "Traceback" not in err, err
+    assert list(tmp_path.iterdir()) == []  # nothing written in the working folder

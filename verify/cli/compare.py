@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 from analytic import HYPOTHESES
-from analytic.files import check_output_dir
+from analytic.files import check_output_dir, path_argument
 from analytic.identify import IdentificationError, parse_parameters
 from analytic.specimen_options import OPTIONS, add_specimen_arguments, specimen_from_args
 from analytic.uncertainty import ScatterError, parse_scatter
@@ -32,18 +32,20 @@ from verify.measured.fe_refine import DEFAULT_ELEMENT_LENGTH
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--case",
-        type=Path,
+        type=path_argument,
         metavar="TOML",
         help="a comparison file (docs/case-files.md): the options below, as a file; "
         "with it give only --out, --no-plot and --reference-dir",
     )
-    parser.add_argument("--measured", type=Path, metavar="CSV", help="measured load-unload curve")
+    parser.add_argument(
+        "--measured", type=path_argument, metavar="CSV", help="measured load-unload curve"
+    )
     parser.add_argument("--w-unit", choices=sorted(W_UNITS), help="unit of w if the file has none")
     parser.add_argument("--f-unit", choices=sorted(F_UNITS), help="unit of F if the file has none")
     add_specimen_arguments(parser, default=None)
     parser.add_argument(
         "--fe-reference",
-        type=Path,
+        type=path_argument,
         metavar="FOLDER",
         help="a stored FE result of the same specimen (reference/<case>/) to overlay; its "
         "record's specimen must be the compared one",
@@ -106,12 +108,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--reference-dir",
-        type=Path,
+        type=path_argument,
         default=REFERENCE_DIR,
         metavar="DIR",
         help="where a comparison file's fe_reference (a case name) is stored (default %(default)s)",
     )
-    parser.add_argument("--out", type=Path, default=Path("compare-out"), help="output folder")
+    parser.add_argument(
+        "--out", type=path_argument, default=Path("compare-out"), help="output folder"
+    )
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG")
 
 
