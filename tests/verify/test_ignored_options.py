@@ -55,3 +55,24 @@ def test_compare_refuses_an_empty_path(option, tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err
     assert option in err and "empty path" in err and "Traceback" not in err, err
     assert list(tmp_path.iterdir()) == []  # nothing written in the working folder
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["analytic", "--w-max=--", "--out", "o"],
+        ["solve", "--w-max=--", "--out", "o"],
+        ["mesh", "--span=--", "--out", "o"],
+        ["compare", "--measured", "m.csv", "--preset", "paper-n20", "--seed=--"],
+        ["compare", "--measured", "m.csv", "--preset", "paper-n20", "--samples=--"],
+    ],
+)
+def test_an_option_given_as_dash_dash_is_refused_naming_it(argv, tmp_path, capsys, monkeypatch):
+    """argparse drops the '--' of ``--seed=--`` and hands the command an empty list: a
+    TypeError in the seed's range check before this."""
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    option = next(w for w in argv if w.endswith("=--"))[: -len("=--")]
+    assert err.count("\n") == 1 and f"{option}: '--' is not a value" in err, err
+    assert not (tmp_path / "o").exists()

@@ -114,6 +114,17 @@ def _commands(argv: Sequence[str]) -> list[str]:
     return []
 
 
+def _dash_dash_value(argv: Sequence[str]) -> str | None:
+    """The option given as ``--name=--``, or None: argparse drops the ``--`` and hands the
+    command an empty list for the value, which no option takes."""
+    for word in argv:
+        if word == "--":
+            return None  # what follows is no option
+        if word.startswith("--") and word.endswith("=--"):
+            return word[: -len("=--")]
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``layerjam ...``: the exit code; the OS's faults (Ctrl-C, a full disk, a closed or full
     stdout) are one line on stderr (``verify.cli.guards``)."""
@@ -131,6 +142,11 @@ def _main(argv: list[str]) -> int:
             "(install layerjam in a venv of its own)",
             file=sys.stderr,
         )
+        return 2
+    empty = _dash_dash_value(argv)
+    if empty is not None:
+        command = " ".join(["layerjam", *_commands(argv)])
+        print(f"{command}: error: {empty}: '--' is not a value", file=sys.stderr)
         return 2
     parser = build_parser(only=_commands(argv))
     try:
