@@ -412,6 +412,11 @@ def snapshot(folders: list[Path], skip: list[Path]) -> dict[str, tuple[int, int]
     return found
 
 
+# metrics a measured curve has no value of (the model's slip point, the curve against itself):
+# NaN in the measured column and its ratios for the undamaged curve too
+NOT_MEASURED = ("first_slip_load_2F0", "first_slip_deflection_w0", "curve_rms")
+
+
 def sane(trial: Trial, out: Path) -> bool:
     """Whether the CSVs an exit 0 wrote hold finite numbers, no blank cells (where checked)."""
     for name in ("curve.csv", "metrics.csv"):
@@ -423,6 +428,9 @@ def sane(trial: Trial, out: Path) -> bool:
                 for key, cell in row.items():
                     if name == "metrics.csv" and key in ("note", "unit"):
                         continue
+                    if name == "metrics.csv" and "measured" in (key or ""):
+                        if row.get("metric") in NOT_MEASURED:
+                            continue
                     if cell is None or cell.strip() == "":
                         return False
                     try:

@@ -223,6 +223,8 @@ def test_noise_below_zero_and_a_matching_units_row_are_read(tmp_path):
         (["w_mm,F_N"], ["-2,0", "-1,1", "-0.5,2", "0,3"], "does not deflect"),
         (["w_mm,F_kN"], ["0,0", "1,1", "2,1e306", "3,3"], "line 4: F = 1e+306 kN overflows"),
         (["w_mm,F_N"], ["0,0", "1,1", "2,90", "3,3", "4,4"], "line 4: F = 90 N is an isolated"),
+        # rows in reverse order: the unloading's end read as a loading from 5 mm
+        (["w_mm,F_N"], ["5,0.1", "6,1", "8,3", "4,2", "0,0"], "line 2: the loading branch starts"),
         (["Load [N],w [mm]", "(kN),(mm)"], ["0,0", "1,1", "2,2"], "'Load [N]' states N in the h"),
         (["Load (lbf),w (mm)", "[N],[in]"], ["0,0", "1,1", "2,2"], "'Load (lbf)' states lbf"),
     ],

@@ -22,7 +22,8 @@ bounds in docs/case-files.md), else it is refused naming the line, never read as
 * every value finite (also after the units: 1e306 kN overflows) and at most ``MAX_ROWS`` rows;
 * |w| <= ``MAX_DEFLECTION`` and |F| <= ``MAX_LOAD`` (beyond any bending test of a stack);
 * one cycle: w never decreasing on the loading branch, never increasing on the unloading
-  branch, the loading branch over a deflection range > 0 and to a peak w > 0;
+  branch, the loading branch over a deflection range > 0 and to a peak w > 0, starting at the
+  unloaded stack (its first w at most ``START_DEFLECTION_FRACTION`` x that peak);
 * loads positive in compression: the loading branch's largest load > 0, no load on it below
   -``NEGATIVE_LOAD_FRACTION`` x that peak (noise and a seating offset stay above it), and no
   load on the unloading branch beyond +-(1 + ``NEGATIVE_LOAD_FRACTION``) x the peak (Masing's
@@ -97,6 +98,7 @@ MAX_ROWS = 1_000_000  # a 1 kHz record of a 15-minute cycle
 MAX_DEFLECTION = 1000.0  # [mm]
 MAX_LOAD = 1e6  # [N]
 NEGATIVE_LOAD_FRACTION = 0.1  # of the loading branch's peak load
+START_DEFLECTION_FRACTION = 0.1  # the loading branch's first w, of its peak w
 MAX_HEADER_LINES = 10_000  # lines besides the rows: header, comments, blank lines
 
 
@@ -442,10 +444,12 @@ def check_plausible(
     """Raise ``MeasuredError`` naming the line unless a cycle is physically plausible.
 
     The bounds of the module doc: |w| <= ``MAX_DEFLECTION``, |F| <= ``MAX_LOAD``, the loading
-    branch over a deflection range > 0 to a peak w > 0, loads positive in compression (the
-    loading peak > 0, none on loading below -``NEGATIVE_LOAD_FRACTION`` x the peak, none on
-    unloading beyond +-(1 + ``NEGATIVE_LOAD_FRACTION``) x the peak), no isolated spike at the
-    largest load. (Finite values and the branches' monotone deflection are checked before.)
+    branch over a deflection range > 0 to a peak w > 0, starting at most
+    ``START_DEFLECTION_FRACTION`` x that peak (at the unloaded stack), loads positive in
+    compression (the loading peak > 0, none on loading below -``NEGATIVE_LOAD_FRACTION`` x the
+    peak, none on unloading beyond +-(1 + ``NEGATIVE_LOAD_FRACTION``) x the peak), no isolated
+    spike at the largest load. (Finite values and the branches' monotone deflection are checked
+    before.)
 
     Parameters
     ----------
@@ -472,6 +476,13 @@ def check_plausible(
         raise MeasuredError(
             f"the loading branch does not deflect (w from {wl.min():g} to {wl.max():g} mm): "
             "w is positive downwards, increasing on loading"
+        )
+    start, top_w = float(wl[0]), float(wl.max())
+    if start > START_DEFLECTION_FRACTION * top_w:
+        raise MeasuredError(
+            f"line {line_of[int(load[0])]}: the loading branch starts at w = {start:g} mm, beyond "
+            f"{START_DEFLECTION_FRACTION:g} x its peak {top_w:g} mm: a cycle starts at the "
+            "unloaded stack (rows in reverse order, or the loading cut off?)"
         )
     peak = float(fl.max())
     if not peak > 0:
