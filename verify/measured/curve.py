@@ -1,58 +1,10 @@
-"""Measured load-unload curves: reading test-machine exports, and the metrics of a case on them.
+"""Measured load-unload curves: read a test machine's export into w [mm] and F [N], refuse a
+curve that is not physically plausible (``check_plausible``), and compute a case's metrics
+(knee, pre-slip stiffness, F at w, loop energy, curve RMS) with the same estimators on the
+measured, the model's and the FE's curves.
 
-Reading (``read_measured``). A text file of rows of numbers, comma, semicolon or tab separated
-(quoted fields allowed), after any number of header lines (an MTS/Instron export's test name,
-date, ...; lines starting with ``#`` are comments). The last non-numeric line before the data
-names the columns; a line of units just above the data (``(s),(mm),(kN)``) is taken as the
-units row. Columns, by name (case-insensitive): the deflection ``w``, ``deflection``,
-``extension``, ``displacement``, ``position``, ``crosshead`` or ``stroke``; the load ``F``,
-``load`` or ``force``; optionally a branch flag ``unloading`` (1 = unloading), ``loading``
-(1 = loading) or ``branch``/``phase``/``direction`` (0/1 or text: load/unload, up/down). Other
-columns (time, strain) are ignored; a file of two or three unnamed columns is w, F (, flag).
-Units from the name (``w_mm``, ``Extension (mm)``, ``Load [kN]``) or the units row; w in mm, m
-or in, F in N, kN or lbf; ``w_unit``/``f_unit`` give a unit the file does not state (and must
-agree with one it does; a header's unit and the units row's must agree too). Without a flag the
-loading branch runs to the largest deflection and the unloading branch follows. Bad input raises
-``MeasuredError`` naming the file and the problem (and the line): no numeric rows, a missing,
-unknown or contradicting unit, NaN, w not increasing on loading, ...
-
-What a measured curve must be (``check_plausible``; in mm and N, after the units; the same
-bounds in docs/case-files.md), else it is refused naming the line, never read as something else:
-
-* every value finite (also after the units: 1e306 kN overflows) and at most ``MAX_ROWS`` rows;
-* |w| <= ``MAX_DEFLECTION`` and |F| <= ``MAX_LOAD`` (beyond any bending test of a stack);
-* one cycle: w never decreasing on the loading branch, never increasing on the unloading
-  branch, the loading branch over a deflection range > 0 and to a peak w > 0, starting at the
-  unloaded stack (its first w at most ``START_DEFLECTION_FRACTION`` x that peak);
-* loads positive in compression: the loading branch's largest load > 0, no load on it below
-  -``NEGATIVE_LOAD_FRACTION`` x that peak (noise and a seating offset stay above it), and no
-  load on the unloading branch beyond +-(1 + ``NEGATIVE_LOAD_FRACTION``) x the peak (Masing's
-  branch lies within +-the peak);
-* no isolated spike: the largest load is not a single row above both its neighbours by more
-  than the whole load range of the other rows (a spike moves the knee).
-
-A comparison checks more against its specimen and options once the curve is read
-(``verify.measured.comparison_file.check_against_curve``): the peak deflection within the span,
-"F at w" deflections and a stored FE curve reaching the measured peak.
-
-Metrics (noise handled by documented fits, so that a noisy curve gives stable numbers; the same
-estimators are applied to the model's and the FE's curves, so like is compared with like):
-
-* **knee** (``knee``): a continuous two-segment (piecewise-linear) least-squares fit
-  F = a + k1 w + (k2 - k1) max(w - w_b, 0) over the whole loading branch; the breakpoint w_b
-  by a grid search over the 2-98% range of w, refined by a bounded scalar minimisation. Its
-  load F_b is the "knee load". (For a stack that slips progressively the knee is not the first
-  slip: on the paper's n = 20 specimen it lies about 1.2 x 2 F0 for the FE and both models.)
-* **pre-slip stiffness** (``pre_slip_stiffness``): a least-squares line F = c + k w (the offset
-  absorbs a seating preload) over the loading points with F <= ``PRE_SLIP_FRACTION`` x the knee
-  load of the *measured* curve (the same load range for every curve).
-* **F at w** (``load_at``): a local least-squares line over the loading points within
-  ``LOCAL_WINDOW`` x w_max of w, evaluated at w.
-* **loop energy** (``loop_energy``): the trapezoid rule on the closed path (work in minus work
-  back), each branch first lightly smoothed by a centred moving average of ``SMOOTH_POINTS``
-  points (the ends kept).
-* **curve RMS** (``curve_rms``): RMS of F_measured - F_model on both branches (model's
-  unloading: Masing's from the measured peak deflection).
+The formats read, the plausibility bounds and the estimators are in docs/case-files.md
+("Measured curves"); bad input raises ``MeasuredError`` naming the file and the line.
 """
 
 from __future__ import annotations
@@ -93,7 +45,7 @@ LOCAL_WINDOW = 0.03
 SMOOTH_POINTS = 5
 MAX_BYTES = 200_000_000
 MAX_NOTE = 500  # characters of a header or comment line kept in ``MeasuredCurve.notes``
-# plausibility bounds of a measured curve (the module doc)
+# plausibility bounds of a measured curve (docs/case-files.md, "Measured curves")
 MAX_ROWS = 1_000_000  # a 1 kHz record of a 15-minute cycle
 MAX_DEFLECTION = 1000.0  # [mm]
 MAX_LOAD = 1e6  # [N]
@@ -215,7 +167,8 @@ def _unit(stated: str | None, given: str | None, table: dict[str, float], what: 
 def read_measured(
     path: str | Path, w_unit: str | None = None, f_unit: str | None = None
 ) -> MeasuredCurve:
-    """Read a measured load-unload curve (see the module doc); w in mm and F in N.
+    """Read a measured load-unload curve into w in mm and F in N (the formats:
+    docs/case-files.md, "Measured curves").
 
     Parameters
     ----------
@@ -443,7 +396,7 @@ def check_plausible(
 ) -> None:
     """Raise ``MeasuredError`` naming the line unless a cycle is physically plausible.
 
-    The bounds of the module doc: |w| <= ``MAX_DEFLECTION``, |F| <= ``MAX_LOAD``, the loading
+    The bounds (docs/case-files.md): |w| <= ``MAX_DEFLECTION``, |F| <= ``MAX_LOAD``, the loading
     branch over a deflection range > 0 to a peak w > 0, starting at most
     ``START_DEFLECTION_FRACTION`` x that peak (at the unloaded stack), loads positive in
     compression (the loading peak > 0, none on loading below -``NEGATIVE_LOAD_FRACTION`` x the
