@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,7 @@ from analytic.files import (
     csv_text,
     remove_outputs,
 )
+from fem.checksums import RunRecordError, check_files, check_record, sealed
 from fem.fields import (
     REACTION_COLUMNS,
     fields_table,
@@ -33,12 +35,8 @@ from fem.result import FEResult
 from fem.versions import software_versions
 from layerjam.revision import code_revision
 
-SCHEMA = 2  # the form of run.json (``analytic.schema``; docs/output-files.md)
+SCHEMA = 3  # the form of run.json (``analytic.schema``; docs/output-files.md)
 RUN_RECORD = "run.json"
-
-
-class RunRecordError(ValueError):
-    """A run.json that cannot be used (unreadable, or of another schema); names the file."""
 
 
 # what a run writes into its folder; removed before a run writes into a reused folder
@@ -179,22 +177,54 @@ def write_result(result: FEResult, folder: str | os.PathLike[str], images: bool 
                     scale=scale,
                     geometry=geometry,
                 )
-    # written last: a folder with run.json holds a whole run
-    atomic_write_text(folder / RUN_RECORD, json.dumps(run_record(result), indent=2) + "\n")
+    # written last: a folder with run.json holds a whole run, and its files' checksums
+    write_run_record(folder, run_record(result), run_files(folder))
     return folder
 
 
-def read_run(folder: str | os.PathLike[str]) -> dict[str, Any]:
-    """The run.json of ``folder``, of schema ``SCHEMA``; ``RunRecordError`` naming the file
-    when it is unreadable, not an object or of another schema version (or of none)."""
-    path = Path(folder) / RUN_RECORD
+def run_files(folder: Path) -> list[str]:
+    """The files of a run in ``folder`` (``OUTPUT_PATTERNS`` but run.json; relative POSIX
+    paths, sorted): those ``write_result`` wrote, an earlier run's having been removed."""
+    return sorted(
+        {
+            p.relative_to(folder).as_posix()
+            for pattern in OUTPUT_PATTERNS
+            if pattern != RUN_RECORD
+            for p in folder.glob(pattern)
+            if p.is_file()
+        }
+    )
+
+
+def write_run_record(folder: Path, record: dict[str, Any], names: list[str]) -> Path:
+    """``run.json`` of ``record``, with the sha256 of each of ``names`` (files of ``folder``)
+    and of its own content (``fem.checksums.sealed``)."""
+    text = json.dumps(sealed(record, folder, names), indent=2) + "\n"
+    return atomic_write_text(folder / RUN_RECORD, text)
+
+
+def read_run(folder: str | os.PathLike[str], reads: Iterable[str] | None = ()) -> dict[str, Any]:
+    """The run.json of ``folder``, of schema ``SCHEMA`` and whole (its content matches its
+    ``record_sha256``), after checking the sha256 of each file of ``reads`` (paths relative to
+    ``folder``; None: every file it lists); ``RunRecordError`` naming the file when run.json
+    is missing, unreadable, not an object, of another schema version (or of none) or changed,
+    or when a file of ``reads`` is not listed, missing or changed."""
+    folder = Path(folder)
+    path = folder / RUN_RECORD
+    if not path.is_file():
+        raise RunRecordError(
+            f"{folder}: not a whole run: no {RUN_RECORD}, the run was interrupted or this is "
+            "not a run folder"
+        )
     try:
         record = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
         raise RunRecordError(f"{path}: damaged: not a readable JSON record ({err})") from None
     wrong = schema.mismatch(record, SCHEMA)
     if wrong is not None:
-        raise RunRecordError(f"{path}: damaged, not used: {wrong}")
+        raise RunRecordError(f"{path}: damaged, not used: {wrong}: solve again")
+    check_record(record, path)
+    check_files(folder, record, reads)
     return dict(record)
 
 

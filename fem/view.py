@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from fem.fields import STATUS, read_fields_csv
-from fem.output import RunRecordError, read_run
+from fem.checksums import FILES, RunRecordError, check_files
+from fem.output import RUN_RECORD, read_run
 from fem.paraview import PHASE_CODES, SERIES, VTK_LINE
 
 # field -> (scalar-bar title with its unit, colour map)
@@ -93,9 +94,9 @@ def read_series(folder: str | os.PathLike[str]) -> Series:
         if run is None or not run.is_dir():
             raise ViewError(f"{case_json}: its FE folder (fe_output) {fe_output} is missing")
         return read_series(run)
-    if (folder / "fe" / SERIES).exists():  # a verify cache entry: the run is in fe/
+    if _is_run(folder / "fe"):  # a verify cache entry: the run is in fe/
         return _with_case(read_run_series(folder / "fe"), folder)
-    if (folder / SERIES).exists():
+    if _is_run(folder):
         return read_run_series(folder)
     if (folder / "fe_record.json").exists() and (folder / REFERENCE_FIELDS).exists():
         return read_reference_series(folder)
@@ -110,6 +111,11 @@ def read_series(folder: str | os.PathLike[str]) -> Series:
     )
 
 
+def _is_run(folder: Path) -> bool:
+    """Whether ``folder`` holds (what is left of) a run: its series or its record."""
+    return (folder / SERIES).exists() or (folder / RUN_RECORD).exists()
+
+
 def _with_case(series: Series, folder: Path) -> Series:
     record = folder / "fe_record.json"
     case = folder.name
@@ -120,23 +126,24 @@ def _with_case(series: Series, folder: Path) -> Series:
 
 def read_run_series(folder: str | os.PathLike[str]) -> Series:
     """``stack.pvd`` and its VTUs (step, phase, w and F from each VTU's field data) and the
-    specimen from ``run.json``."""
+    specimen from ``run.json``, once ``run.json`` vouches for the folder: its own content and
+    the sha256 of every file it lists (``fem.checksums``); ``ViewError`` naming the file that
+    is missing, not listed or changed."""
     import pyvista
 
     folder = Path(folder)
-    record_path = folder / "run.json"
-    if not record_path.exists():
-        raise ViewError(f"{folder} has {SERIES} but no run.json (the run did not finish)")
     try:
-        record = read_run(folder)
-    except RunRecordError as err:
+        record = read_run(folder, reads=None)  # every file the run wrote, checked
+        files = record[FILES]
+        if SERIES not in files:
+            raise ViewError(f"{folder}: the run kept no displacement: it wrote no {SERIES}")
+        names = [str(e.get("file")) for e in ET.parse(folder / SERIES).getroot().iter("DataSet")]
+        check_files(folder, record, names)  # each VTU the series names: listed, checked
+    except (RunRecordError, ET.ParseError) as err:
         raise ViewError(str(err)) from None
-    entries = ET.parse(folder / SERIES).getroot().iter("DataSet")
     frames = []
-    for entry in entries:
-        path = folder / str(entry.get("file"))
-        if not path.exists():
-            raise ViewError(f"{SERIES} names {path.name}, which is missing")
+    for name in names:
+        path = folder / name
         grid = pyvista.read(path)
         fd = grid.field_data
         if "w_mm" not in fd:

@@ -304,17 +304,18 @@ def test_slip_fields_of_a_run_record_of_another_schema_are_not_kept(tmp_path):
 def test_slip_fields_of_the_peak_step_are_kept_rounded(tmp_path):
     import gzip
 
+    from fem.output import SCHEMA, run_files, write_run_record
     from verify.store.fe_store import SLIP_IMAGE, peak_step, save_slip_fields
 
     src, dest = tmp_path / "fe", tmp_path / "ref"
     src.mkdir()
     dest.mkdir()
     steps = {"phase": ["vacuum", "load", "load", "unload"], "w_mm": [0.0, 1.0, 2.0, 1.5]}
-    (src / "run.json").write_text(json.dumps({"schema": 2, "steps": steps}))
     assert peak_step({"steps": steps}) == 2
     (src / "fields_step0001.csv").write_text("interface,x,slip,status\n0,0.5,1e-3,1\n")
     (src / "fields_step0002.csv").write_text("interface,x,slip,status\n0,0.5,0.123456789012,1\n")
     (src / "slip_step0002.png").write_bytes(b"png")
+    write_run_record(src, {"schema": SCHEMA, "steps": steps}, run_files(src))
     written = save_slip_fields(src, dest)
     assert [p.name for p in written] == [SLIP_FIELDS, SLIP_IMAGE]
     with gzip.open(dest / SLIP_FIELDS, "rt") as f:
@@ -327,6 +328,7 @@ def test_the_loading_steps_fields_are_kept_when_asked(tmp_path):
     """A uniform load's fields at its field_pressures: one file, each row after its step."""
     import gzip
 
+    from fem.output import SCHEMA, run_files, write_run_record
     from verify.store.fe_store import save_slip_fields
 
     src, dest = tmp_path / "fe", tmp_path / "ref"
@@ -337,9 +339,9 @@ def test_the_loading_steps_fields_are_kept_when_asked(tmp_path):
         "w_mm": [0.0, 1.0, 1.5, 2.0, 1.5],
         "F_N": [0.0, 0.5, 0.75, 1.0, 0.5],
     }
-    (src / "run.json").write_text(json.dumps({"schema": 2, "steps": steps}))
     for i in (1, 3, 4):  # a loading step, the peak, an unloading step
         (src / f"fields_step{i:04d}.csv").write_text(f"interface,x,status\n1,0.{i}23456789,1\n")
+    write_run_record(src, {"schema": SCHEMA, "steps": steps}, run_files(src))
     written = save_slip_fields(src, dest, loading=True)
     assert [p.name for p in written] == [SLIP_FIELDS, LOADING_FIELDS]
     with gzip.open(dest / LOADING_FIELDS, "rt") as f:

@@ -29,7 +29,14 @@ from fem.fields import read_fields_csv
 from fem.images import SlipScale, noise_floor, slip_scale
 from fem.slip_map import StackOutline, plot_slip_map, plot_slip_overlay, x_window
 from verify.cases.case_file import Case
-from verify.store.fe_store import SLIP_FIELDS, has_fe, load_fe, peak_step, read_record
+from verify.store.fe_store import (
+    SLIP_FIELDS,
+    has_fe,
+    load_fe,
+    peak_step,
+    read_record,
+    run_file,
+)
 from verify.store.manifest import MANIFEST, check_manifest, write_manifest
 
 MAP = "fe-slip_wmax.png"
@@ -77,8 +84,8 @@ def read_case_slip(case: Case, folder: Path) -> CaseSlip | None:
             load_fe(folder, case.name)
         run = read_run(folder / "fe")
         i = peak_step(run)
-        path = folder / "fe" / f"fields_step{i:04d}.csv"
-        if not path.is_file():
+        path = run_file(folder / "fe", run, f"fields_step{i:04d}.csv")
+        if path is None:
             return None
         table = read_fields_csv(path)
         w = float(run["steps"]["w_mm"][i])

@@ -367,13 +367,16 @@ def save_slip_fields(
     src, folder = Path(fe_output), Path(folder)
     run = read_run(src)
     i = peak_step(run)
-    fields, image = src / f"fields_step{i:04d}.csv", src / f"slip_step{i:04d}.png"
+    fields, image = (
+        run_file(src, run, f"fields_step{i:04d}.csv"),
+        run_file(src, run, f"slip_step{i:04d}.png"),
+    )
     written = []
-    if fields.is_file():
+    if fields is not None:
         with open(fields, newline="") as f:
             rows = list(csv.reader(f))
         written.append(atomic_write_bytes(folder / SLIP_FIELDS, _gzipped_rows(rows, digits)))
-    if image.is_file():
+    if image is not None:
         written.append(atomic_write_bytes(folder / SLIP_IMAGE, image.read_bytes()))
     if loading:
         rows = loading_rows(src, run, i)
@@ -414,8 +417,8 @@ def loading_rows(src: Path, run: dict[str, Any], before: int) -> list[list[str]]
     steps = run["steps"]
     out: list[list[str]] = []
     for i, phase in enumerate(steps["phase"][:before]):
-        path = src / f"fields_step{i:04d}.csv"
-        if phase != "load" or not path.is_file():
+        path = run_file(src, run, f"fields_step{i:04d}.csv") if phase == "load" else None
+        if path is None:
             continue
         with open(path, newline="") as f:
             rows = list(csv.reader(f))
@@ -424,6 +427,33 @@ def loading_rows(src: Path, run: dict[str, Any], before: int) -> list[list[str]]
         w, force = repr(float(steps["w_mm"][i])), repr(float(steps["F_N"][i]))
         out.extend([str(i), w, force, *row] for row in rows[1:])
     return out
+
+
+def run_file(src: Path, run: dict[str, Any], name: str) -> Path | None:
+    """A file of an FE run, after checking its sha256 against the run's ``run.json``.
+
+    Parameters
+    ----------
+    src
+        The FE run's output folder.
+    run
+        Its ``run.json`` (``fem.output.read_run``: whole, of this schema).
+    name
+        The file's path in ``src``.
+
+    Returns
+    -------
+    Path | None
+        The file; None if the run neither lists nor holds it. ``fem.checksums.RunRecordError``
+        naming it if it is listed and missing or changed, or there and not listed.
+    """
+    from fem.checksums import FILES, check_files
+
+    path = src / name
+    if name not in run[FILES] and not path.is_file():
+        return None
+    check_files(src, run, [name])
+    return path
 
 
 def _round(value: str, digits: int) -> str:
