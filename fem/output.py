@@ -219,7 +219,9 @@ def read_run(folder: str | os.PathLike[str], reads: Iterable[str] | None = ()) -
     try:
         record = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise RunRecordError(f"{path}: damaged: not a readable JSON record ({err})") from None
+        raise RunRecordError(
+            f"{path}: damaged, not used: not a readable JSON record ({err})"
+        ) from None
     wrong = schema.mismatch(record, SCHEMA)
     if wrong is not None:
         raise RunRecordError(f"{path}: damaged, not used: {wrong}: solve again")

@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from fem.fields import STATUS, read_fields_csv
 from fem.checksums import FILES, RunRecordError, check_files
+from fem.fields import STATUS, read_fields_csv
 from fem.output import RUN_RECORD, read_run
 from fem.paraview import PHASE_CODES, SERIES, VTK_LINE
 
