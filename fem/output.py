@@ -1,6 +1,7 @@
 """Writing a run: F-w curve (CSV), JSON record, interface and support fields (CSV), ParaView
 series, XDMF and slip images, each file atomically, interfaces numbered j = 1 .. n-1 from the
-top. The files and their columns: docs/output-files.md."""
+top; run.json last, with the sha256 of every other file and of itself (``fem.checksums``). The
+files and their columns: docs/output-files.md."""
 
 from __future__ import annotations
 

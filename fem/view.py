@@ -2,7 +2,8 @@
 field on one scale for all steps, the load point and the support, the case in the title.
 
 ``read_series`` reads what a folder holds: a run of ``layerjam solve`` (``stack.pvd`` and
-``run.json``, ``fem.paraview``), a ``verify`` case (the report's ``cases/<name>/case.json``
+``run.json``, ``fem.paraview``; every file checked against run.json's sha256s first,
+``fem.checksums``), a ``verify`` case (the report's ``cases/<name>/case.json``
 names the FE folder; a solved case's files are in its ``fe/``) or a stored reference
 (``reference/<case>/``: the interface fields at w_max and the record, no displacement: its
 frame is the undeformed stack, rebuilt from the specimen, under the fields at w_max).

@@ -3,7 +3,9 @@
 The deformed layers, the interfaces coloured by one field on a scale shared by all steps, the
 load point and the support, the case in the title (``fem.view``). With a display: a window
 with a slider over the steps; ``--png`` / ``--movie`` render off-screen. Every value is
-checked before anything is read: a bad one exits 2 with one line naming it.
+checked before anything is read: a bad one exits 2 with one line naming it. A stored entry is
+read once its manifest vouches for it (``verify.store.fe_store.damage``), a run folder once
+its run.json does (``fem.checksums``): a damaged file exits 2 naming it.
 """
 
 from __future__ import annotations
