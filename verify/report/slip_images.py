@@ -29,7 +29,7 @@ from fem.fields import read_fields_csv
 from fem.images import SlipScale, noise_floor, slip_scale
 from fem.slip_map import StackOutline, plot_slip_map, plot_slip_overlay, x_window
 from verify.cases.case_file import Case
-from verify.store.fe_store import SLIP_FIELDS, has_fe, load_fe, peak_step, read_record
+from verify.store.fe_store import SLIP_FIELDS, has_fe, load_fe, peak_step
 from verify.store.manifest import MANIFEST, check_manifest, write_manifest
 
 MAP = "fe-slip_wmax.png"
@@ -69,8 +69,8 @@ def read_case_slip(case: Case, folder: Path) -> CaseSlip | None:
     if (folder / SLIP_FIELDS).is_file():
         curve = load_fe(folder, case.name)  # the manifest first: it vouches for what is read
         table = read_fields_csv(folder / SLIP_FIELDS)
-        meta = read_record(folder)["meta"]
         # the fields of the loading's peak: w_max, or a load-controlled case's deflection there
+        meta = curve.meta  # its record's, read once with the curve
         w = float(meta["w_max"]) if "w_max" in meta else float(np.max(curve.loading[0]))
     elif (folder / "fe" / "run.json").is_file():
         if has_fe(folder):  # a cache entry: its manifest vouches for its run's files
