@@ -200,6 +200,24 @@ def test_a_missing_fields_file_is_named(tmp_path):
     assert isinstance(found, Damaged) and found.name == FIELDS_NAME
 
 
+def test_a_resumed_study_keeps_its_completed_runs_and_revisions(tmp_path):
+    """``--resume`` reads the stored study once, checked: its completed runs' rows, fields and
+    statuses, and every revision they were solved at; a damaged study is never resumed."""
+    from verify.studies.roller_study import stored_runs
+
+    assert stored_runs(tmp_path / "none") == ([], [], [], [])
+    runs = [RUNS[0], {**RUNS[1], "completed": False, "stopped": "no convergence"}]
+    provenance = {**PROVENANCE, "revision": "def", "revisions": ["abc", "def"]}
+    write_study(tmp_path, rows(), fields(), runs, provenance)
+    got_rows, got_fields, statuses, revisions = stored_runs(tmp_path)
+    assert {r["support"] for r in got_rows} == {"point"} and len(got_rows) == len(WS)
+    assert {f["support"] for f in got_fields} == {"point"} and statuses == [RUNS[0]]
+    assert revisions == ["abc", "def"]
+    (tmp_path / JSON_NAME).write_text("{}")
+    with pytest.raises(SystemExit, match=f"{JSON_NAME} in .* is damaged"):
+        stored_runs(tmp_path)
+
+
 def test_the_report_shows_the_section_before_the_cases(tmp_path):
     ref, out = tmp_path / "reference", tmp_path / "report"
     ref.mkdir()

@@ -41,13 +41,15 @@ class StoredStudy(Generic[P]):
     """A study of FE runs stored under the reference folder, read back checked: its points (one
     per run and checkpoint deflection), the runs' status records (completed, stopped, cost),
     the revision that solved it and when; ``fields``: a second table of field points, for a
-    study that stores one (the roller study's contact pressures)."""
+    study that stores one (the roller study's contact pressures); ``revisions``: every revision
+    its runs were solved at, for a study resumed across revisions (the roller study's)."""
 
     points: tuple[P, ...]
     runs: tuple[dict[str, Any], ...]
     revision: str = ""
     created: str = ""
     fields: tuple[Any, ...] = ()
+    revisions: tuple[str, ...] = ()
 
 
 def sha256_of(path: Path) -> str:

@@ -278,8 +278,10 @@ def read_study(folder: Path) -> Found[StoredStudy[Point]]:
         fields = tuple(_field(i + 2, r) for i, r in enumerate(tables[FIELDS_NAME]))
     except DamagedFile as err:
         return Damaged(FIELDS_NAME, str(err))
-    runs = tuple(record["runs"])
-    return StoredStudy(points, runs, record["revision"], record["created"], fields=fields)
+    runs, revisions = tuple(record["runs"]), tuple(record["revisions"])
+    return StoredStudy(
+        points, runs, record["revision"], record["created"], fields=fields, revisions=revisions
+    )
 
 
 def _record(path: Path) -> dict[str, Any]:

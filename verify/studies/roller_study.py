@@ -16,7 +16,6 @@ the files: ``verify.studies.roller_files``.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Sequence
@@ -27,7 +26,6 @@ import numpy as np
 
 from .roller_files import (
     ELEMENT_LENGTH,
-    JSON_NAME,
     PRESSURE_KPA,
     W_MAX,
     Run,
@@ -288,8 +286,7 @@ def stored_runs(out: Path) -> tuple[list[dict], list[dict], list[dict], list[str
         if f.run in done
     ]
     statuses = [r for r in found.runs if r["completed"]]
-    record = json.loads((out / JSON_NAME).read_text())  # read_study checked its form
-    return rows, fields, statuses, list(record["revisions"])
+    return rows, fields, statuses, list(found.revisions)
 
 
 def _run_of_status(r: dict[str, Any]) -> Run:
