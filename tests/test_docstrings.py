@@ -89,6 +89,7 @@ VERIFY_MODULES = (
     "verify.store.format",
     "verify.store.plots",
     "verify.store.case_figure",
+    "verify.store.study_folder",
     "verify.report.page",
     "verify.report.overview",
     "verify.report.findings",

@@ -24,7 +24,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from analytic import schema
 from analytic.specimen import Specimen, preset
 from fem.supports import POINT, ROLLER, Support
 from verify.store.integrity import (
@@ -36,8 +35,8 @@ from verify.store.integrity import (
     sha256_of,
     why,
 )
-from verify.store.io import write_csv, write_json
 from verify.store.manifest import MANIFEST
+from verify.store.study_folder import write_sealed_study
 from verify.studies.study_files import checked_study, seal_study, study_record
 
 SCHEMA = 2  # the form of rollers.json (``analytic.schema``; docs/output-files.md)
@@ -195,7 +194,7 @@ def write_study(
 ) -> None:
     """Write both CSVs, then the record: its schema, ``provenance`` (with ``revision``,
     ``created`` and ``revisions``), the ``runs`` (their labels, completed, stopped, cost) and
-    the CSVs' sha256; last the folder's manifest (``seal``).
+    the CSVs' sha256; last the folder's manifest (``seal``): ``write_sealed_study``.
 
     Parameters
     ----------
@@ -210,15 +209,9 @@ def write_study(
     provenance
         The study's provenance (``revision``, ``created``, ``revisions``).
     """
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / MANIFEST).unlink(missing_ok=True)  # until the new manifest: not a whole study
-    write_csv(folder / CSV_NAME, rows=[{c: r[c] for c in COLUMNS} for r in rows])
-    write_csv(folder / FIELDS_NAME, rows=[{c: r[c] for c in FIELD_COLUMNS} for r in fields])
-    sums = {name: sha256_of(folder / name) for name in (CSV_NAME, FIELDS_NAME)}
-    record = {**provenance, "runs": list(runs), "checksums": sums}
-    write_json(folder / JSON_NAME, schema.stamped(SCHEMA, record))
-    seal(folder)
+    tables = {CSV_NAME: (COLUMNS, rows), FIELDS_NAME: (FIELD_COLUMNS, fields)}
+    record = {**provenance, "runs": list(runs)}
+    write_sealed_study(Path(folder), tables, JSON_NAME, SCHEMA, record, seal)
 
 
 def seal(folder: Path) -> Path:

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from analytic import schema
 from analytic.specimen import Specimen, preset
 from verify.store.integrity import (
     Damaged,
@@ -33,8 +32,8 @@ from verify.store.integrity import (
     sha256_of,
     why,
 )
-from verify.store.io import write_csv, write_json
 from verify.store.manifest import MANIFEST
+from verify.store.study_folder import write_sealed_study
 from verify.studies.study_files import checked_study, seal_study, study_record
 
 SCHEMA = 2  # the form of vacuum_models.json (``analytic.schema``; docs/output-files.md)
@@ -69,7 +68,7 @@ def write_study(
     """Write the CSV (the ``COLUMNS`` of ``rows``), then its record: its schema,
     ``provenance`` (with ``revision`` and ``created``), the
     ``runs`` (n_layers, pressure_kPa, model, completed, stopped, cost) and the CSV's sha256;
-    last the folder's manifest (``seal``).
+    last the folder's manifest (``seal``): ``write_sealed_study``.
 
     Parameters
     ----------
@@ -82,17 +81,8 @@ def write_study(
     provenance
         The study's provenance (``revision``, ``created``).
     """
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / MANIFEST).unlink(missing_ok=True)  # until the new manifest: not a whole study
-    write_csv(folder / CSV_NAME, rows=[{c: r[c] for c in COLUMNS} for r in rows])
-    record = {
-        **provenance,
-        "runs": list(runs),
-        "checksums": {CSV_NAME: sha256_of(folder / CSV_NAME)},
-    }
-    write_json(folder / JSON_NAME, schema.stamped(SCHEMA, record))
-    seal(folder)
+    record = {**provenance, "runs": list(runs)}
+    write_sealed_study(Path(folder), {CSV_NAME: (COLUMNS, rows)}, JSON_NAME, SCHEMA, record, seal)
 
 
 def seal(folder: Path) -> Path:
