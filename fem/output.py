@@ -169,7 +169,8 @@ def write_result(result: FEResult, folder: str | os.PathLike[str], images: bool 
             scale = SlipScale(
                 slip_scale(tables),
                 max((run_noise_floor(result, t) for t in tables), default=0.0),
-                f"one scale for the {len(steps)} slip_step*.png of this run",
+                # true of the run's images and of the one a stored reference keeps (w_max's)
+                f"one scale for the {len(steps)} drawn steps of its run",
             )
             for step in steps:
                 plot_slip(

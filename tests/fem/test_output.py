@@ -16,12 +16,11 @@ import pytest
 from fem import cli
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("solve")
+def solve_args(out: Path, *more: str) -> argparse.Namespace:
+    """``layerjam solve`` of a 2-layer stack to w = 0.2 mm, fields at 0.1 mm, with images."""
     parser = argparse.ArgumentParser()
     cli.add_arguments(parser)
-    args = parser.parse_args(
+    return parser.parse_args(
         [
             "--n-layers",
             "2",
@@ -37,13 +36,18 @@ def run_dir(tmp_path_factory):
             "0.05",
             "--fields-at",
             "0.1",
-            "--every",
-            "2",
             "--out",
             str(out),
             "--images",
+            *more,
         ]
     )
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("solve")
+    args = solve_args(out, "--every", "2")
     console = io.StringIO()
     with contextlib.redirect_stdout(console):
         assert cli.run(args) == 0
@@ -282,6 +286,31 @@ def test_the_console_shows_each_step_once_in_order(run_dir):
     assert len(summary) == 1
     trials = sum("trial" in line for line in lines if " step " not in line)
     assert (f"{trials} trial(s)" in summary[0]) == (trials > 0)
+
+
+def test_a_stored_references_slip_image_says_what_its_scale_spans(tmp_path, monkeypatch):
+    """A stored reference keeps its run's image at w_max (``save_slip_fields``): its colourbar
+    note states the steps of its run the scale spans, not the run's slip_step*.png files that
+    the reference folder does not hold."""
+    import fem.output
+    from verify.store.fe_store import SLIP_IMAGE, peak_step, save_slip_fields
+
+    notes, draw = {}, fem.output.plot_slip
+
+    def noting(result, step, path, **kw):
+        notes[Path(path).name] = kw["scale"].note
+        return draw(result, step, path, **kw)
+
+    monkeypatch.setattr(fem.output, "plot_slip", noting)
+    run, entry = tmp_path / "run", tmp_path / "entry"
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert cli.run(solve_args(run)) == 0
+    entry.mkdir()
+    assert SLIP_IMAGE in [p.name for p in save_slip_fields(run, entry)]
+    peak = f"slip_step{peak_step(fem.output.read_run(run)):04d}.png"
+    assert (entry / SLIP_IMAGE).read_bytes() == (run / peak).read_bytes()
+    assert len(notes) == 3  # w = 0.1 mm, w_max, the end of unloading
+    assert notes[peak] == "one scale for the 3 drawn steps of its run"
 
 
 def test_slip_image_has_a_colorbar_and_is_read_back(run_dir):
