@@ -13,7 +13,8 @@ import csv
 import io
 import math
 import re
-from collections.abc import Sequence
+from collections import Counter, deque
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -113,22 +114,54 @@ def _kind(base: str) -> str | None:
     return None
 
 
-def _rows(text: str) -> tuple[str | None, list[tuple[int, list[str]]]]:
-    """The delimiter that gives the most rows of >= 2 numbers, and every line split by it."""
-    lines = text.splitlines()
+# A plain row: two or more numbers (as ``float`` reads them, of the characters below: no
+# spaces, quotes, inf or nan) separated by one delimiter; its cells are what ``_cells`` gives,
+# each a number, so ``_parse`` reads such rows in bulk and every other line one by one.
+_PLAIN = re.compile(r"[-+.0-9eE]+([,;\t])[-+.0-9eE]+(?:\1[-+.0-9eE]+)*")
+PROGRESS_LINES = 4096  # lines read one by one between two calls of the progress
+
+
+def _plain(lines: Sequence[str]) -> list[str | None]:
+    """Per line: the delimiter of a plain row, else None."""
+    match = _PLAIN.fullmatch
+    plain = [m.group(1) if (m := match(line)) else None for line in lines]
+    present = set(plain)
+    for delim in (d for d in ",;\t" if d in present):
+        rows = [line for line, p in zip(lines, plain, strict=True) if p == delim]
+        try:  # every cell a number: the usual case, checked in bulk
+            deque(map(float, delim.join(rows).split(delim)), maxlen=0)
+        except ValueError:  # one is not ("1e", "--1"): the rows checked one by one
+            for k, line in enumerate(lines):
+                if plain[k] == delim and any(_number(c) is None for c in line.split(delim)):
+                    plain[k] = None
+    return plain
+
+
+def _rows(
+    lines: Sequence[str], plain: Sequence[str | None], progress: Callable[[int, int], None]
+) -> tuple[str | None, int]:
+    """The delimiter that gives the most rows of >= 2 numbers (the first of ``,;``, tab,
+    whitespace on a tie), and the lines split by each delimiter to find it (not blank, not a
+    comment, not a plain row: a plain row counts for its delimiter, and a tab's for
+    whitespace)."""
+    careful = [
+        i
+        for i, line in enumerate(lines)
+        if plain[i] is None and line.strip() and not line.lstrip().startswith("#")
+    ]
+    plain_count = Counter(plain)
     best: tuple[int, str | None] = (-1, None)
-    for delim in (",", ";", "\t", None):
-        count = 0
-        for i, line in enumerate(lines):
-            if not line.strip() or line.lstrip().startswith("#"):
-                continue
-            cells = _cells(line, delim, i + 1)
+    for pass_no, delim in enumerate((",", ";", "\t", None)):
+        count = plain_count.get(delim if delim is not None else "\t", 0)
+        for done, i in enumerate(careful):
+            if done and done % PROGRESS_LINES == 0:
+                progress(pass_no * len(careful) + done, 5 * len(careful))
+            cells = _cells(lines[i], delim, i + 1)
             if sum(_number(c) is not None for c in cells) >= 2:
                 count += 1
         if count > best[0]:
             best = (count, delim)
-    delim = best[1]
-    return delim, [(i + 1, _cells(line, delim, i + 1)) for i, line in enumerate(lines)]
+    return best[1], len(careful)
 
 
 def _cells(line: str, delim: str | None, line_no: int) -> list[str]:
@@ -165,10 +198,16 @@ def _unit(stated: str | None, given: str | None, table: dict[str, float], what: 
 
 
 def read_measured(
-    path: str | Path, w_unit: str | None = None, f_unit: str | None = None
+    path: str | Path,
+    w_unit: str | None = None,
+    f_unit: str | None = None,
+    progress: Callable[[int, int], None] = lambda done, total: None,
 ) -> MeasuredCurve:
     """Read a measured load-unload curve into w in mm and F in N (the formats:
     docs/case-files.md, "Measured curves").
+
+    Plain rows (numbers and one delimiter, nothing else) are read in bulk, every other line
+    one by one, to the same values (``MAX_ROWS`` plain rows take about 2 s).
 
     Parameters
     ----------
@@ -178,6 +217,8 @@ def read_measured(
         The deflection's unit (``mm``, ``m``, ``in``) if the file does not state it.
     f_unit
         The load's unit (``N``, ``kN``, ``lbf``) if the file does not state it.
+    progress
+        Called with (done, total) now and then while lines are read one by one.
 
     Returns
     -------
@@ -201,15 +242,30 @@ def read_measured(
             f"{path}: {lines} lines: a measured curve has at most {MAX_ROWS} rows (thin it out)"
         )
     try:
-        return _parse(text, str(path), w_unit, f_unit)
+        return _parse(text, str(path), w_unit, f_unit, progress=progress)
     except MeasuredError as err:
         raise MeasuredError(f"{path}: {err}") from None
 
 
-def _parse(text: str, source: str, w_unit: str | None, f_unit: str | None) -> MeasuredCurve:
-    _, rows = _rows(text)
+def _parse(
+    text: str,
+    source: str,
+    w_unit: str | None,
+    f_unit: str | None,
+    fast: bool = True,
+    progress: Callable[[int, int], None] = lambda done, total: None,
+) -> MeasuredCurve:
+    """The curve in ``text``; ``fast``: plain rows in bulk (the same values as without)."""
+    lines = text.splitlines()
+    plain = _plain(lines) if fast else [None] * len(lines)
+    delim, split = _rows(lines, plain, progress)
+    bulk = "\t" if delim is None else delim  # the plain rows whose cells are ``_cells``'
     first = None
-    for k, (_, cells) in enumerate(rows):
+    for k, line in enumerate(lines):
+        if plain[k] == bulk:
+            first = k
+            break
+        cells = _cells(line, delim, k + 1)
         if cells and cells[0].lstrip().startswith("#"):
             continue
         if sum(_number(c) is not None for c in cells) >= 2:
@@ -217,16 +273,15 @@ def _parse(text: str, source: str, w_unit: str | None, f_unit: str | None) -> Me
             break
     if first is None:
         raise MeasuredError("no numeric rows (a row of at least two numbers)")
-    width = len(rows[first][1])
+    head = [_cells(line, delim, k + 1) for k, line in enumerate(lines[:first])]
+    width = len(_cells(lines[first], delim, first + 1))
     header = [
         cells
-        for _, cells in rows[:first]
+        for cells in head
         if any(c.strip() for c in cells) and not cells[0].lstrip().startswith("#")
     ]
     notes = tuple(
-        _clip(", ".join(c.strip() for c in cells if c.strip()))
-        for _, cells in rows[:first]
-        if cells
+        _clip(", ".join(c.strip() for c in cells if c.strip())) for cells in head if cells
     )
     names_row: list[str] | None = None
     units_row: list[str] | None = None
@@ -242,12 +297,20 @@ def _parse(text: str, source: str, w_unit: str | None, f_unit: str | None) -> Me
     wi, fi, flag_i = cols["w"], cols["f"], cols.get("flag")
     w_canon = _unit(cols["w_unit"], w_unit, W_UNITS, f"the deflection column {cols['w_name']!r}")
     f_canon = _unit(cols["f_unit"], f_unit, F_UNITS, f"the load column {cols['f_name']!r}")
+    flag_loading = cols.get("flag_name", "").lower().startswith("loading")
+    rows = range(first, len(lines))
+    bulk_rows = _bulk_rows(lines, plain, rows, bulk, (wi, fi, flag_i), flag_loading)
     w_list: list[float] = []
     f_list: list[float] = []
     flags: list[int] = []
     line_of: list[int] = []
-    flag_loading = cols.get("flag_name", "").lower().startswith("loading")
-    for line_no, cells in rows[first:]:
+    left = np.ones(len(lines), dtype=bool)
+    left[bulk_rows[0]] = False
+    careful = (np.flatnonzero(left[first:]) + first).tolist()
+    for done, k in enumerate(careful):
+        if done and done % PROGRESS_LINES == 0:
+            progress(4 * split + min(done, split), 5 * split)
+        line_no, cells = k + 1, _cells(lines[k], delim, k + 1)
         if not any(c.strip() for c in cells) or cells[0].lstrip().startswith("#"):
             continue
         values = [_number(cells[j]) if j < len(cells) else None for j in (wi, fi)]
@@ -257,26 +320,31 @@ def _parse(text: str, source: str, w_unit: str | None, f_unit: str | None) -> Me
             raise MeasuredError(f"line {line_no}: NaN or infinite value")
         w_list.append(values[0])
         f_list.append(values[1])
-        line_of.append(line_no)
+        line_of.append(k)
         if flag_i is not None:
             flags.append(_flag(cells[flag_i] if flag_i < len(cells) else "", line_no, flag_loading))
-    if len(w_list) > MAX_ROWS:
-        raise MeasuredError(f"{len(w_list)} rows: at most {MAX_ROWS} (thin the curve out)")
+    index = np.concatenate([bulk_rows[0], np.array(line_of, dtype=np.int64)])
+    order = np.argsort(index, kind="stable")
+    w_read = np.concatenate([bulk_rows[1], np.array(w_list, dtype=float)])[order]
+    f_read = np.concatenate([bulk_rows[2], np.array(f_list, dtype=float)])[order]
+    line_of = (index[order] + 1).tolist()
+    if w_read.size > MAX_ROWS:
+        raise MeasuredError(f"{w_read.size} rows: at most {MAX_ROWS} (thin the curve out)")
     with np.errstate(over="ignore"):
-        w = np.array(w_list) * W_UNITS[w_canon]
-        force = np.array(f_list) * F_UNITS[f_canon]
-    for values, read, unit, what in ((w, w_list, w_canon, "w"), (force, f_list, f_canon, "F")):
+        w = w_read * W_UNITS[w_canon]
+        force = f_read * F_UNITS[f_canon]
+    for values, read, unit, what in ((w, w_read, w_canon, "w"), (force, f_read, f_canon, "F")):
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             k = int(bad[0])
             raise MeasuredError(
-                f"line {line_of[k]}: {what} = {read[k]:g} {unit} overflows to infinity in "
+                f"line {line_of[k]}: {what} = {float(read[k]):g} {unit} overflows to infinity in "
                 f"{'mm' if what == 'w' else 'N'}"
             )
     if w.size < 3:
         raise MeasuredError(f"{w.size} numeric row(s): at least 3 needed")
     if flag_i is not None:
-        unl = np.array(flags, dtype=bool)
+        unl = np.concatenate([bulk_rows[3], np.array(flags, dtype=np.int64)])[order] == 1
         first_unl = int(np.argmax(unl)) if unl.any() else unl.size
         if (~unl[first_unl:]).any():
             k = first_unl + int(np.argmax(~unl[first_unl:]))
@@ -295,6 +363,41 @@ def _parse(text: str, source: str, w_unit: str | None, f_unit: str | None) -> Me
         columns=(cols["w_name"], cols["f_name"]),
         notes=notes,
     )
+
+
+def _bulk_rows(
+    lines: Sequence[str],
+    plain: Sequence[str | None],
+    rows: range,
+    delim: str,
+    columns: tuple[int, int, int | None],
+    flag_loading: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The plain rows among ``rows`` (line indices) read in bulk: their indices, w, F and
+    flags as read. Left to the line-by-line path: a row too short for the columns, a value
+    that overflows to infinity, a flag other than 0 or 1 (each refused there, naming it)."""
+    wi, fi, flag_i = columns
+    need = max(wi, fi, -1 if flag_i is None else flag_i)
+    ks = np.array([k for k in rows if plain[k] == delim], dtype=np.int64)
+    widths = np.array([lines[k].count(delim) + 1 for k in ks.tolist()], dtype=np.int64)
+    parts: list[tuple[np.ndarray, ...]] = []
+    for width in np.unique(widths[widths > need]).tolist():
+        group = ks[widths == width]
+        cells = delim.join([lines[k] for k in group.tolist()]).split(delim)
+        n = group.size
+        w = np.fromiter(map(float, cells[wi::width]), dtype=float, count=n)
+        f = np.fromiter(map(float, cells[fi::width]), dtype=float, count=n)
+        keep = np.isfinite(w) & np.isfinite(f)
+        flag = np.zeros(n, dtype=np.int64)
+        if flag_i is not None:
+            value = np.fromiter(map(float, cells[flag_i::width]), dtype=float, count=n)
+            keep &= (value == 0.0) | (value == 1.0)
+            flag = (value == (0.0 if flag_loading else 1.0)).astype(np.int64)
+        parts.append((group[keep], w[keep], f[keep], flag[keep]))
+    if not parts:
+        empty = np.zeros(0)
+        return np.zeros(0, dtype=np.int64), empty, empty, np.zeros(0, dtype=np.int64)
+    return tuple(np.concatenate(column) for column in zip(*parts, strict=True))  # type: ignore[return-value]
 
 
 def _clip(note: str, limit: int = MAX_NOTE) -> str:
@@ -480,7 +583,11 @@ class Knee:
     k2: float  # slope after [N/mm]
 
 
-def knee(w: np.ndarray, f: np.ndarray) -> Knee:
+def knee(
+    w: np.ndarray,
+    f: np.ndarray,
+    progress: Callable[[int, int], None] = lambda done, total: None,
+) -> Knee:
     """Continuous two-segment least-squares fit over (w, f) (a loading branch).
 
     F = a + k1 w + (k2 - k1) max(w - w_b, 0); w_b by a grid over the 2-98% range of w, then
@@ -492,6 +599,8 @@ def knee(w: np.ndarray, f: np.ndarray) -> Knee:
         Deflection of a loading branch [mm].
     f
         Load [N], as ``w``.
+    progress
+        Called with (done, total) over the grid's points.
 
     Returns
     -------
@@ -509,7 +618,10 @@ def knee(w: np.ndarray, f: np.ndarray) -> Knee:
         return float(r @ r), c
 
     grid = np.linspace(np.quantile(w, 0.02), np.quantile(w, 0.98), 201)
-    costs = [fit(float(g))[0] for g in grid]
+    costs = []
+    for done, g in enumerate(grid):
+        progress(done, grid.size)
+        costs.append(fit(float(g))[0])
     j = int(np.argmin(costs))
     lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
     from scipy import optimize  # here, not at import (``layerjam --help`` stays quick)

@@ -51,7 +51,10 @@ LABELS = {"clamped": "model, clamped (this paper)", "simply_supported": "model, 
 
 
 def compare_measured(
-    c: Comparison, out: Path, plot: bool = True, say: Callable[[str], None] = print
+    c: Comparison,
+    out: Path,
+    plot: bool = True,
+    say: Callable[[str], None] = print,
 ) -> dict[str, Any]:
     """Read the curve, compute the metrics, the fit and the bands of ``c``; write
     ``metrics.csv``, ``metrics.md``, ``fit.csv``, ``bands.csv``, ``compare.png`` and last the
@@ -90,7 +93,11 @@ def compare_measured(
         from verify.store.fe_store import load_fe
 
         fe = load_fe(c.fe_reference)
-    meas = read_measured(c.measured, c.w_unit, c.f_unit)
+    progress = Progress("reading the measured curve, lines split")  # lines not read in bulk
+    try:
+        meas = read_measured(c.measured, c.w_unit, c.f_unit, progress=progress)
+    finally:
+        progress.close()
     check_against_curve(c, meas, fe)  # before anything is written
     check_work(c, meas, value_names(c))
     at_w = list(c.at_w) if c.at_w is not None else [0.5 * meas.w_max, meas.w_max]
@@ -104,7 +111,9 @@ def compare_measured(
         f"{meas.columns[1]!r} [{meas.units[1]}], peak w = {meas.w_max:g} mm"
     )
     say(f"specimen: {spec}")
-    rows = metrics(meas, spec, fe, at_w)
+    progress = Progress("metrics, knee fits' grid points")
+    rows = metrics(meas, spec, fe, at_w, progress=progress)
+    progress.close()
     table = markdown(rows, fe is not None)
     say("\n" + table)
     write_csv(out / "metrics.csv", rows=rows)
@@ -257,7 +266,11 @@ def _model_curve(spec: Specimen, hyp: str, meas: MeasuredCurve) -> np.ndarray:
 
 
 def metrics(
-    meas: MeasuredCurve, spec: Specimen, fe: Any | None, at_w: list[float]
+    meas: MeasuredCurve,
+    spec: Specimen,
+    fe: Any | None,
+    at_w: list[float],
+    progress: Callable[[int, int], None] = lambda done, total: None,
 ) -> list[dict[str, Any]]:
     """Rows: metric, unit, measured, clamped, simply_supported (, fe) and ratios to measured.
 
@@ -274,6 +287,9 @@ def metrics(
         The stored FE curve (``FECurve``), or None.
     at_w
         Deflections at which the load is compared [mm].
+    progress
+        Called with (done, total) over the knee fits' grid points (a long curve's fits take
+        a while: 1e6 rows about 20 s each).
 
     Returns
     -------
@@ -282,7 +298,12 @@ def metrics(
         (nan where it cannot be computed) and ``<curve>/measured`` ratios.
     """
     wl, fl = meas.loading
-    k_meas = knee(wl, fl)
+    fits = 1 + len(HYPOTHESES) + (fe is not None)  # knee fits: measured, models, FE
+
+    def step(k: int) -> Callable[[int, int], None]:
+        return lambda done, total: progress(k * total + done, fits * total)
+
+    k_meas = knee(wl, fl, step(0))
     f_limit = PRE_SLIP_FRACTION * k_meas.load
     window = LOCAL_WINDOW * meas.w_max
     curves: dict[str, tuple[np.ndarray, np.ndarray]] = {"measured": (wl, fl)}
@@ -300,8 +321,8 @@ def metrics(
         except ValueError:
             values.setdefault(name, {})[key] = math.nan
 
-    for key, (w, f) in curves.items():
-        kn = k_meas if key == "measured" else knee(w, f)
+    for k, (key, (w, f)) in enumerate(curves.items()):
+        kn = k_meas if key == "measured" else knee(w, f, step(k))
         add("pre_slip_stiffness", key, lambda w=w, f=f: pre_slip_stiffness(w, f, f_limit))
         values.setdefault("knee_load", {})[key] = kn.load
         values.setdefault("knee_deflection", {})[key] = kn.w

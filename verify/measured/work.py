@@ -14,7 +14,8 @@ Beyond ``MAX_EVALUATIONS`` (about a minute on one core: 60-80 ns an evaluation i
 in the bands, measured with 2e5 rows and 2e4 samples) the comparison is refused naming the
 option and the figure; what is accepted reports its progress (``Progress``) on the standard
 error, one line, throttled. Reading and the metrics are bounded by the rows
-(``verify.measured.curve.MAX_ROWS``: 1e6 rows take about 25 s).
+(``verify.measured.curve.MAX_ROWS``: 1e6 plain rows are read in 2-5 s, the lines read one by
+one report their progress; the metrics' knee fits take about 20 s a curve, with progress).
 """
 
 from __future__ import annotations
