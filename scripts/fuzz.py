@@ -13,7 +13,8 @@ fuzz table (``tests/verify/test_fuzz_cli.py``) runs in CI in under a minute; thi
 Outcomes: handled (exit 0 with a sane result, or an expected exit), refused clearly (exit 2
 and one line naming the option or file), refused unclearly (another exit, several lines, or a
 line that names neither), traceback, hang/timeout, wrong result (exit 0 where the input is
-outside what the model or the data allow, or an output with NaN or blank values), writes
+outside what the model or the data allow, without the warning it calls for (a measured curve
+far off the model), or an output with NaN or blank values), writes
 outside --out (a file changed in the trial's folder, its HOME or the checkout's reference/, but
 the output, the cache and the JIT cache).
 
@@ -85,7 +86,8 @@ SMALL = ("--n-layers", "2", "--span", "20", "--overhang", "5", "--element-length
 class Trial:
     """One invocation: ``argv`` after ``layerjam`` ({tmp}: the trial's folder, {out}: its
     --out), the files written first, what a refusal must name (any of ``names``), whether
-    exit 0 is wrong (``must_refuse``), the exits that are a handled outcome, the stdout."""
+    exit 0 is wrong (``must_refuse``) or wrong without a warning line holding every text of
+    ``warns``, the exits that are a handled outcome, the stdout."""
 
     kind: str
     argv: tuple[str, ...]
@@ -93,6 +95,7 @@ class Trial:
     files: tuple[tuple[str, bytes], ...] = ()
     fifos: tuple[str, ...] = ()
     must_refuse: bool = False
+    warns: tuple[str, ...] = ()
     ok_codes: tuple[int, ...] = (0,)
     stdout: str = "pipe"  # pipe | full (/dev/full) | closed
     env: tuple[tuple[str, str], ...] = ()
@@ -230,12 +233,15 @@ def compare_trial(rng: random.Random) -> Trial:
         argv += [f"{o}={number(rng) if o != '--at-w' else number(rng) + ',' + number(rng)}"]
     if "--samples" in opts or "--seed" in opts:
         argv += ["--scatter", "mu=normal:0.05"]
+    # loads 1000x below the model, read as the file states: handled if a warning names it
+    warns = ("warning:", "m.csv", "x below the model's", "the file states N")
     return Trial(
         f"compare: {how}",
         tuple(argv),
         ("m.csv", *opts),
         (("m.csv", data),),
         must_refuse=bad,
+        warns=warns if how == "units row (N) for kN values" else (),
         timeout=60,
     )
 
@@ -507,7 +513,11 @@ def run_trial(trial: Trial) -> Result:
     elif changed:
         outcome = "writes outside --out"
     elif code == 0:
-        outcome = "wrong result" if trial.must_refuse or not sane(trial, out) else "handled"
+        # a warning that names the cause accounts for the blanks it causes (a model's pre-slip
+        # stiffness has no points below half a knee load 1000x too small)
+        warned = any(all(w in x for w in trial.warns) for x in lines) if trial.warns else False
+        wrong = trial.must_refuse or (not warned and (bool(trial.warns) or not sane(trial, out)))
+        outcome = "wrong result" if wrong else "handled"
     elif (
         code == 2
         and len(lines) == 1

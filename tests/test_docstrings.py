@@ -78,6 +78,7 @@ VERIFY_MODULES = (
     "verify.measured.comparison_file",
     "verify.measured.engine",
     "verify.measured.fe_refine",
+    "verify.measured.magnitude",
     "verify.measured.runs",
     "verify.measured.work",
     "verify.store.fe_store",

@@ -1,5 +1,6 @@
 """A measured curve's scale: long curves read in bulk (plain rows) to the same values as line by
-line, with progress where lines are still read one by one."""
+line, with progress where lines are still read one by one, and a curve whose loads are far off
+the model's (a wrong force unit) warned about on the standard error and in the record."""
 
 from __future__ import annotations
 
@@ -138,3 +139,73 @@ def test_metrics_tell_the_progress_of_their_knee_fits():
     told: list[tuple[int, int]] = []
     metrics(m, preset("paper-n20"), None, [4.0], progress=lambda d, t: told.append((d, t)))
     assert {t for _, t in told} == {3 * 201} and [d for d, _ in told] == list(range(3 * 201))
+
+
+# --- a curve far off the model: a wrong force unit -------------------------------------------
+def _compare(tmp_path, text, *extra):
+    from verify.cli import main
+
+    path = tmp_path / "m.csv"
+    path.write_text(text)
+    out = tmp_path / "out"
+    argv = ["compare", "--measured", str(path), "--preset", "paper-n20", "--out", str(out)]
+    return main([*argv, "--no-plot", *extra]), out
+
+
+def test_kn_values_under_a_units_row_of_n_warn_naming_the_factor(tmp_path, capsys):
+    """The shipped export (kN) with its units row saying (N): read as N, as the file states,
+    1000x below the model; one warning line on stderr, kept in the record and metrics.md."""
+    import json
+
+    text = SHIPPED.read_text().replace('"(s)","(mm)","(kN)"', '"(s)","(mm)","(N)"')
+    rc, out = _compare(tmp_path, text)
+    err = capsys.readouterr().err
+    assert rc == 0 and err.count("\n") == 1, err
+    assert err.startswith(f"layerjam compare: warning: {tmp_path / 'm.csv'}: the measured load")
+    assert "842x below the model's" in err and "the file states N" in err
+    assert "more than 10x off both" in err
+    record = json.loads((out / "comparison.json").read_text())
+    assert record["warnings"] == [err.removeprefix("layerjam compare: warning: ").strip()]
+    assert "**Warning**: " + record["warnings"][0] in (out / "metrics.md").read_text()
+
+
+def test_a_load_unit_given_too_large_warns_the_other_way(tmp_path, capsys):
+    """Values in N given as kN (--f-unit on a file with no unit): 1000x above the model."""
+    rows = [r.split(",") for r in SHIPPED.read_text().splitlines()[6:]]  # time, w, load [kN]
+    body = "".join(f"{w},{float(load) * 1e3!r}\n" for _, w, load in rows)
+    body = "w_mm,Load\n" + body  # the load in N, with no unit
+    rc, _ = _compare(tmp_path, body, "--f-unit", "kN")
+    err = capsys.readouterr().err
+    assert rc == 0 and "x above the model's" in err and "is given as kN" in err, err
+
+
+def test_the_shipped_comparison_does_not_warn(tmp_path, capsys):
+    """The repository's own measured example (its comparison file) is within the factor."""
+    from verify.cli import main
+
+    case = ROOT / "cases" / "measured" / "synthetic-paper-n20.toml"
+    out = tmp_path / "out"
+    assert main(["compare", "--case", str(case), "--out", str(out), "--no-plot"]) == 0
+    assert "warning" not in capsys.readouterr().err  # (progress lines on a slow machine)
+    assert '"warnings": []' in (out / "comparison.json").read_text()
+
+
+def test_the_report_shows_a_comparisons_warning(tmp_path):
+    from verify.measured.runs import ComparisonRecord
+    from verify.report.measured import findings, html_comparisons, markdown_comparisons
+
+    data = {
+        "name": "c", "claim": "a claim", "source": "", "fe_reference": "", "scatter": [],
+        "samples": 0, "fit": [], "fit_parameters": [], "bands": [], "figure": "",
+        "measured": {"file": "m.csv", "rows": 3, "unloading_rows": 0, "peak_w_mm": 8.0},
+        "specimen": {"n_layers": 20, "pressure": 0.068, "friction": 0.55, "youngs_modulus": 1e3},
+        "metrics": [], "warnings": ["m.csv: the measured load ... 842x below the model's"],
+    }  # fmt: skip
+    rec = ComparisonRecord("c", tmp_path, data)
+    assert "**Warning**: m.csv: the measured load ... 842x below" in "\n".join(
+        markdown_comparisons([rec])
+    )
+    assert any("842x below" in part for part in html_comparisons([rec]))
+    assert findings([rec]) == ["measured curve c: warning: " + data["warnings"][0]]
+    old = ComparisonRecord("c", tmp_path, {k: v for k, v in data.items() if k != "warnings"})
+    assert not any("Warning" in line for line in markdown_comparisons([old]))

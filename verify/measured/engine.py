@@ -15,6 +15,7 @@ record the report reads). What to compare is one ``Comparison``
 from __future__ import annotations
 
 import math
+import sys
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -43,6 +44,7 @@ from .curve import (
     read_measured,
 )
 from .fe_refine import FERefinement, refine_friction
+from .magnitude import far_from_model
 from .work import BAND_POINTS, Progress, check_work
 
 RECORD = "comparison.json"  # written last: a folder with it holds a whole comparison
@@ -55,6 +57,7 @@ def compare_measured(
     out: Path,
     plot: bool = True,
     say: Callable[[str], None] = print,
+    warn: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Read the curve, compute the metrics, the fit and the bands of ``c``; write
     ``metrics.csv``, ``metrics.md``, ``fit.csv``, ``bands.csv``, ``compare.png`` and last the
@@ -71,6 +74,10 @@ def compare_measured(
         Write ``compare.png``.
     say
         Gets the lines of the console report.
+    warn
+        Gets each warning line (None: the standard error): a curve far off the model
+        (``verify.measured.magnitude.far_from_model``: a wrong unit?), also kept in the record's
+        ``warnings`` and in metrics.md.
 
     Returns
     -------
@@ -116,8 +123,13 @@ def compare_measured(
     progress.close()
     table = markdown(rows, fe is not None)
     say("\n" + table)
+    far = far_from_model(meas, spec, rows, unit_given=c.f_unit is not None)
+    warnings = [far] if far else []
+    for line in warnings:
+        (warn or _stderr)(f"layerjam compare: warning: {line}")
     write_csv(out / "metrics.csv", rows=rows)
-    atomic_write_text(out / "metrics.md", table + "\n\n" + METHODS + "\n")
+    notes = "".join(f"**Warning**: {line}\n\n" for line in warnings)
+    atomic_write_text(out / "metrics.md", table + "\n\n" + notes + METHODS + "\n")
 
     fits: dict[str, Identification] = {}
     if c.fit:
@@ -231,6 +243,7 @@ def compare_measured(
         "specimen": spec.as_dict(),
         "fe_reference": shown(c.fe_reference),
         "metrics": rows,
+        "warnings": warnings,
         "fit": fit_rows,
         "fit_parameters": list(c.fit),
         "fit_w_max_mm": c.fit_w_max,
@@ -242,6 +255,15 @@ def compare_measured(
     }
     write_json(out / RECORD, record)
     return record
+
+
+def _stderr(line: str) -> None:
+    """A line on the standard error; a closed or full one is left alone (the record keeps it)."""
+    try:
+        if sys.stderr is not None:
+            print(line, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
 
 
 METHODS = (

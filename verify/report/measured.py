@@ -162,6 +162,24 @@ def band_rows(data: dict[str, Any]) -> list[list[str]]:
     return rows
 
 
+def warnings(data: dict[str, Any]) -> list[str]:
+    """A comparison's warnings (``verify.measured.magnitude``: a curve far off the model; none
+    in a record written before they were kept).
+
+    Parameters
+    ----------
+    data
+        A comparison's record (``ComparisonRecord.data``).
+
+    Returns
+    -------
+    list[str]
+        The warning lines.
+    """
+    found = data.get("warnings", [])
+    return [str(w) for w in found] if isinstance(found, list) else [str(found)]
+
+
 def findings(records: Sequence[ComparisonRecord]) -> list[str]:
     """One line per fitted parameter with a stated truth: estimate, bias, coverage.
 
@@ -180,6 +198,7 @@ def findings(records: Sequence[ComparisonRecord]) -> list[str]:
         if rec.error:
             out.append(f"measured curve {rec.name}: {rec.error}")
             continue
+        out += [f"measured curve {rec.name}: warning: {w}" for w in warnings(rec.data)]
         for r in rec.data["fit"]:
             for p in rec.data["fit_parameters"]:
                 if p + "_true" not in r:
@@ -233,6 +252,7 @@ def markdown_comparisons(records: Sequence[ComparisonRecord]) -> list[str]:
             continue
         data = rec.data
         out += [f"Claim: {data['claim']}", "", _describe(data), ""]
+        out += [line for w in warnings(data) for line in (f"**Warning**: {w}", "")]
         out += [CAPTIONS[0], ""] + markdown_table(METRIC_HEADER, metric_rows(data)) + [""]
         if data["fit"]:
             out += [CAPTIONS[1], ""] + markdown_table(FIT_HEADER, fit_rows(data)) + [""]
@@ -270,6 +290,7 @@ def html_comparisons(records: Sequence[ComparisonRecord]) -> list[str]:
             f"<p><b>Claim</b> {e(data['claim'])}</p>",
             f"<p class='stamp'>{e(_describe(data))}</p>",
         ]
+        parts += [f"<p class='FAIL'><b>Warning</b> {e(w)}</p>" for w in warnings(data)]
         parts += [f"<p>{e(CAPTIONS[0])}</p>", *html_table(METRIC_HEADER, metric_rows(data))]
         if data["fit"]:
             parts += [f"<p>{e(CAPTIONS[1])}</p>", *html_table(FIT_HEADER, fit_rows(data))]
