@@ -15,6 +15,7 @@ record the report reads). What to compare is one ``Comparison``
 from __future__ import annotations
 
 import math
+import sys
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -43,6 +44,7 @@ from .curve import (
     read_measured,
 )
 from .fe_refine import FERefinement, refine_friction
+from .magnitude import far_from_model
 from .work import BAND_POINTS, Progress, check_work
 
 RECORD = "comparison.json"  # written last: a folder with it holds a whole comparison
@@ -51,7 +53,11 @@ LABELS = {"clamped": "model, clamped (this paper)", "simply_supported": "model, 
 
 
 def compare_measured(
-    c: Comparison, out: Path, plot: bool = True, say: Callable[[str], None] = print
+    c: Comparison,
+    out: Path,
+    plot: bool = True,
+    say: Callable[[str], None] = print,
+    warn: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Read the curve, compute the metrics, the fit and the bands of ``c``; write
     ``metrics.csv``, ``metrics.md``, ``fit.csv``, ``bands.csv``, ``compare.png`` and last the
@@ -68,6 +74,10 @@ def compare_measured(
         Write ``compare.png``.
     say
         Gets the lines of the console report.
+    warn
+        Gets each warning line (None: the standard error): a curve far off the model
+        (``verify.measured.magnitude.far_from_model``: a wrong unit?), also kept in the record's
+        ``warnings`` and in metrics.md.
 
     Returns
     -------
@@ -90,7 +100,11 @@ def compare_measured(
         from verify.store.fe_store import load_fe
 
         fe = load_fe(c.fe_reference)
-    meas = read_measured(c.measured, c.w_unit, c.f_unit)
+    progress = Progress("reading the measured curve, lines split")  # lines not read in bulk
+    try:
+        meas = read_measured(c.measured, c.w_unit, c.f_unit, progress=progress)
+    finally:
+        progress.close()
     check_against_curve(c, meas, fe)  # before anything is written
     check_work(c, meas, value_names(c))
     at_w = list(c.at_w) if c.at_w is not None else [0.5 * meas.w_max, meas.w_max]
@@ -104,11 +118,18 @@ def compare_measured(
         f"{meas.columns[1]!r} [{meas.units[1]}], peak w = {meas.w_max:g} mm"
     )
     say(f"specimen: {spec}")
-    rows = metrics(meas, spec, fe, at_w)
+    progress = Progress("metrics, knee fits' grid points")
+    rows = metrics(meas, spec, fe, at_w, progress=progress)
+    progress.close()
     table = markdown(rows, fe is not None)
     say("\n" + table)
+    far = far_from_model(meas, spec, rows, unit_given=c.f_unit is not None)
+    warnings = [far] if far else []
+    for line in warnings:
+        (warn or _stderr)(f"layerjam compare: warning: {line}")
     write_csv(out / "metrics.csv", rows=rows)
-    atomic_write_text(out / "metrics.md", table + "\n\n" + METHODS + "\n")
+    notes = "".join(f"**Warning**: {line}\n\n" for line in warnings)
+    atomic_write_text(out / "metrics.md", table + "\n\n" + notes + METHODS + "\n")
 
     fits: dict[str, Identification] = {}
     if c.fit:
@@ -222,6 +243,7 @@ def compare_measured(
         "specimen": spec.as_dict(),
         "fe_reference": shown(c.fe_reference),
         "metrics": rows,
+        "warnings": warnings,
         "fit": fit_rows,
         "fit_parameters": list(c.fit),
         "fit_w_max_mm": c.fit_w_max,
@@ -233,6 +255,15 @@ def compare_measured(
     }
     write_json(out / RECORD, record)
     return record
+
+
+def _stderr(line: str) -> None:
+    """A line on the standard error; a closed or full one is left alone (the record keeps it)."""
+    try:
+        if sys.stderr is not None:
+            print(line, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
 
 
 METHODS = (
@@ -257,7 +288,11 @@ def _model_curve(spec: Specimen, hyp: str, meas: MeasuredCurve) -> np.ndarray:
 
 
 def metrics(
-    meas: MeasuredCurve, spec: Specimen, fe: Any | None, at_w: list[float]
+    meas: MeasuredCurve,
+    spec: Specimen,
+    fe: Any | None,
+    at_w: list[float],
+    progress: Callable[[int, int], None] = lambda done, total: None,
 ) -> list[dict[str, Any]]:
     """Rows: metric, unit, measured, clamped, simply_supported (, fe) and ratios to measured.
 
@@ -274,6 +309,9 @@ def metrics(
         The stored FE curve (``FECurve``), or None.
     at_w
         Deflections at which the load is compared [mm].
+    progress
+        Called with (done, total) over the knee fits' grid points (a long curve's fits take
+        a while: 1e6 rows about 20 s each).
 
     Returns
     -------
@@ -282,7 +320,12 @@ def metrics(
         (nan where it cannot be computed) and ``<curve>/measured`` ratios.
     """
     wl, fl = meas.loading
-    k_meas = knee(wl, fl)
+    fits = 1 + len(HYPOTHESES) + (fe is not None)  # knee fits: measured, models, FE
+
+    def step(k: int) -> Callable[[int, int], None]:
+        return lambda done, total: progress(k * total + done, fits * total)
+
+    k_meas = knee(wl, fl, step(0))
     f_limit = PRE_SLIP_FRACTION * k_meas.load
     window = LOCAL_WINDOW * meas.w_max
     curves: dict[str, tuple[np.ndarray, np.ndarray]] = {"measured": (wl, fl)}
@@ -300,8 +343,8 @@ def metrics(
         except ValueError:
             values.setdefault(name, {})[key] = math.nan
 
-    for key, (w, f) in curves.items():
-        kn = k_meas if key == "measured" else knee(w, f)
+    for k, (key, (w, f)) in enumerate(curves.items()):
+        kn = k_meas if key == "measured" else knee(w, f, step(k))
         add("pre_slip_stiffness", key, lambda w=w, f=f: pre_slip_stiffness(w, f, f_limit))
         values.setdefault("knee_load", {})[key] = kn.load
         values.setdefault("knee_deflection", {})[key] = kn.w
