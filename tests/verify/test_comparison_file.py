@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,7 @@ from verify.measured.comparison_file import COMPARISONS_DIR, load_comparison, lo
 from verify.measured.runs import read_comparisons, run_comparisons
 from verify.report.measured import findings, html_comparisons, markdown_comparisons
 from verify.report.page import verdict
+from verify.store.reference_index import update_index
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "reference"
@@ -255,17 +257,22 @@ def test_verify_runs_the_suites_comparisons(tmp_path, monkeypatch, capsys):
     measured = cases / "measured"
     measured.mkdir()
     _model_curve(measured / "curve.csv")
-    # the comparison's FE reference is the checkout's, whatever --reference-dir says
+    # the comparison's FE reference (a case's name) is the entry of --reference-dir
     with_fe = BASE.replace("at_w = [4.0, 8.0]", 'at_w = [4.0, 8.0]\nfe_reference = "fig4b-n20"')
     (measured / "model-made.toml").write_text(with_fe)
     monkeypatch.setattr(cmd, "_solver", lambda: lambda c, w, p: model_fe(c))
     out = tmp_path / "out"
     common = ["--cases-dir", str(cases), "--cache", str(tmp_path / "cache"), "--out", str(out)]
     elsewhere = ["--reference-dir", str(tmp_path / "elsewhere")]
+    (tmp_path / "elsewhere").mkdir()
+    assert main(["verify", *common, *elsewhere]) == 2  # no fig4b-n20 there
+    assert "elsewhere/fig4b-n20: no such folder" in capsys.readouterr().err
+    shutil.copytree(REFERENCE / "fig4b-n20", tmp_path / "elsewhere" / "fig4b-n20")
+    update_index(tmp_path / "elsewhere", ["fig4b-n20/manifest.json"])
     assert main(["verify", *common, *elsewhere]) == 0
     summary = (out / "summary.md").read_text()
     assert "## Measured curves" in summary and "### model-made" in summary
-    assert "FE: reference/fig4b-n20" in summary
+    assert "FE: " in summary and "elsewhere/fig4b-n20" in summary
     assert "1 measured-curve comparison, 0 failed" in capsys.readouterr().out
     # --report-only (after --case-index jobs) runs the comparisons with the report
     record = out / "measured" / "model-made" / "comparison.json"

@@ -161,10 +161,11 @@ def test_table_figures_carry_three_significant_digits():
 def test_results_page_names_a_damaged_case_record(text, tmp_path, capsys, monkeypatch):
     page = results_page
 
-    record = tmp_path / "reference" / "report" / "cases" / "x" / "case.json"
+    record = tmp_path / "reference" / "report" / "cases" / "fig4b-n20" / "case.json"
     record.parent.mkdir(parents=True)
     record.write_text(text)
-    write_manifest(record.parent, Identity("x", "sha256:x", "r"))  # as verify seals it
+    inputs = results_page.suite_inputs()["fig4b-n20"]  # the case file's inputs
+    write_manifest(record.parent, Identity("fig4b-n20", inputs, "r"))  # as verify seals it
     with pytest.raises(ValueError, match=re.escape(str(record))):  # DamagedFile, CaseError
         page.declared_checks(tmp_path / "reference")
     monkeypatch.setattr(page, "render", page.declared_checks)  # the page's other inputs

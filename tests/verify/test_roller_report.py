@@ -22,6 +22,7 @@ from verify.report.rollers import (
 from verify.store.integrity import Damaged, StoredStudy
 from verify.store.manifest import MANIFEST, Identity, write_manifest
 from verify.store.records import CaseRecord
+from verify.store.reference_index import update_index
 from verify.studies.roller_files import (
     CSV_NAME,
     FIELDS_NAME,
@@ -208,6 +209,7 @@ def test_the_report_shows_the_section_before_the_cases(tmp_path):
     assert "Roller supports" not in (out / "summary.md").read_text()
     assert not (out / FIGURE).exists()
     store(ref / FOLDER)
+    update_index(ref, [f"{FOLDER}/manifest.json"])  # the reference folder lists it
     write_report(out, content)
     md, page = (out / "summary.md").read_text(), (out / "index.html").read_text()
     assert (out / FIGURE).is_file() and f"![roller supports]({FIGURE})" in md

@@ -20,6 +20,7 @@ from verify.report.strategies import (
 )
 from verify.store.integrity import Damaged
 from verify.store.io import write_csv
+from verify.store.reference_index import update_index
 
 STAMP = {"date": "2026-12-13 00:00 UTC", "revision": "test", "software": "none"}
 LABELS = {
@@ -183,6 +184,7 @@ def test_the_report_shows_the_section_after_the_studies(tmp_path):
     assert "Solution strategies" not in (out / "index.html").read_text()
 
     store(ref, rows())
+    update_index(ref, [MANIFEST_NAME])  # the reference folder lists it
     write_report(out, content)
     md, page = (out / "summary.md").read_text(), (out / "index.html").read_text()
     assert "[Solution strategies](#solution-strategies)" in md

@@ -21,6 +21,7 @@ from verify.report.vacuum import (
 from verify.store.integrity import Damaged, StoredStudy
 from verify.store.manifest import MANIFEST, Identity, write_manifest
 from verify.store.records import CaseRecord
+from verify.store.reference_index import update_index
 from verify.studies.vacuum_files import (
     CSV_NAME,
     FOLDER,
@@ -180,6 +181,7 @@ def test_the_report_shows_the_section_after_the_strategies(tmp_path):
     assert "Vacuum load models" not in (out / "summary.md").read_text()
     assert not (out / FIGURE).exists()
     store(ref / FOLDER)
+    update_index(ref, [f"{FOLDER}/manifest.json"])  # the reference folder lists it
     write_report(out, content)
     md, page = (out / "summary.md").read_text(), (out / "index.html").read_text()
     assert (out / FIGURE).is_file() and f"![vacuum models]({FIGURE})" in md

@@ -39,7 +39,8 @@ from verify.store.fe_store import (
     save_fe,
     save_slip_fields,
 )
-from verify.store.manifest import specimen_hash
+from verify.store.manifest import MANIFEST, specimen_hash
+from verify.store.reference_index import update_index
 from verify.studies.sweeps import fe_curves, write_studies
 from verify.suite.run import fe_dir, run_cases
 
@@ -169,12 +170,12 @@ def _run(args: argparse.Namespace, comm: Any) -> int:
     if args.use_reference and not reference_dir.is_dir():
         raise ValueError(not_installed("--reference-dir", reference_dir, REFERENCE_DIR))
     # the measured-curve comparisons of the suite (cases/measured/), checked now, run with the
-    # report on rank 0 (not by --case-index jobs); a comparison names the FE reference stored with
-    # it (the checkout's reference/), whatever --reference-dir gives the cases
+    # report on rank 0 (not by --case-index jobs); a comparison's fe_reference (a case's name) is
+    # the entry of --reference-dir, as the cases' are
     comparisons = (
         []
         if args.case or single
-        else load_comparisons(args.suite, args.cases_dir / "measured", REFERENCE_DIR)
+        else load_comparisons(args.suite, args.cases_dir / "measured", reference_dir)
     )
     if not args.use_reference and not args.report_only:
         check_output_dir(args.cache, "--cache")
@@ -277,4 +278,6 @@ def store_reference(case: Case, cache: Path, reference: Path) -> Path | None:
         # before the record, which holds their checksums; the uniform load's fields at its
         # field_pressures too (the slip front against the load)
         save_slip_fields(work / "fe", folder, loading=bool(case.configuration.field_pressures))
-    return save_fe(fe, folder, provenance=prov, w_max=case.peak_deflection)
+    save_fe(fe, folder, provenance=prov, w_max=case.peak_deflection)
+    update_index(reference, [f"{case.name}/{MANIFEST}"])  # its line, under the index's lock
+    return folder

@@ -310,6 +310,31 @@ def check_against_curve(c: Comparison, meas: MeasuredCurve, fe: FECurve | None) 
             )
 
 
+def check_in_reference(folder: Path, name: str) -> None:
+    """``ValueError`` naming ``name`` (the key) unless the entry ``folder`` of a reference
+    folder (its parent) has a manifest that the folder's index lists
+    (``verify.store.reference_index.check_indexed``; an entry without a manifest is left to
+    ``check_fe_reference``).
+
+    Parameters
+    ----------
+    folder
+        The entry (``<reference_dir>/<case>``).
+    name
+        The key that named it, for the message.
+    """
+    from verify.store.integrity import DamagedFile
+    from verify.store.manifest import MANIFEST
+    from verify.store.reference_index import check_indexed
+
+    if not (folder / MANIFEST).is_file():
+        return
+    try:
+        check_indexed(folder.parent, f"{folder.name}/{MANIFEST}")
+    except DamagedFile as err:
+        raise ValueError(f"{name}: {err}") from None
+
+
 def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
     """Read and check a comparison file (``fe_reference`` names a stored case under
     ``reference_dir``, or is a folder relative to the file); ``CaseError`` naming the key.
@@ -371,6 +396,8 @@ def load_comparison(path: str | Path, reference_dir: Path) -> Comparison:
     given = {field for field, (t, key) in keys.items() if key in tables[t]}
     try:
         names = {k: f"{where}: {v}" for k, v in FILE_NAMES.items()}
+        if folder is not None and named:  # an entry of the reference folder: in its index
+            check_in_reference(folder, names["fe_reference"])
         check_comparison(comparison, names)
         check_used(comparison, given, names)
     except ValueError as err:

@@ -21,10 +21,11 @@ from verify.cases.case_file import REFERENCE_DIR
 from verify.compare.metrics import METRICS
 from verify.measured.runs import ComparisonRecord
 from verify.store.format import number
-from verify.store.integrity import DamagedFile, why
+from verify.store.integrity import DamagedFile, Found, why
 from verify.store.io import read_json
 from verify.store.manifest import check_manifest
 from verify.store.records import CaseRecord, CheckRecord
+from verify.store.reference_index import read_indexed, read_study_indexed
 from verify.studies import roller_files, vacuum_files
 from verify.studies.sweeps import AXIS, SweepStudy
 
@@ -38,7 +39,14 @@ from .mesh_pictures import MeshPicture, html_meshes, markdown_meshes
 from .overview import ENERGY_NOTE, html_overview, markdown_overview
 from .overview_figure import FIGURE as OVERVIEW_FIGURE
 from .revisions import Revisions, read_revisions, revision_lines
-from .strategies import ANCHOR, TITLE, html_strategies, markdown_strategies, read_strategies
+from .strategies import (
+    ANCHOR,
+    MANIFEST_NAME,
+    TITLE,
+    html_strategies,
+    markdown_strategies,
+    read_strategies,
+)
 from .tables import inline_png, shown_path
 from .vacuum import ANCHOR as VACUUM_ANCHOR
 from .vacuum import FIGURE as VACUUM_FIGURE
@@ -140,9 +148,11 @@ def stamp() -> dict[str, str]:
     }
 
 
-def fe_source(record: CaseRecord, fe_dirs: Mapping[str, Path]) -> str:
+def fe_source(
+    record: CaseRecord, fe_dirs: Mapping[str, Path], reference_dir: Path = REFERENCE_DIR
+) -> str:
     """solved | cached | reference | "" (no FE result): the record's own, else from where its
-    FE folder is.
+    FE folder is (in the reference folder or not).
 
     Parameters
     ----------
@@ -150,6 +160,8 @@ def fe_source(record: CaseRecord, fe_dirs: Mapping[str, Path]) -> str:
         The case's record.
     fe_dirs
         Case name -> its FE folder, for records that do not say where their FE came from.
+    reference_dir
+        The report's reference folder (``--reference-dir``).
 
     Returns
     -------
@@ -165,7 +177,31 @@ def fe_source(record: CaseRecord, fe_dirs: Mapping[str, Path]) -> str:
     folder = fe_dirs.get(record.name)
     if folder is None:
         return "cached or reference"
-    return "reference" if Path(folder).resolve().is_relative_to(REFERENCE_DIR) else "cached"
+    inside = Path(folder).resolve().is_relative_to(Path(reference_dir).resolve())
+    return "reference" if inside else "cached"
+
+
+def source_of(record: CaseRecord, content: ReportContent) -> str:
+    """The record's FE source (``fe_source``) in the report ``content`` (its FE folders and
+    reference folder)."""
+    return fe_source(record, content.fe_dirs, content.reference_dir)
+
+
+def stored_strategies(reference_dir: Path) -> Found[Any]:
+    """The strategy comparison of the reference folder (``read_strategies``), once the
+    folder's index lists its manifest; ``Damaged`` naming the file otherwise.
+
+    Parameters
+    ----------
+    reference_dir
+        The reference folder.
+
+    Returns
+    -------
+    Found[Any]
+        The comparison, ``Damaged`` or None (none stored).
+    """
+    return read_indexed(read_strategies, reference_dir, "", MANIFEST_NAME)
 
 
 def fe_files(record: CaseRecord, fe_dirs: Mapping[str, Path], out: Path) -> str:
@@ -456,7 +492,7 @@ def _stamp(content: ReportContent) -> Mapping[str, str]:
 def _source_counts(content: ReportContent) -> str:
     counts: dict[str, int] = {}
     for r in content.records:
-        key = fe_source(r, content.fe_dirs) or "no FE result"
+        key = source_of(r, content) or "no FE result"
         counts[key] = counts.get(key, 0) + 1
     return ", ".join(f"{v} {k}" for k, v in counts.items())
 
@@ -566,7 +602,7 @@ def report_findings(content: ReportContent, rollers: Any = None) -> list[str]:
         The statements.
     """
     if rollers is None:
-        rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
+        rollers = read_study_indexed(roller_files, content.reference_dir)
     records = content.records
     return (
         upper_bound_findings(records, content.overview)
@@ -604,9 +640,9 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     records, title = content.records, content.title
     studies, overview = content.studies, content.overview
     st = _stamp(content)
-    strategies = read_strategies(content.reference_dir)
-    vacuum = vacuum_files.read_study(content.reference_dir / vacuum_files.FOLDER)
-    rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
+    strategies = stored_strategies(content.reference_dir)
+    vacuum = read_study_indexed(vacuum_files, content.reference_dir)
+    rollers = read_study_indexed(roller_files, content.reference_dir)
     figure = out_dir / OVERVIEW_FIGURE
     mesh_lines = markdown_meshes(content.meshes, out_dir)
     out = [
@@ -677,7 +713,7 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
     ]
     for r in records:
         files = fe_files(r, content.fe_dirs, out_dir)
-        cells = case_cells(r, fe_source(r, content.fe_dirs), files)
+        cells = case_cells(r, source_of(r, content), files)
         cells[0] = f"[{r.name}](#{anchor(r.name)})"
         cells[-1] = f"`{files}`" if files else "-"
         out.append("| " + " | ".join(cells) + " |")
@@ -686,7 +722,10 @@ def markdown(content: ReportContent, out_dir: Path) -> str:
         out += [f'<a id="{anchor(r.name)}"></a>', "", f"### {r.name} ({shown_status(r)})", ""]
         out += [f"Claim: {r.claim}", ""]
         out += [f"- {line}" for line in declared(r)] + ([""] if declared(r) else [])
-        source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs, out_dir)
+        source, files = (
+            source_of(r, content),
+            fe_files(r, content.fe_dirs, out_dir),
+        )
         if source:
             out += [
                 f"FE curve: {FE_SOURCE.get(source, source)}"
@@ -821,9 +860,9 @@ def html_page(content: ReportContent, out: Path) -> str:
     e = html.escape
     st = _stamp(content)
     checked = what_checked(content.suite, len(records), len(content.comparisons))
-    strategies = read_strategies(content.reference_dir)
-    vacuum = vacuum_files.read_study(content.reference_dir / vacuum_files.FOLDER)
-    rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
+    strategies = stored_strategies(content.reference_dir)
+    vacuum = read_study_indexed(vacuum_files, content.reference_dir)
+    rollers = read_study_indexed(roller_files, content.reference_dir)
     toc = [("findings", "Findings"), ("legend", "Legend")]
     mesh_parts = html_meshes(content.meshes, out)
     toc += [("overview", "Overview")] if overview or mesh_parts else []
@@ -869,7 +908,7 @@ def html_page(content: ReportContent, out: Path) -> str:
     parts.append("<table><tr>" + "".join(f"<th>{e(h)}</th>" for h in CASES_HEADER) + "</tr>")
     for r in records:
         files = fe_files(r, content.fe_dirs, out)
-        row = [e(x) for x in case_cells(r, fe_source(r, content.fe_dirs), files)]
+        row = [e(x) for x in case_cells(r, source_of(r, content), files)]
         parts.append(
             f"<tr><td><a href='#{anchor(r.name)}'>{row[0]}</a></td><td>{row[1]}</td>"
             f"<td class='{e(r.status)}'>{row[2]}</td>"
@@ -889,7 +928,10 @@ def html_page(content: ReportContent, out: Path) -> str:
                 + "".join(f"<li>{e(line)}</li>" for line in declared(r))
                 + "</ul>"
             )
-        source, files = fe_source(r, content.fe_dirs), fe_files(r, content.fe_dirs, out)
+        source, files = (
+            source_of(r, content),
+            fe_files(r, content.fe_dirs, out),
+        )
         if source:
             where = f"; files: <code>{e(files)}</code>" if files else ""
             parts.append(
@@ -931,11 +973,11 @@ def write_report(out: Path, content: ReportContent) -> bool:
         The verdict (``verdict``).
     """
     figure = write_figure(
-        vacuum_files.read_study(content.reference_dir / vacuum_files.FOLDER), out / VACUUM_FIGURE
+        read_study_indexed(vacuum_files, content.reference_dir), out / VACUUM_FIGURE
     )
     if figure is None:  # no stale figure of an earlier study
         (out / VACUUM_FIGURE).unlink(missing_ok=True)
-    rollers = roller_files.read_study(content.reference_dir / roller_files.FOLDER)
+    rollers = read_study_indexed(roller_files, content.reference_dir)
     if roller_section.write_figure(rollers, out / roller_section.FIGURE) is None:
         (out / roller_section.FIGURE).unlink(missing_ok=True)
     cantilever_section.figure_of(out, content.cantilever)

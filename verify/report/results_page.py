@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import functools
 import json
 import math
 import sys
@@ -34,17 +35,18 @@ from pathlib import Path
 import pandas as pd
 
 from layerjam.order import natural_sorted
-from verify.cases.case_file import CaseError
+from verify.cases.case_file import CaseError, load_suite
 from verify.report.report_manifest import check_report
-from verify.report.strategies import read_strategies
+from verify.report.strategies import MANIFEST_NAME, read_strategies
 from verify.report.tables import markdown_table
 from verify.report.verdict import Tally, tally
 from verify.store.fe_store import DamagedResult, load_fe, read_record
 from verify.store.format import number
 from verify.store.integrity import Damaged, DamagedFile
 from verify.store.io import read_json
-from verify.store.manifest import check_manifest
+from verify.store.manifest import MANIFEST, check_manifest, specimen_hash
 from verify.store.records import CaseRecord
+from verify.store.reference_index import check_indexed
 from verify.studies import roller_files, vacuum_files
 
 # the stored files the page is written from, relative to the reference folder
@@ -59,6 +61,7 @@ INPUTS = (
     "strategy_agreement.json",
     "rollers/rollers.csv",
     "vacuum_models/vacuum_models.csv",
+    "index.json",
 )
 SUITE = "paper"  # the suite whose report the page is read from
 ROLLER_CASES = {12: "fig4b-n12", 16: "fig4b-n16", 20: "fig4b-n20"}  # the clamped model's F(w_max)
@@ -179,7 +182,8 @@ def provenance(reference: Path) -> list[str]:
     revisions: dict[str, list[str]] = {}
     created = []
     for record in sorted(reference.glob("*/fe_record.json")):
-        load_fe(record.parent)  # DamagedResult naming the file its manifest does not vouch for
+        # DamagedResult naming the file its manifest (or the folder's index) does not vouch for
+        load_fe(record.parent, reference=True)
         prov = read_record(record.parent)["provenance"]
         revisions.setdefault(str(prov["revision"])[:7], []).append(record.parent.name)
         created.append(str(prov["created"])[:10])
@@ -193,7 +197,8 @@ def provenance(reference: Path) -> list[str]:
 
 def stored_records(reference: Path) -> list[CaseRecord]:
     """The stored report's case records, in natural order of the names, each read once its
-    folder's manifest (of the whole folder, of its case) vouches for it.
+    folder's manifest (of the whole folder, of its case and of the inputs the case file gives
+    it: ``specimen_hash`` of ``Case.inputs``) vouches for it.
 
     Parameters
     ----------
@@ -208,10 +213,13 @@ def stored_records(reference: Path) -> list[CaseRecord]:
     paths = natural_sorted(
         (reference / "report" / "cases").glob("*/case.json"), lambda p: p.parent.name
     )
+    inputs = suite_inputs()
     records = []
     for path in paths:
         name = path.parent.name
-        check_manifest(path.parent, name, whole=True)  # DamagedFile naming the file
+        if name not in inputs:
+            raise DamagedFile(f"{path.parent}: damaged, not used: not a case of the {SUITE} suite")
+        check_manifest(path.parent, name, inputs[name], whole=True)  # DamagedFile naming it
         data = read_json(path)
         try:
             record = CaseRecord.from_json(data, where=str(path))
@@ -221,6 +229,19 @@ def stored_records(reference: Path) -> list[CaseRecord]:
             raise DamagedFile(f"{path}: damaged, not used: the record of case {record.name!r}")
         records.append(record)
     return records
+
+
+@functools.cache
+def suite_inputs() -> dict[str, str]:
+    """The inputs hash of each case of the page's suite (``SUITE``), from the checkout's case
+    files: what a stored case folder's manifest must name.
+
+    Returns
+    -------
+    dict[str, str]
+        Case name -> ``specimen_hash`` of its ``Case.inputs``.
+    """
+    return {c.name: specimen_hash(c.inputs()) for c in load_suite(SUITE)}
 
 
 def _vouched(found: object, folder: Path) -> None:
@@ -391,6 +412,7 @@ def strategies(reference: Path) -> list[str]:
     if found is None:
         return []
     _vouched(found, reference)
+    check_indexed(reference, MANIFEST_NAME)  # the manifest the index lists
     s = pd.read_csv(path)
     labels = json.loads((reference / "strategy_agreement.json").read_text())
     out = [
@@ -438,6 +460,7 @@ def vacuum_models(reference: Path) -> list[str]:
     if found is None:
         return []
     _vouched(found, path.parent)
+    check_indexed(reference, f"{vacuum_files.FOLDER}/{MANIFEST}")  # the manifest the index lists
     v = pd.read_csv(path)
     out = [
         "## Vacuum load models",
@@ -477,6 +500,7 @@ def rollers(reference: Path) -> list[str]:
     if found is None:
         return []
     _vouched(found, path.parent)
+    check_indexed(reference, f"{roller_files.FOLDER}/{MANIFEST}")  # the manifest the index lists
     r = pd.read_csv(path)
     overview = pd.read_csv(reference / "report" / "overview.csv", index_col="case")
     w_max = float(r["w_mm"].max())

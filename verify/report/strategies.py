@@ -37,6 +37,7 @@ from verify.store.manifest import (
     check_manifest,
     write_manifest,
 )
+from verify.store.reference_index import INDEX, update_index
 
 CSV_NAME = "strategy_agreement.csv"
 JSON_NAME = "strategy_agreement.json"
@@ -153,8 +154,11 @@ def read_strategies(folder: Path) -> Found[Strategies]:
         listed = check_manifest(folder, CASE, compared, MANIFEST_NAME, reads=(CSV_NAME, JSON_NAME))
         if CSV_NAME not in listed.files:
             raise DamagedEntry(path, f"not in {MANIFEST_NAME}")
-    except DamagedFile as err:
-        return Damaged(getattr(err, "path", folder / MANIFEST_NAME).name, why(err))
+    except DamagedFile as err:  # named from the folder: an entry's file too (<case>/...)
+        bad = Path(getattr(err, "path", folder / MANIFEST_NAME))
+        return Damaged(
+            bad.relative_to(folder).as_posix() if bad.is_relative_to(folder) else bad.name, why(err)
+        )
     if not sidecar.is_file():
         return Strategies(rows)
     try:
@@ -166,7 +170,9 @@ def read_strategies(folder: Path) -> Found[Strategies]:
 def compared_references(folder: Path, rows: Iterable[str]) -> str:
     """The comparison's inputs hash: a sha256 of each row's case and the inputs hash its entry's
     manifest in ``folder`` names ("" for a case without one), so that a re-stored reference makes
-    a stored comparison of the old one damaged.
+    a stored comparison of the old one damaged. Each manifest is checked first
+    (``check_manifest`` of its case and of the whole folder): a damaged entry raises
+    ``DamagedEntry`` naming the file.
 
     Parameters
     ----------
@@ -184,11 +190,11 @@ def compared_references(folder: Path, rows: Iterable[str]) -> str:
 
     lines = []
     for case in sorted(rows):
-        try:
-            found = json.loads((folder / case / MANIFEST).read_text()).get("specimen", "")
-        except (OSError, ValueError, AttributeError, RecursionError):
-            found = ""
-        lines.append(f"{case} {found if isinstance(found, str) else ''}\n")
+        entry = folder / case
+        found = ""
+        if (entry / MANIFEST).exists():
+            found = check_manifest(entry, case, whole=True).identity.specimen
+        lines.append(f"{case} {found}\n")
     return "sha256:" + hashlib.sha256("".join(lines).encode()).hexdigest()
 
 
@@ -212,7 +218,10 @@ def seal_strategies(folder: Path, revision: str) -> Path:
     cases = [r["case"] for r in read_table(folder / CSV_NAME, ("case",))]  # DamagedFile if none
     names = [n for n in (CSV_NAME, JSON_NAME) if (folder / n).is_file()]
     identity = Identity(CASE, compared_references(folder, cases), revision)
-    return write_manifest(folder, identity, names, MANIFEST_NAME)
+    written = write_manifest(folder, identity, names, MANIFEST_NAME)
+    if (folder / INDEX).exists():  # a reference folder: the index lists the new manifest
+        update_index(folder, [MANIFEST_NAME])
+    return written
 
 
 def read_rows(path: Path) -> tuple[Agreement, ...]:

@@ -34,6 +34,7 @@ from verify.compare.metrics import FECurve
 from .integrity import DamagedFile, sha256_of
 from .io import write_csv, write_json
 from .manifest import MANIFEST, Identity, check_manifest, specimen_hash, write_manifest
+from .reference_index import check_indexed
 
 CURVE = "fe_curve.csv"
 RECORD = "fe_record.json"
@@ -222,10 +223,17 @@ def damage(folder: str | Path, case: str | None = None, specimen: str | None = N
     return None
 
 
-def load_fe(folder: str | Path, case: str | None = None, specimen: str | None = None) -> FECurve:
+def load_fe(
+    folder: str | Path,
+    case: str | None = None,
+    specimen: str | None = None,
+    reference: bool = False,
+) -> FECurve:
     """The stored curve, after checking the record's form, the entry's manifest (of the whole
-    folder, every file's sha256; of ``case`` and ``specimen`` if given) and the record's
-    checksums of the data files; ``DamagedResult`` naming the file if one fails.
+    folder, every file's sha256; of ``case`` and ``specimen`` if given; the one the index of
+    the folder above lists, ``verify.store.reference_index``, if it has one or ``reference``)
+    and the record's checksums of the data files; ``DamagedResult`` naming the file if one
+    fails.
 
     Parameters
     ----------
@@ -236,6 +244,10 @@ def load_fe(folder: str | Path, case: str | None = None, specimen: str | None = 
     specimen
         The inputs hash it must have been solved for (``specimen_hash`` of ``Case.inputs``;
         None: any).
+    reference
+        Whether ``folder`` is an entry of a reference folder (its parent), which must then
+        have an index; False: the index is checked if the parent has one (a cache entry's has
+        none).
 
     Returns
     -------
@@ -246,6 +258,7 @@ def load_fe(folder: str | Path, case: str | None = None, specimen: str | None = 
     record = read_record(folder)  # its form (and schema) named first; used only if vouched for
     try:
         listed = check_manifest(folder, case, specimen, whole=True).files
+        check_indexed(folder.resolve().parent, f"{folder.resolve().name}/{MANIFEST}", reference)
     except DamagedFile as err:
         raise DamagedResult(str(err)) from None
     if RECORD not in listed or CURVE not in listed:

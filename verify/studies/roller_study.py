@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from verify.store.reference_index import index_if_reference
+
 from .roller_files import (
     ELEMENT_LENGTH,
     JSON_NAME,
@@ -341,6 +343,7 @@ def run_study(
         echo(f"{run.label}: {status}", flush=True)
         write_study(out, rows, fields, statuses, record)
     write_study(out, rows, fields, statuses, record)
+    index_if_reference(out)  # in a reference folder: the index lists its new manifest
 
 
 def main(argv: Sequence[str] | None = None) -> int:

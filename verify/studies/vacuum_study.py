@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from analytic.specimen import Specimen, preset
+from verify.store.reference_index import index_if_reference
 
 from .vacuum_files import MODELS, PER_LAYER, write_study
 
@@ -217,6 +218,7 @@ def run(out: Path, series: Sequence[Series], limit: float, echo: Any = print) ->
         "created": provenance_time(),
     }
     write_study(out, rows, runs, provenance)
+    index_if_reference(out)  # in a reference folder: the index lists its new manifest
 
 
 def main(argv: Sequence[str] | None = None) -> int:

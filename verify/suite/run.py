@@ -133,7 +133,9 @@ def run_case(
         if reference is not None:
             if not has_fe(reference / case.name):
                 raise FileNotFoundError(f"no reference data for {case.name} in {reference}")
-            fe = load_fe(reference / case.name, case.name, specimen_hash(case.inputs()))
+            fe = load_fe(
+                reference / case.name, case.name, specimen_hash(case.inputs()), reference=True
+            )
         else:
             with entry_lock(work, lambda msg: progress(f"[{case.name}] {msg}")):
                 fe_or_none = _cached(case, work, progress)
