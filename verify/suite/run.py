@@ -23,7 +23,7 @@ from verify.cases.case_file import Case
 from verify.compare.metrics import CheckResult, FECurve, compare_case
 from verify.store.case_figure import ModelCycle, plot_case_figure
 from verify.store.fe_store import RECORD as FE_RECORD
-from verify.store.fe_store import DamagedResult, has_fe, load_fe, save_fe
+from verify.store.fe_store import DamagedResult, has_fe, load_fe, read_record, save_fe
 from verify.store.io import write_json
 from verify.store.manifest import MANIFEST, Identity, specimen_hash, write_manifest
 from verify.store.provenance import fe_code_fingerprint, provenance, provenance_time
@@ -143,6 +143,7 @@ def run_case(
                     cached, source = False, "solved"
                     progress(solving_line(case, verbose=steps is not None))
                     prov = provenance(case)  # the revision that solves, read before it does
+                    prov["fe_code"] = fe_code_fingerprint()  # the FE code its key names
                     fe = solve(case, work, steps or (lambda msg: None))
                     prov["created"] = provenance_time()
                     save_fe(fe, work, provenance=prov, w_max=case.peak_deflection)
@@ -188,11 +189,20 @@ def seal_case_dir(case: Case, out: Path) -> Path:
 
 
 def _cached(case: Case, work: Path, progress: Callable[[str], None]) -> FECurve | None:
-    """The cached result of ``case`` if whole; a damaged one is reported and removed."""
+    """The cached result of ``case`` if whole and solved by the FE code its key names (the
+    record's ``provenance.fe_code``: an entry copied under another key is not); a damaged one
+    is reported and removed."""
     if not has_fe(work):
         return None
     try:
-        return load_fe(work, case.name, specimen_hash(case.inputs()))
+        fe = load_fe(work, case.name, specimen_hash(case.inputs()))
+        code, keyed = read_record(work)["provenance"].get("fe_code"), work.name.rsplit("-", 1)[-1]
+        if code != keyed:
+            raise DamagedResult(
+                f"{work / FE_RECORD}: damaged, not used: solved by FE code "
+                f"{'(not stated)' if code is None else repr(code)}, not the {keyed!r} of its key"
+            )
+        return fe
     except DamagedResult as err:
         progress(f"[{case.name}] damaged cache entry, solving again: {err}")
         (work / MANIFEST).unlink(missing_ok=True)
