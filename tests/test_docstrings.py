@@ -82,6 +82,7 @@ VERIFY_MODULES = (
     "verify.measured.work",
     "verify.store.fe_store",
     "verify.store.manifest",
+    "verify.store.reference_index",
     "verify.store.records",
     "verify.store.provenance",
     "verify.store.io",

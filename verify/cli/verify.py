@@ -93,7 +93,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=path_argument,
         default=None,
         metavar="DIR",
-        help=f"stored FE reference curves for --use-reference (default {REFERENCE_DIR})",
+        help="stored FE reference curves for --use-reference and the comparison files' "
+        f"fe_reference, with its index.json (default {REFERENCE_DIR})",
     )
     parser.add_argument("--list", action="store_true", help="list the suite's cases and exit")
     parser.add_argument(
