@@ -182,8 +182,20 @@ def fe_source(
 
 
 def source_of(record: CaseRecord, content: ReportContent) -> str:
-    """The record's FE source (``fe_source``) in the report ``content`` (its FE folders and
-    reference folder)."""
+    """The record's FE source (``fe_source``) in the report ``content``.
+
+    Parameters
+    ----------
+    record
+        The case's record.
+    content
+        The report (its FE folders and reference folder).
+
+    Returns
+    -------
+    str
+        solved | cached | reference | "".
+    """
     return fe_source(record, content.fe_dirs, content.reference_dir)
 
 
