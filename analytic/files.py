@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import errno
+import hashlib
 import io
 import os
 import shutil
@@ -24,6 +25,18 @@ import tempfile
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
+
+CHUNK = 1 << 20  # [bytes] a file is hashed this much at a time
+
+
+def sha256_of(path: str | os.PathLike[str]) -> str:
+    """The sha256 of a file's bytes, ``sha256:<hex>``: the form every manifest and record of
+    layerjam stores (read in blocks of ``CHUNK``)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while block := f.read(CHUNK):
+            h.update(block)
+    return "sha256:" + h.hexdigest()
 
 
 def file_mode() -> int:

@@ -16,23 +16,15 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from analytic.files import sha256_of
+
 FILES = "files"  # path -> "sha256:<hex>" of each file the run wrote
 RECORD_HASH = "record_sha256"  # "sha256:<hex>" of the record without this field
-CHUNK = 1 << 20  # [bytes] read at a time
 
 
 class RunRecordError(ValueError):
     """A run.json that cannot be used (unreadable, of another schema, its own content or a
     file it lists changed); names the file."""
-
-
-def sha256_of(path: Path) -> str:
-    """The sha256 of a file's bytes, ``sha256:<hex>`` (the form of ``verify``'s manifests)."""
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        while block := f.read(CHUNK):
-            h.update(block)
-    return "sha256:" + h.hexdigest()
 
 
 def record_hash(record: Mapping[str, Any]) -> str:

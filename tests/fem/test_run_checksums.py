@@ -12,8 +12,9 @@ import sys
 
 import pytest
 
+from analytic.files import sha256_of
 from fem import cli
-from fem.checksums import FILES, RECORD_HASH, RunRecordError, record_hash, sha256_of
+from fem.checksums import FILES, RECORD_HASH, RunRecordError, record_hash
 from fem.output import RUN_RECORD, SCHEMA, read_run, write_run_record
 from verify.cli.dispatch import main
 

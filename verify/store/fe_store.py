@@ -28,10 +28,10 @@ from typing import Any
 import numpy as np
 
 from analytic import schema
-from analytic.files import atomic_write_bytes
+from analytic.files import atomic_write_bytes, sha256_of
 from verify.compare.metrics import FECurve
 
-from .integrity import DamagedFile, sha256_of
+from .integrity import DamagedFile
 from .io import write_csv, write_json
 from .manifest import MANIFEST, Identity, check_manifest, specimen_hash, write_manifest
 from .reference_index import check_indexed

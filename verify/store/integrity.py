@@ -11,7 +11,6 @@ naming it: ``Found[T]`` is one of the two or None (nothing stored).
 from __future__ import annotations
 
 import csv
-import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,22 +49,6 @@ class StoredStudy(Generic[P]):
     created: str = ""
     fields: tuple[Any, ...] = ()
     revisions: tuple[str, ...] = ()
-
-
-def sha256_of(path: Path) -> str:
-    """The sha256 of a file's bytes, as a record stores it.
-
-    Parameters
-    ----------
-    path
-        The file.
-
-    Returns
-    -------
-    str
-        ``sha256:<hex>``.
-    """
-    return "sha256:" + hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def read_table(path: Path, columns: Sequence[str]) -> list[dict[str, str]]:

@@ -22,8 +22,9 @@ from pathlib import Path
 from typing import Any
 
 from analytic import schema
+from analytic.files import sha256_of
 
-from .integrity import DamagedFile, sha256_of
+from .integrity import DamagedFile
 from .io import read_json, write_json
 
 MANIFEST = "manifest.json"

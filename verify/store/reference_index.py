@@ -22,8 +22,9 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from analytic import schema
+from analytic.files import sha256_of
 
-from .integrity import Damaged, Found, sha256_of
+from .integrity import Damaged, Found
 from .io import read_json, write_json
 from .manifest import MANIFEST, DamagedEntry
 

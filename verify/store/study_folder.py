@@ -14,8 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from analytic import schema
+from analytic.files import sha256_of
 
-from .integrity import sha256_of
 from .io import write_csv, write_json
 from .manifest import MANIFEST
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from analytic.files import sha256_of
 from analytic.specimen import Specimen, preset
 from fem.supports import POINT, ROLLER, Support
 from verify.store.integrity import (
@@ -32,7 +33,6 @@ from verify.store.integrity import (
     Found,
     StoredStudy,
     read_table,
-    sha256_of,
     why,
 )
 from verify.store.manifest import MANIFEST

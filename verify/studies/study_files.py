@@ -19,7 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from analytic import schema
-from verify.store.integrity import Damaged, DamagedFile, sha256_of, why
+from analytic.files import sha256_of
+from verify.store.integrity import Damaged, DamagedFile, why
 from verify.store.manifest import (
     MANIFEST,
     DamagedEntry,

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from analytic.files import sha256_of
 from analytic.specimen import Specimen, preset
 from verify.store.integrity import (
     Damaged,
@@ -29,7 +30,6 @@ from verify.store.integrity import (
     Found,
     StoredStudy,
     read_table,
-    sha256_of,
     why,
 )
 from verify.store.manifest import MANIFEST
