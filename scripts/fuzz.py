@@ -26,6 +26,8 @@ from __future__ import annotations
 import argparse
 import collections
 import csv
+import functools
+import importlib.util
 import json
 import math
 import os
@@ -298,6 +300,64 @@ def _edited_reference(change: str) -> tuple[tuple[str, bytes], ...]:
     return tuple((f"ref/{name}", data) for name, data in files.items())
 
 
+def _rebuilt_reference(change: str) -> tuple[tuple[str, bytes], ...]:
+    """A reference folder (``refdir/``) of ``index.json`` and the fig4b-n8 entry, whole and
+    self-consistent but for ``change``: its manifest rewritten as another revision's, its
+    index line removed, or no index."""
+    src = REPO / "reference"
+    files = {f"refdir/fig4b-n8/{p.name}": p.read_bytes() for p in (src / "fig4b-n8").iterdir()}
+    index = json.loads((src / "index.json").read_text())
+    if change == "an entry of another revision":
+        manifest = json.loads(files["refdir/fig4b-n8/manifest.json"])
+        manifest["revision"] = "0123abc"
+        files["refdir/fig4b-n8/manifest.json"] = (json.dumps(manifest, indent=2) + "\n").encode()
+    elif change == "its index line removed":
+        del index["manifests"]["fig4b-n8/manifest.json"]
+    if change != "no index":
+        files["refdir/index.json"] = (json.dumps(index, indent=2) + "\n").encode()
+    return tuple(files.items())
+
+
+@functools.cache
+def _run_files() -> tuple[tuple[str, bytes], ...]:
+    """The files of one small ``layerjam solve`` run (solved once per fuzz run), as ``run/...``."""
+    folder = Path(tempfile.mkdtemp(prefix="layerjam-fuzz-run-"))
+    env = {**os.environ, "PYTHONPATH": str(REPO), "MPLBACKEND": "Agg"}
+    env.update(XDG_CACHE_HOME=str(JIT_CACHE), OPENBLAS_NUM_THREADS="1")
+    subprocess.run(
+        [sys.executable, "-m", "verify.cli", "solve", *SMALL, "--w-max", "0.3", "--quiet",
+         "--out", str(folder)],
+        env=env, check=True, capture_output=True, timeout=300,
+    )  # fmt: skip
+    files = tuple(
+        (f"run/{p.relative_to(folder).as_posix()}", p.read_bytes())
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    )
+    shutil.rmtree(folder, ignore_errors=True)
+    return files
+
+
+def _damaged_run(change: str) -> tuple[tuple[str, bytes], ...]:
+    """The run of ``_run_files`` with ``change``: a byte of a VTU flipped, run.json's friction
+    edited, curve.csv removed, run.json removed."""
+    files = dict(_run_files())
+    if change == "a VTU byte flipped":
+        name = next(n for n in files if n.endswith(".vtu"))
+        data = bytearray(files[name])
+        data[len(data) // 2] ^= 0x01
+        files[name] = bytes(data)
+    elif change == "run.json edited":
+        record = json.loads(files["run/run.json"])
+        record["specimen"]["friction"] = record["specimen"]["friction"] * 1.05
+        files["run/run.json"] = (json.dumps(record, indent=2) + "\n").encode()
+    elif change == "curve.csv removed":
+        del files["run/curve.csv"]
+    elif change == "run.json removed":
+        del files["run/run.json"]
+    return tuple(files.items())
+
+
 def table() -> list[Trial]:
     """The inputs of the reliability review, one trial each."""
     out = ("--out", "{out}")
@@ -383,6 +443,31 @@ def table() -> list[Trial]:
                 must_refuse=change == "another case's entry",  # of the 8-layer specimen
             )
         )
+    for change in ("an entry of another revision", "its index line removed", "no index"):
+        t.append(
+            Trial(
+                f"verify --use-reference: {change}",
+                ("verify", "--suite", "paper", "--case", "fig4b-n8", "--use-reference",
+                 "--reference-dir", "{tmp}/refdir", *out),
+                ("damaged",),
+                _rebuilt_reference(change),
+                must_refuse=True,
+                ok_codes=(1,),  # the case fails naming the file; the report is written
+            )
+        )  # fmt: skip
+    if importlib.util.find_spec("pyvista") is not None:
+        for change in ("a VTU byte flipped", "run.json edited", "curve.csv removed",
+                       "run.json removed"):  # fmt: skip
+            t.append(
+                Trial(
+                    f"view: a run folder, {change}",
+                    ("view", "{tmp}/run", "--png", "{tmp}/view.png"),
+                    ("run/", "/run:"),
+                    _damaged_run(change),
+                    must_refuse=True,
+                    timeout=120,
+                )
+            )
     return t
 
 
