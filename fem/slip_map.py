@@ -134,7 +134,7 @@ def slip_map_figure(
     cmap = slip_colours()
     shown = shown_slip(table, scale.floor)
     segments, values = [], []
-    for j in sorted(set(j_all.tolist())):
+    for j in sorted({int(j) for j in j_all}):
         m = np.flatnonzero(j_all == j)
         m = m[np.argsort(np.asarray(table["x_mm"])[m])]
         x = np.asarray(table["x_mm"])[m]

@@ -271,7 +271,7 @@ def test_a_fit_beyond_the_work_limit_is_refused_with_the_figure(tmp_path, capsys
     import verify.measured.work as work
 
     w, f, unl = _cycle(points=240)  # 240 loading + 79 unloading rows
-    rows = [f"{a!r},{b!r}" for a, b in zip(w, f, strict=True)]
+    rows = [f"{float(a)!r},{float(b)!r}" for a, b in zip(w, f, strict=True)]
     path = _write(tmp_path / "c.csv", ["w_mm,F_N"], rows)
     need = 2 * w.size * (work.FIT_EVALUATIONS + 200 * work.REFIT_EVALUATIONS)
     monkeypatch.setattr(work, "MAX_EVALUATIONS", need - 1)

@@ -306,7 +306,7 @@ def _parse(
     line_of: list[int] = []
     left = np.ones(len(lines), dtype=bool)
     left[bulk_rows[0]] = False
-    careful = (np.flatnonzero(left[first:]) + first).tolist()
+    careful = [int(k) for k in np.flatnonzero(left[first:]) + first]
     for done, k in enumerate(careful):
         if done and done % PROGRESS_LINES == 0:
             progress(4 * split + min(done, split), 5 * split)
@@ -379,18 +379,18 @@ def _bulk_rows(
     wi, fi, flag_i = columns
     need = max(wi, fi, -1 if flag_i is None else flag_i)
     ks = np.array([k for k in rows if plain[k] == delim], dtype=np.int64)
-    widths = np.array([lines[k].count(delim) + 1 for k in ks.tolist()], dtype=np.int64)
+    widths = np.array([lines[k].count(delim) + 1 for k in map(int, ks)], dtype=np.int64)
     parts: list[tuple[np.ndarray, ...]] = []
-    for width in np.unique(widths[widths > need]).tolist():
+    for width in map(int, np.unique(widths[widths > need])):
         group = ks[widths == width]
-        cells = delim.join([lines[k] for k in group.tolist()]).split(delim)
+        cells = delim.join([lines[k] for k in map(int, group)]).split(delim)
         n = group.size
-        w = np.fromiter(map(float, cells[wi::width]), dtype=float, count=n)
-        f = np.fromiter(map(float, cells[fi::width]), dtype=float, count=n)
+        w = np.fromiter(map(float, cells[wi::width]), dtype=np.float64, count=n)
+        f = np.fromiter(map(float, cells[fi::width]), dtype=np.float64, count=n)
         keep = np.isfinite(w) & np.isfinite(f)
         flag = np.zeros(n, dtype=np.int64)
         if flag_i is not None:
-            value = np.fromiter(map(float, cells[flag_i::width]), dtype=float, count=n)
+            value = np.fromiter(map(float, cells[flag_i::width]), dtype=np.float64, count=n)
             keep &= (value == 0.0) | (value == 1.0)
             flag = (value == (0.0 if flag_loading else 1.0)).astype(np.int64)
         parts.append((group[keep], w[keep], f[keep], flag[keep]))
