@@ -23,6 +23,13 @@ analytic``, ``solve``, ``mesh`` and the case files of ``verify``). Each bound, a
 - **Vacuum squeeze** p / E <= 0.01 (``MAX_SQUEEZE``): the vacuum's through-thickness strain;
   the model takes the layers as rigid through their thickness and the FE's penalties are scaled
   for a squeeze of ~1e-5 (the paper's 4e-5). Beyond, the sheets are crushed, not bent.
+- **FE vacuum** p / E >= 1e-8 (``MIN_SQUEEZE_FE``, 1.7e-5 MPa for the paper's sheet; solve, mesh
+  and case files): the vacuum is all that holds a layer that lifts off, so without it (p = 0)
+  the FE's problem is singular. Measured with ``solve`` on 2 layers (span 20 mm): p = 0,
+  1e-9, 1e-8 and 1e-7 MPa end in "no convergence", 1e-6 MPa converges; the floor lies 17x above
+  the lowest that converged, and the paper's p/E (1.4e-5 to 4e-5) 1400x and more above it. Low
+  vacuum is slow (deep slip at tiny friction stresses): solve's default specimen to 2 mm takes
+  24 s at 68 kPa, about 220 s at 1e-3 MPa and 1000 s at 1e-4 MPa, with progress.
 - **Pressure** p <= 0.1013 MPa (``MAX_PRESSURE``): a vacuum bag presses the stack with at most
   the atmosphere it is evacuated against.
 - **Friction** mu <= 5 (``MAX_FRICTION``): dry friction of sheet materials stays below ~2
@@ -46,6 +53,7 @@ MIN_SLENDERNESS_FE = 1.0  # L/(n h), the FE's
 MAX_DEFLECTION_RATIO = 0.1  # w_max / L
 MAX_BENDING_STRAIN = 0.02  # 6 h w_max / L^2
 MAX_SQUEEZE = 1e-2  # p / E
+MIN_SQUEEZE_FE = 1e-8  # p / E, the FE's: a vacuum to hold a layer that lifts off
 MAX_PRESSURE = 0.1013  # MPa, one atmosphere
 MAX_FRICTION = 5.0
 MAX_YOUNGS_MODULUS = 1.2e6  # MPa
@@ -170,6 +178,13 @@ def check_domain(
         raise SpecimenError(
             f"{name['pressure']} / {name['youngs_modulus']}: p/E = {squeeze:.3g}, above "
             f"{MAX_SQUEEZE:g} (the vacuum would crush the sheets, not press them together)"
+        )
+    if whose in (FE, CASE) and not squeeze >= MIN_SQUEEZE_FE:
+        floor_p = MIN_SQUEEZE_FE * spec.youngs_modulus
+        raise SpecimenError(
+            f"{name['pressure']}: p/E = {squeeze:.3g}, below the FE's {MIN_SQUEEZE_FE:g} (the "
+            f"vacuum is all that holds a layer that lifts off): at least {floor_p:.3g} MPa for "
+            f"E = {spec.youngs_modulus:g} MPa"
         )
     if w_max is None or not 0 < w_max <= spec.span:  # (beyond the span: refused by the caller)
         return tuple(warnings)

@@ -438,7 +438,7 @@ def table() -> list[Trial]:
                     "--fe-reference",
                     "{tmp}/ref",
                 ),  # fmt: skip
-                ("ref/",),
+                ("ref/", "--fe-reference"),  # the file, or the option for another specimen
                 _edited_reference(change),
                 must_refuse=change == "another case's entry",  # of the 8-layer specimen
             )

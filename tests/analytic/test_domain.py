@@ -89,3 +89,34 @@ def test_the_analytic_command_warns_in_one_line_and_runs(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("layerjam analytic: warning: w_max/L = 0.2") and err.count("\n") == 1
     assert (tmp_path / "o" / "curve.csv").is_file()
+
+
+@pytest.mark.parametrize("pressure", [0.0, 1e-7, 1.6e-5])
+def test_the_fe_needs_a_vacuum_the_model_does_not(pressure):
+    """p = 0 (and p/E below 1e-8) ends the FE in "no convergence": refused for solve, mesh and
+    case files, naming --pressure and the floor; the model takes it (an unjammed stack)."""
+    spec = Specimen(pressure=pressure)
+    assert check_domain(spec, 2.0, whose=MODEL) == ()
+    for whose in (FE, CASE):
+        with pytest.raises(SpecimenError, match=r"^--pressure: p/E = .*below the FE's 1e-08"):
+            check_domain(spec, 2.0, whose=whose)
+    assert check_domain(Specimen(pressure=1.8e-5), 2.0, whose=FE) == ()
+
+
+def test_solve_refuses_no_vacuum_before_any_work(tmp_path):
+    """``solve --pressure 0`` used to end in exit 3 "no convergence" at the first load step; it
+    is refused at input, one line, and writes nothing."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "verify.cli", "solve", "--pressure", "0", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--pressure: p/E = 0, below the FE's" in lines[0], proc.stderr
+    assert not out.exists()
