@@ -87,7 +87,12 @@ BOUNDS: tuple[Bound, ...] = (
         "small deflection",
     ),
     Bound("6 h w_max/L^2", f"<= {MAX_BENDING_STRAIN:g} (likewise)", "elastic sheets"),
-    Bound("p/E", f"<= {MAX_SQUEEZE:g}", "sheets bent, not crushed"),
+    Bound(
+        "p/E",
+        f"<= {MAX_SQUEEZE:g} (solve, mesh, case files: also >= {MIN_SQUEEZE_FE:g}, a vacuum "
+        "that holds every layer)",
+        "sheets bent, not crushed",
+    ),
     Bound("p", f"<= {MAX_PRESSURE:g} MPa", "one atmosphere"),
     Bound("mu", f"<= {MAX_FRICTION:g}", "dry friction"),
     Bound("E", f"<= {MAX_YOUNGS_MODULUS:.2g} MPa", "diamond's"),

@@ -80,6 +80,7 @@ def test_the_domain_is_in_the_help_of_each_command():
         sub = next(a for a in parser._actions if a.dest == "command")
         text = " ".join(sub.choices[command].format_help().split())
         assert "L/(n h) >= 4" in text and "p/E <= 0.01" in text, command
+        assert "also >= 1e-08" in text, command
 
 
 def test_the_analytic_command_warns_in_one_line_and_runs(tmp_path, capsys):
