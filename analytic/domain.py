@@ -1,44 +1,11 @@
-"""The model's domain: where the layered-beam model (and the FE beside it) means something.
+"""The model's domain: the bounds a specimen (and its test's deflection) must lie in for the
+layered-beam model, and for the FE beside it, to mean something.
 
-Stated once, here, as plain data in dimensionless groups (and two material ranges); every
-command that takes a specimen checks its input against it before any work (``layerjam
-analytic``, ``solve``, ``mesh`` and the case files of ``verify``). Each bound, and why:
-
-- **Slenderness** L/(n h) >= 4 (``MIN_SLENDERNESS``): the jammed stack is an Euler-Bernoulli
-  beam of depth n h; its shear deflection adds 2.8 (n h / L)^2 of the bending one (E/G =
-  2 (1 + nu), shear factor 5/6), 17% at L = 4 n h, so the model's stiffness and slip loads
-  mean nothing below.
-- **FE slenderness** L/(n h) >= 1 (``MIN_SLENDERNESS_FE``): the plane-strain FE has no beam
-  assumption, so it runs down to a stack as deep as its span (with a warning below 4), but with
-  the supports closer than the stack is deep the test is a compression between points, no
-  bending test.
-- **Small deflection** w_max / L <= 0.1 (``MAX_DEFLECTION_RATIO``): the model is linear in the
-  rotation; at the support it is 3 w / L, 0.3 rad at w = 0.1 L, where its error (of order
-  theta^2) reaches 10%. The FE is geometrically nonlinear and still applies: beyond, a warning
-  (``analytic``, ``solve``), a refusal for a case file (its checks compare with the model).
-  w_max <= L stays a hard bound (``specimen_options.check_deflection``).
-- **Bending strain** 6 h w_max / L^2 <= 0.02 (``MAX_BENDING_STRAIN``): the surface strain of a
-  slipped layer at the load point (the least any layer sees; jammed, n times more); model and
-  FE take linear-elastic sheets, and few sheet materials stay elastic past 2%: a warning.
-- **Vacuum squeeze** p / E <= 0.01 (``MAX_SQUEEZE``): the vacuum's through-thickness strain;
-  the model takes the layers as rigid through their thickness and the FE's penalties are scaled
-  for a squeeze of ~1e-5 (the paper's 4e-5). Beyond, the sheets are crushed, not bent.
-- **FE vacuum** p / E >= 1e-8 (``MIN_SQUEEZE_FE``, 1.7e-5 MPa for the paper's sheet; solve, mesh
-  and case files): the vacuum is all that holds a layer that lifts off, so without it (p = 0)
-  the FE's problem is singular. Measured with ``solve`` on 2 layers (span 20 mm): p = 0,
-  1e-9, 1e-8 and 1e-7 MPa end in "no convergence", 1e-6 MPa converges; the floor lies 17x above
-  the lowest that converged, and the paper's p/E (1.4e-5 to 4e-5) 1400x and more above it. Low
-  vacuum is slow (deep slip at tiny friction stresses): solve's default specimen to 2 mm takes
-  24 s at 68 kPa, about 220 s at 1e-3 MPa and 1000 s at 1e-4 MPa, with progress.
-- **Pressure** p <= 0.1013 MPa (``MAX_PRESSURE``): a vacuum bag presses the stack with at most
-  the atmosphere it is evacuated against.
-- **Friction** mu <= 5 (``MAX_FRICTION``): dry friction of sheet materials stays below ~2
-  (paper 0.2-0.6, rubber up to ~2); above 5 the Coulomb interface has no material behind it.
-- **Young's modulus** E <= 1.2e6 MPa (``MAX_YOUNGS_MODULUS``): diamond's, the stiffest solid.
-
-The ranges of ``analytic.specimen.LIMITS`` stay as they are: they keep the closed forms from
-over- or underflowing (any specimen the functions take), while this domain is the physics a
-command's input must lie in. Documented in docs/formulation.md, "The model's domain".
+``BOUNDS`` states them once as plain data in dimensionless groups and material ranges;
+``check_domain`` refuses a specimen outside them (naming the parameters) and returns the
+warnings of what only the analytic model cannot vouch for; ``domain_text`` is the paragraph
+every command's ``--help`` shows. Each bound's reason and what was measured for it: docs/
+formulation.md, "The model's domain".
 """
 
 from __future__ import annotations
