@@ -1,15 +1,8 @@
-"""A measured curve far off the model: loads that are ``MODEL_FACTOR`` or more off both of the
-model's hypotheses, the likely sign of a wrong unit (a units row ``(N)`` over kN values reads
-them 1000x too small).
-
-The model's two hypotheses (clamped, simply supported) differ by at most 12% in load on the
-paper's specimens (every preset at w = 0.2-8 mm); on the 20-layer case the Monte Carlo band of
-the shipped comparison (mu 5%, p 10%) spans 11% either way at 8 mm and the FE (stiffer after
-slip) is 8% above the clamped model. A unit mistaken differs by 1000x (N and kN, mm and m) or
-25.4x (mm and in). A factor of 10 lies between: a real specimen may be off the model, but not by
-that much without a cause worth a look (lbf read as N, 4.45x, is within it: not found). The
-check warns, it does not refuse: the comparison is still made and shows the warning
-(``comparison.json``'s ``warnings``, metrics.md and the report's measured section).
+"""A measured curve far off the model: loads ``MODEL_FACTOR`` or more off both of the model's
+hypotheses, the likely sign of a wrong unit (a units row ``(N)`` over kN values reads them
+1000x too small). The check warns, it does not refuse: the comparison is still made and shows
+the warning (``comparison.json``'s ``warnings``, metrics.md, the report's measured section).
+Why the factor is 10: docs/case-files.md, "Measured curves".
 """
 
 from __future__ import annotations
