@@ -178,7 +178,7 @@ def case(tmp_path, monkeypatch):
     import verify.suite.run
 
     # a fixed code fingerprint (others may edit fem/ meanwhile) and no plots (speed)
-    monkeypatch.setattr(verify.suite.run, "fe_code_fingerprint", lambda: "code")
+    monkeypatch.setattr(verify.suite.run, "checkout_fe_code", lambda: "code")
     monkeypatch.setattr(verify.suite.run, "plot_case", lambda *a: None)
     p = tmp_path / "a.toml"
     p.write_text(CASE.format(name="a-n20", n=20))

@@ -220,7 +220,7 @@ def test_a_garbage_slip_image_is_refused_not_copied(stored):
 def case(tmp_path, monkeypatch):
     import verify.suite.run
 
-    monkeypatch.setattr(verify.suite.run, "fe_code_fingerprint", lambda: "code")
+    monkeypatch.setattr(verify.suite.run, "checkout_fe_code", lambda: "code")
     monkeypatch.setattr(verify.suite.run, "plot_case", lambda *a: None)
     p = tmp_path / "a.toml"
     p.write_text(CASE.format(name="a-n20", n=20))

@@ -275,12 +275,12 @@ def test_a_change_of_the_fe_code_does_not_reuse_the_cache(tmp_path, cases_dir, m
         return model_fe(case)
 
     # a fixed fingerprint first: the real one changes whenever someone edits fem/ meanwhile
-    monkeypatch.setattr(verify.suite.run, "fe_code_fingerprint", lambda: "c0de")
+    monkeypatch.setattr(verify.suite.run, "checkout_fe_code", lambda: "c0de")
     out, cache = tmp_path / "out", tmp_path / "cache"
     run_cases(cases, out, cache, solve, progress=lambda m: None)
     run_cases(cases, out, cache, solve, progress=lambda m: None)
     assert calls == ["a-n20"]  # same code: reused
-    monkeypatch.setattr(verify.suite.run, "fe_code_fingerprint", lambda: "0ther0de")
+    monkeypatch.setattr(verify.suite.run, "checkout_fe_code", lambda: "0ther0de")
     run_cases(cases, out, cache, solve, progress=lambda m: None)
     assert calls == ["a-n20", "a-n20"]  # other FE code: solved again
 

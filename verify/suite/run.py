@@ -9,6 +9,7 @@ cluster job can run a single case (``case_index``) and a last job assemble the r
 
 from __future__ import annotations
 
+import functools
 import time
 import traceback
 from collections.abc import Callable, Iterator
@@ -64,6 +65,13 @@ def case_dir(out: Path, case: Case) -> Path:
     return out / "cases" / case.name
 
 
+@functools.cache
+def checkout_fe_code() -> str:
+    """The FE code fingerprint of this checkout (``fe_code_fingerprint``), computed once per
+    process: it parses every FE module (0.28 s), and the code a process runs does not change."""
+    return fe_code_fingerprint()
+
+
 def fe_dir(cache: Path, case: Case) -> Path:
     """Where a case's FE result is cached: by its inputs and the FE code that solved them.
 
@@ -82,7 +90,7 @@ def fe_dir(cache: Path, case: Case) -> Path:
     Path
         ``<cache>/<case key>-<FE code fingerprint>`` (not created).
     """
-    return cache / f"{case.key()}-{fe_code_fingerprint()}"
+    return cache / f"{case.key()}-{checkout_fe_code()}"
 
 
 def run_case(
@@ -143,7 +151,7 @@ def run_case(
                     cached, source = False, "solved"
                     progress(solving_line(case, verbose=steps is not None))
                     prov = provenance(case)  # the revision that solves, read before it does
-                    prov["fe_code"] = fe_code_fingerprint()  # the FE code its key names
+                    prov["fe_code"] = checkout_fe_code()  # the FE code its key names
                     fe = solve(case, work, steps or (lambda msg: None))
                     prov["created"] = provenance_time()
                     save_fe(fe, work, provenance=prov, w_max=case.peak_deflection)
@@ -196,7 +204,7 @@ def _cached(case: Case, work: Path, progress: Callable[[str], None]) -> FECurve 
         return None
     try:
         fe = load_fe(work, case.name, specimen_hash(case.inputs()))
-        code, keyed = read_record(work)["provenance"].get("fe_code"), work.name.rsplit("-", 1)[-1]
+        code, keyed = read_record(work)["provenance"].get("fe_code"), checkout_fe_code()
         if code != keyed:
             raise DamagedResult(
                 f"{work / FE_RECORD}: damaged, not used: solved by FE code "
